@@ -1,0 +1,1 @@
+"""hexapod_env: MuJoCo/Gymnasium testbed for the hybrid position/force leg controller."""

@@ -1,0 +1,199 @@
+"""The MJCF models of the leg and the hexapod, and the code that loads them.
+
+``leg/scene.xml`` and ``hexapod/scene.xml`` hold the paper's numbers (Table 1) and can be opened
+directly in MuJoCo's viewer (use an absolute path: MuJoCo resolves the hexapod's ``<model>``
+include against the working directory otherwise). The loaders here build the same models
+through ``mujoco.MjSpec``, so the geometry, masses and contact can follow a
+:class:`~hexapod_env.robot.LegParams`, :class:`~hexapod_env.robot.BodyParams` and
+:class:`~hexapod_env.robot.ContactParams`, and the leg can ride a vertical rail with a payload.
+With default arguments the loaders return exactly the XML files' models.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hexapod_env.robot import GROUND_Z, BodyParams, ContactParams, LegParams
+
+__all__ = [
+    "HEXAPOD_LEG_PREFIXES",
+    "HEXAPOD_SCENE_XML",
+    "LEG_SCENE_XML",
+    "MOUNTS",
+    "hexapod_spec",
+    "leg_spec",
+    "load_hexapod",
+    "load_leg",
+]
+
+ASSETS_DIR = Path(__file__).resolve().parent
+LEG_SCENE_XML = ASSETS_DIR / "leg" / "scene.xml"
+HEXAPOD_SCENE_XML = ASSETS_DIR / "hexapod" / "scene.xml"
+
+MOUNTS = ("fixed", "rail")
+"""``fixed``: the platform is welded to the world (the paper's simulation). ``rail``: the platform
+slides on a frictionless vertical rail, carries ``payload_kg`` and is held by the leg in support
+and by a ``rail_support`` actuator (the rest of the robot) otherwise."""
+
+RAIL_TRAVEL = 0.3  # m, rail range either side of the home height
+RAIL_SUPPORT_LIMIT = 2000.0  # N, force range of the rest-of-robot actuator on the rail
+
+HEXAPOD_LEG_PREFIXES = tuple(
+    f"{module}_{side}_" for module in ("front", "middle", "rear") for side in ("left", "right")
+)
+"""Leg name prefixes in actuator order: front_left, front_right, middle_left, ..., rear_right."""
+
+
+def _apply_leg_params(spec: mujoco.MjSpec, params: LegParams, prefix: str = "") -> None:
+    """Write segment lengths, CoMs, masses, inertias and the foot size into ``spec``."""
+    names = ("coxa", "femur", "tibia")
+    for i, name in enumerate(names, start=1):
+        length, com, mass = params.lengths[i - 1], params.com_distances[i - 1], params.masses[i - 1]
+        body = spec.body(prefix + name)
+        body.mass = mass
+        body.ipos = [0.0, 0.0, com]
+        body.inertia = params.inertia(i)
+        geom = spec.geom(prefix + name)
+        geom.size = [params.width / 2.0, params.height / 2.0, length / 2.0]
+        geom.pos = [0.0, 0.0, length / 2.0]
+    spec.body(prefix + "femur").pos = [0.0, 0.0, params.l1]
+    spec.body(prefix + "tibia").pos = [0.0, 0.0, params.l2]
+    foot = [0.0, 0.0, params.l3]
+    spec.geom(prefix + "foot").pos = foot
+    spec.geom(prefix + "foot").size = [params.foot_radius, 0.0, 0.0]
+    spec.site(prefix + "foot").pos = foot
+    spec.site(prefix + "foot").size = [params.foot_radius * 1.3, 0.0, 0.0]
+    spec.site(prefix + "foot_proximity").pos = foot
+
+
+def _apply_contact(spec: mujoco.MjSpec, contact: ContactParams, prefix: str = "") -> None:
+    foot = spec.geom(prefix + "foot")
+    foot.solref = list(contact.solref)
+    foot.solimp = list(contact.solimp)
+    foot.friction = [contact.friction, 0.005, 0.0001]
+
+
+def _home_qpos(params: LegParams) -> np.ndarray:
+    from hexapod_env.kinematics import inverse_kinematics
+
+    return inverse_kinematics(np.array([0.0, 0.0, GROUND_Z]), params)
+
+
+def leg_spec(
+    params: LegParams = LegParams(),
+    contact: ContactParams = ContactParams(),
+    mount: str = "fixed",
+    payload_kg: float = 0.0,
+) -> mujoco.MjSpec:
+    """The single-leg scene as an editable ``MjSpec``; see :func:`load_leg`."""
+    if mount not in MOUNTS:
+        raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
+    if not (math.isfinite(payload_kg) and payload_kg >= 0.0):
+        raise ValueError(f"payload_kg must be finite and >= 0, got {payload_kg!r}")
+    if mount == "fixed" and payload_kg != 0.0:
+        raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
+    if mount == "rail" and payload_kg <= 0.0:
+        raise ValueError("mount='rail' needs payload_kg > 0 (the platform's own mass)")
+    spec = mujoco.MjSpec.from_file(str(LEG_SCENE_XML))
+    _apply_leg_params(spec, params)
+    _apply_contact(spec, contact)
+    mount_body = spec.body("mount")
+    mount_body.pos = [0.0, 0.0, GROUND_Z + params.foot_radius]
+    home = _home_qpos(params)
+    if mount == "rail":
+        mount_body.mass = payload_kg
+        mount_body.ipos = [0.0, 0.0, 0.0]
+        mount_body.inertia = [payload_kg * 0.01] * 3
+        mount_body.explicitinertial = True
+        rail = mount_body.add_joint()
+        rail.name = "rail"
+        rail.type = mujoco.mjtJoint.mjJNT_SLIDE
+        rail.axis = [0.0, 0.0, -1.0]  # paper -z: world up
+        rail.range = [-RAIL_TRAVEL, RAIL_TRAVEL]
+        rail.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        # the joint list of `mount` is new, so the leg joints keep their order after it
+        support = spec.add_actuator()
+        support.name = "rail_support"
+        support.target = "rail"
+        support.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        support.ctrlrange = [-RAIL_SUPPORT_LIMIT, RAIL_SUPPORT_LIMIT]
+        support.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        sensor = spec.add_sensor()
+        sensor.name = "rail_pos"
+        sensor.type = mujoco.mjtSensor.mjSENS_JOINTPOS
+        sensor.objtype = mujoco.mjtObj.mjOBJ_JOINT
+        sensor.objname = "rail"
+        spec.key("home").qpos = [0.0, *home]
+    else:
+        spec.key("home").qpos = list(home)
+    return spec
+
+
+def load_leg(
+    params: LegParams = LegParams(),
+    contact: ContactParams = ContactParams(),
+    mount: str = "fixed",
+    payload_kg: float = 0.0,
+) -> mujoco.MjModel:
+    """Compile the single-leg scene.
+
+    Args:
+        params: leg geometry and masses (default: the paper's Table 1).
+        contact: foot-ground spring-damper (Eq. 12).
+        mount: ``"fixed"`` or ``"rail"``, see :data:`MOUNTS`.
+        payload_kg: mass of the platform on the rail (``mount="rail"`` only), kg.
+
+    The platform is placed so that the foot point is on the ground at z_paper = 1.1 m
+    (:data:`~hexapod_env.robot.GROUND_Z`) when the foot sphere touches it. Joint order:
+    ``[rail], coxa, femur, tibia``; actuator order ``coxa, femur, tibia, [rail_support]``.
+    """
+    return leg_spec(params, contact, mount, payload_kg).compile()
+
+
+def hexapod_spec(
+    leg: LegParams = LegParams(),
+    body: BodyParams = BodyParams(),
+    contact: ContactParams = ContactParams(),
+) -> mujoco.MjSpec:
+    """The hexapod scene as an editable ``MjSpec``; see :func:`load_hexapod`."""
+    if body.modules != ("front", "middle", "rear"):
+        raise ValueError("the hexapod model has exactly the modules ('front', 'middle', 'rear')")
+    spec = mujoco.MjSpec.from_file(str(HEXAPOD_SCENE_XML))
+    half = [body.module_length / 2, body.module_width / 2, body.module_thickness / 2]
+    inertia = [
+        body.module_mass * (half[1] ** 2 + half[2] ** 2) / 3.0,
+        body.module_mass * (half[0] ** 2 + half[2] ** 2) / 3.0,
+        body.module_mass * (half[0] ** 2 + half[1] ** 2) / 3.0,
+    ]
+    for module, x in zip(body.modules, body.module_x(), strict=True):
+        mod = spec.body(f"{module}_module")
+        mod.pos = [float(x), 0.0, 0.0]
+        mod.mass = body.module_mass
+        mod.inertia = inertia
+        spec.geom(f"{module}_module").size = half
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            prefix = f"{module}_{side}_"
+            _apply_leg_params(spec, leg, prefix)
+            _apply_contact(spec, contact, prefix)
+            frame = spec.body(prefix + "coxa").frame
+            frame.pos = [0.0, sign * body.hip_lateral, -half[2]]
+    torso_z = GROUND_Z + leg.foot_radius + half[2]
+    spec.body("torso").pos = [0.0, 0.0, torso_z]
+    home = _home_qpos(leg)
+    spec.key("home").qpos = [0.0, 0.0, torso_z, 1.0, 0.0, 0.0, 0.0, *np.tile(home, 6)]
+    return spec
+
+
+def load_hexapod(
+    leg: LegParams = LegParams(),
+    body: BodyParams = BodyParams(),
+    contact: ContactParams = ContactParams(),
+) -> mujoco.MjModel:
+    """Compile the hexapod scene: free-floating torso (joint ``root``), three modules, six legs
+    (prefixes :data:`HEXAPOD_LEG_PREFIXES`), 18 torque motors, body IMU (``imu_acc``,
+    ``imu_gyro``, ``imu_quat``) and per-foot ``foot_force`` / ``foot_proximity`` sensors."""
+    return hexapod_spec(leg, body, contact).compile()

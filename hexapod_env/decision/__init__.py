@@ -1,0 +1,1 @@
+"""The two-stage decision: Extenics offline, neutrosophic/DSmT online."""
