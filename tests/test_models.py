@@ -229,8 +229,15 @@ def test_proximity_with_the_ray_pointing_up_reads_max_range():
 
 def test_rail_mount_layout():
     model = load_leg(mount="rail", payload_kg=5.0)
-    assert [model.joint(i).name for i in range(model.njnt)] == ["rail", "coxa", "femur", "tibia"]
-    assert [model.actuator(i).name for i in range(model.nu)][-1] == "rail_support"
+    joints = [model.joint(i).name for i in range(model.njnt)]
+    assert joints == ["carriage", "rail", "coxa", "femur", "tibia"]
+    actuators = [model.actuator(i).name for i in range(model.nu)]
+    assert actuators == ["coxa", "femur", "tibia", "rail_support", "carriage_drive"]
+    # the rail is vertical (world up), the carriage horizontal along the paper's x (forward)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(data.xaxis[model.joint("rail").id], [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(data.xaxis[model.joint("carriage").id], [1, 0, 0], atol=1e-12)
     assert model.body("mount").mass[0] == pytest.approx(5.0)
     with pytest.raises(ValueError, match="rail"):
         load_leg(payload_kg=3.0)

@@ -36,11 +36,15 @@ HEXAPOD_SCENE_XML = ASSETS_DIR / "hexapod" / "scene.xml"
 
 MOUNTS = ("fixed", "rail")
 """``fixed``: the platform is welded to the world (the paper's simulation). ``rail``: the platform
-slides on a frictionless vertical rail, carries ``payload_kg`` and is held by the leg in support
-and by a ``rail_support`` actuator (the rest of the robot) otherwise."""
+carries ``payload_kg`` and slides on a frictionless vertical rail (joint ``rail``), held by the
+leg in support and by the ``rail_support`` actuator (the rest of the robot) otherwise; the rail
+stands on a carriage (joint ``carriage``, along x) that the rest of the robot drives forward
+(force actuator ``carriage_drive``) while the foot is planted, as a walking body moves over its
+stance foot."""
 
 RAIL_TRAVEL = 0.3  # m, rail range either side of the home height
 RAIL_SUPPORT_LIMIT = 2000.0  # N, force range of the rest-of-robot actuator on the rail
+CARRIAGE_FORCE_LIMIT = 2000.0  # N, force range of the rest-of-robot drive on the carriage
 
 HEXAPOD_LEG_PREFIXES = tuple(
     f"{module}_{side}_" for module in ("front", "middle", "rear") for side in ("left", "right")
@@ -109,6 +113,10 @@ def leg_spec(
         mount_body.ipos = [0.0, 0.0, 0.0]
         mount_body.inertia = [payload_kg * 0.01] * 3
         mount_body.explicitinertial = True
+        carriage = mount_body.add_joint()
+        carriage.name = "carriage"
+        carriage.type = mujoco.mjtJoint.mjJNT_SLIDE
+        carriage.axis = [1.0, 0.0, 0.0]  # paper x: world forward
         rail = mount_body.add_joint()
         rail.name = "rail"
         rail.type = mujoco.mjtJoint.mjJNT_SLIDE
@@ -122,12 +130,18 @@ def leg_spec(
         support.trntype = mujoco.mjtTrn.mjTRN_JOINT
         support.ctrlrange = [-RAIL_SUPPORT_LIMIT, RAIL_SUPPORT_LIMIT]
         support.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        drive = spec.add_actuator()
+        drive.name = "carriage_drive"
+        drive.target = "carriage"
+        drive.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        drive.ctrlrange = [-CARRIAGE_FORCE_LIMIT, CARRIAGE_FORCE_LIMIT]
+        drive.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
         sensor = spec.add_sensor()
         sensor.name = "rail_pos"
         sensor.type = mujoco.mjtSensor.mjSENS_JOINTPOS
         sensor.objtype = mujoco.mjtObj.mjOBJ_JOINT
         sensor.objname = "rail"
-        spec.key("home").qpos = [0.0, *home]
+        spec.key("home").qpos = [0.0, 0.0, *home]
     else:
         spec.key("home").qpos = list(home)
     return spec
@@ -149,7 +163,8 @@ def load_leg(
 
     The platform is placed so that the foot point is on the ground at z_paper = 1.1 m
     (:data:`~hexapod_env.robot.GROUND_Z`) when the foot sphere touches it. Joint order:
-    ``[rail], coxa, femur, tibia``; actuator order ``coxa, femur, tibia, [rail_support]``.
+    ``[carriage, rail], coxa, femur, tibia``; actuator order
+    ``coxa, femur, tibia, [rail_support, carriage_drive]``.
     """
     return leg_spec(params, contact, mount, payload_kg).compile()
 

@@ -1,0 +1,432 @@
+"""The paper's hybrid position/force controller: sensors -> DSmT -> law -> torque (Fig. 4).
+
+One :class:`HybridController` drives one leg or a batch of legs. Every control tick it
+
+1. maps the foot force and proximity readings to beliefs and fuses them (Sec. 4, DSmT, rule
+   ``dsm_classic``, ``pcr5`` or ``dempster``), then applies the Table 4 decision (largest mass
+   wins; uncertainty keeps the current law; a contradiction switches to dynamic after it has
+   lasted ``contradiction_delay``; the reference's homing phase is the "stable state" input and
+   forces the kinematic law);
+2. turns the decision into a law with the offline Extenics stage (Sec. 3): evidence of support
+   (D) selects the law Extenics chose for the support phase, evidence of swing (C) the one it
+   chose for swing, computed by :func:`hexapod_env.decision.extenics.decide` (R2 dynamic for
+   support, R1 kinematic for swing, with the paper's matter elements);
+3. runs the selected law (:mod:`~hexapod_env.controllers.kinematic`,
+   :mod:`~hexapod_env.controllers.sliding_mode`), both of which output joint torque.
+
+Variants:
+
+* ``"paper"``: hard switch, as in the paper. Only the active law runs; a law that takes over
+  starts from a reset state. This reproduces the error spikes at switches the paper reports.
+* ``"improved"``: what the paper leaves to future work. Bumpless transfer: a kinematic law that
+  takes over sets its speed integrator so its torque equals the torque being applied
+  (back-calculation: it inherits the gravity load the dynamic law was carrying); a dynamic law
+  that takes over keeps the integral it had when it last ran; any remaining torque jump is
+  absorbed by an offset that decays with time constant ``blend_time``. The kinematic law gets
+  the reference's joint speed as feed-forward, the dynamic law the torque ``J^T (0, 0, F)`` that
+  carries the measured foot force F (a payload), and a newly selected law is held for at least
+  ``min_dwell`` (a debounce: a proximity reading hovering at its threshold, as when a smooth
+  reference lands the foot slowly, would otherwise flip the decision back and forth). The
+  smooth reference shape is chosen by the caller (:class:`hexapod_env.reference.GaitParams`).
+
+Commands (what the env's action modes use): a continuous ``blend`` w in [0, 1] replaces the
+decision (tau = (1 - w) tau_kin + w tau_dyn), ``residual`` adds torque, ``gain_scale``
+multiplies the gains, ``torque`` bypasses both laws (the decision still runs, for
+observations). Torques are clipped to the motor limits.
+
+Two backends compute exactly the same thing: ``"numba"`` (compiled, the default and what the
+envs use, :mod:`hexapod_env.controllers.kernel`) and ``"numpy"`` (this module's readable
+composition of the laws and the decision modules, the reference the compiled one is tested
+against).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hexapod_env.controllers import kernel
+from hexapod_env.controllers.gains import GAIN_NAMES, ControllerGains
+from hexapod_env.controllers.kinematic import KinematicLaw
+from hexapod_env.controllers.sliding_mode import SlidingModeLaw
+from hexapod_env.decision import extenics
+from hexapod_env.decision.dsmt import RULES, combine
+from hexapod_env.decision.neutrosophic import (
+    FORCE_PROFILE,
+    PROXIMITY_PROFILE,
+    Law,
+    SensorBeliefProfile,
+    decide,
+    sensor_belief,
+)
+from hexapod_env.reference import Phase
+from hexapod_env.robot import LegParams
+
+__all__ = ["BACKENDS", "VARIANTS", "HybridController", "JointReference", "extenics_law_map"]
+
+VARIANTS = ("paper", "improved")
+BACKENDS = ("numba", "numpy")
+DEFAULT_TORQUE_LIMIT = (60.0, 150.0, 150.0)  # N m, the motors of assets/leg/leg.xml
+
+_LAW_BY_OBJECT = {"Kinematic control": Law.KINEMATIC, "Dynamic control": Law.DYNAMIC}
+
+
+def extenics_law_map(decision: extenics.ExtenicsDecision | None = None) -> tuple[Law, Law]:
+    """(law for support evidence D, law for swing evidence C) from an Extenics decision.
+
+    Default: :func:`hexapod_env.decision.extenics.decide` on the paper's R1, R2.
+    """
+    decision = decision if decision is not None else extenics.decide()
+    try:
+        return _LAW_BY_OBJECT[decision.choice["support"]], _LAW_BY_OBJECT[decision.choice["swing"]]
+    except KeyError as exc:
+        raise ValueError(
+            f"the Extenics decision must choose among {sorted(_LAW_BY_OBJECT)} for the phases "
+            f"'support' and 'swing', got {decision.choice}"
+        ) from exc
+
+
+@dataclass(frozen=True)
+class JointReference:
+    """One tick of reference for n legs: foot position (m), joint reference q, q', q'' and the
+    ground-truth phase (:class:`~hexapod_env.reference.Phase`), arrays (n, 3) / (n,)."""
+
+    position: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    phase: np.ndarray
+
+
+def _vector(value, n: int, name: str, width: int | None = None) -> np.ndarray:
+    shape = (n,) if width is None else (n, width)
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != shape:
+        try:
+            arr = np.broadcast_to(arr, shape)
+        except ValueError:
+            raise ValueError(f"{name} must have shape {shape}, got {arr.shape}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains NaN or inf")
+    return np.ascontiguousarray(arr, dtype=float)
+
+
+class HybridController:
+    """The hybrid controller for ``n_legs`` legs; see the module docstring.
+
+    Args:
+        params: nominal leg parameters (the model f_hat uses).
+        gains: nominal gains of both laws.
+        variant: ``"paper"`` or ``"improved"``.
+        rule: DSmT combination rule, one of :data:`hexapod_env.decision.dsmt.RULES`.
+        n_legs: legs driven by this controller.
+        dt: control tick, s (the env ticks at the 1 kHz physics rate).
+        torque_limit: motor limits (coxa, femur, tibia), N m.
+        force_profile, proximity_profile: sensor-reading -> belief maps (Fig. 3, Table 2).
+        contradiction_delay: how long a contradiction must last before the switch to the
+            dynamic law, s.
+        blend_time: decay time constant of the bumpless-transfer offset (``improved``), s.
+        min_dwell: minimum time a newly selected law is kept, s (debounces the decision when a
+            sensor hovers at its threshold); default 0.1 s for ``improved``, 0 for ``paper``.
+        law_map: (law for support, law for swing); default from :func:`extenics_law_map`.
+        backend: ``"numba"`` (compiled) or ``"numpy"`` (reference).
+
+    State lives in :attr:`state`, an array (n_legs, kernel.STATE_SIZE) whose columns are named
+    by the ``kernel.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
+    fused masses, decided law and applied blend of the last tick.
+    """
+
+    def __init__(
+        self,
+        params: LegParams = LegParams(),
+        gains: ControllerGains = ControllerGains(),
+        variant: str = "paper",
+        rule: str = "dsm_classic",
+        n_legs: int = 1,
+        dt: float = 0.001,
+        torque_limit=DEFAULT_TORQUE_LIMIT,
+        force_profile: SensorBeliefProfile = FORCE_PROFILE,
+        proximity_profile: SensorBeliefProfile = PROXIMITY_PROFILE,
+        contradiction_delay: float = 0.02,
+        blend_time: float = 0.05,
+        min_dwell: float | None = None,
+        law_map: tuple[Law, Law] | None = None,
+        backend: str = "numba",
+    ):
+        if variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+        if rule not in RULES:
+            raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        if not (isinstance(n_legs, (int, np.integer)) and n_legs >= 1):
+            raise ValueError(f"n_legs must be a positive int, got {n_legs!r}")
+        for name, value in (("dt", dt), ("blend_time", blend_time)):
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+        if not (math.isfinite(contradiction_delay) and contradiction_delay >= 0):
+            raise ValueError(f"contradiction_delay must be >= 0, got {contradiction_delay!r}")
+        if rule == "dempster" and min(force_profile.masses[2], proximity_profile.masses[2]) <= 0:
+            raise ValueError(
+                "rule='dempster' needs sensor profiles with an uncertain mass p_U > 0: "
+                "otherwise the two sensors can be in total conflict, where it is undefined"
+            )
+        self.params = params
+        self.gains = gains
+        self.variant = variant
+        self.rule = rule
+        self.n_legs = int(n_legs)
+        self.dt = float(dt)
+        self.torque_limit = _vector(torque_limit, 3, "torque_limit")
+        self.force_profile = force_profile
+        self.proximity_profile = proximity_profile
+        self.contradiction_delay = float(contradiction_delay)
+        self.blend_time = float(blend_time)
+        if min_dwell is None:
+            min_dwell = 0.1 if variant == "improved" else 0.0
+        if not (math.isfinite(min_dwell) and min_dwell >= 0):
+            raise ValueError(f"min_dwell must be >= 0, got {min_dwell!r}")
+        self.min_dwell = float(min_dwell)
+        self.law_map = law_map if law_map is not None else extenics_law_map()
+        self.backend = backend
+        self.config = kernel.make_config(
+            params=params,
+            torque_limit=self.torque_limit,
+            dt=self.dt,
+            speed_limit=gains.kinematic.speed_limit,
+            sdot_filter=gains.sliding.sdot_filter,
+            contradiction_delay=self.contradiction_delay,
+            blend_time=self.blend_time,
+            improved=variant == "improved",
+            rule=RULES.index(rule),
+            law_map=self.law_map,
+            force_profile=force_profile,
+            proximity_profile=proximity_profile,
+            min_dwell=self.min_dwell,
+        )
+        self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
+        self.state = np.zeros((self.n_legs, kernel.STATE_SIZE))
+        self._kinematic = KinematicLaw(params, gains.kinematic, self.torque_limit, self.n_legs)
+        self._sliding = SlidingModeLaw(params, gains.sliding, self.torque_limit, self.n_legs)
+        self.reset()
+
+    # --- state ---------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Zero every integrator and filter, decide kinematic, forget the last torque."""
+        kernel.reset_state(self.state)
+        self._kinematic.reset()
+        self._sliding.reset()
+
+    @property
+    def law(self) -> np.ndarray:
+        """Law decided at the last tick for each leg (:class:`Law` values), (n_legs,)."""
+        return self.state[:, kernel.S_LAW].astype(int)
+
+    @property
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        """Fused masses (D, C, D u C, D n C), decided law, applied blend, switch count."""
+        s = self.state
+        return {
+            "masses": s[:, kernel.S_MASSES : kernel.S_MASSES + 4].copy(),
+            "law": s[:, kernel.S_LAW].astype(int),
+            "blend": s[:, kernel.S_BLEND].copy(),
+            "switches": s[:, kernel.S_SWITCHES].astype(int),
+        }
+
+    def effective_gains(self, gain_scale=None) -> np.ndarray:
+        """Per-leg gains (n_legs, len(GAIN_NAMES), 3): nominal times ``gain_scale`` (n_legs, 9)."""
+        gains = np.broadcast_to(self.nominal_gains, (self.n_legs, *self.nominal_gains.shape))
+        if gain_scale is None:
+            return np.ascontiguousarray(gains)
+        scale = _vector(gain_scale, self.n_legs, "gain_scale", len(GAIN_NAMES))
+        if np.any(scale <= 0):
+            raise ValueError("gain_scale must be > 0")
+        return gains * scale[:, :, None]
+
+    # --- the tick ------------------------------------------------------------------------------
+    def tick(
+        self,
+        q,
+        qd,
+        force,
+        gap,
+        reference: JointReference,
+        *,
+        blend=None,
+        residual=None,
+        gain_scale=None,
+        torque=None,
+    ) -> np.ndarray:
+        """One control tick; returns the joint torques (n_legs, 3), N m.
+
+        Args:
+            q, qd: measured joint angles (rad) and speeds (rad/s), (n_legs, 3).
+            force: foot force sensor readings, N, (n_legs,).
+            gap: foot proximity readings (foot-ground gap), m, (n_legs,).
+            reference: the reference at this tick.
+            blend: optional (n_legs,) weight of the dynamic law in [0, 1], replacing the
+                decision.
+            residual: optional (n_legs, 3) torque added to the controller's output.
+            gain_scale: optional (n_legs, 9) factors on the gains (order ``GAIN_NAMES``).
+            torque: optional (n_legs, 3) torque applied instead of the laws' output.
+        """
+        n = self.n_legs
+        q = _vector(q, n, "q", 3)
+        qd = _vector(qd, n, "qd", 3)
+        force = np.asarray(force, dtype=float).reshape(n)
+        gap = np.asarray(gap, dtype=float).reshape(n)
+        ref = np.empty((n, kernel.REF_SIZE))
+        ref[:, kernel.R_POS : kernel.R_POS + 3] = reference.position
+        ref[:, kernel.R_Q : kernel.R_Q + 3] = reference.q
+        ref[:, kernel.R_QD : kernel.R_QD + 3] = reference.qd
+        ref[:, kernel.R_QDD : kernel.R_QDD + 3] = reference.qdd
+        ref[:, kernel.R_PHASE] = reference.phase
+        mode = kernel.MODE_DECIDE
+        command = np.zeros((n, 3))
+        blend_arr = np.zeros(n)
+        if torque is not None:
+            mode = kernel.MODE_TORQUE
+            command = _vector(torque, n, "torque", 3)
+        elif blend is not None:
+            mode = kernel.MODE_BLEND
+            blend_arr = np.clip(_vector(blend, n, "blend"), 0.0, 1.0)
+        if residual is not None:
+            command = command + _vector(residual, n, "residual", 3)
+        gains = self.effective_gains(gain_scale)
+        tau = np.empty((n, 3))
+        if self.backend == "numba":
+            kernel.controller_tick(
+                self.config,
+                gains,
+                self.state,
+                q,
+                qd,
+                force,
+                gap,
+                ref,
+                mode,
+                blend_arr,
+                command,
+                tau,
+            )
+        else:
+            self._reference_tick(q, qd, force, gap, ref, mode, blend_arr, command, gains, tau)
+        return tau
+
+    # --- reference implementation ----------------------------------------------------------------
+    def _reference_tick(self, q, qd, force, gap, ref, mode, blend, command, gains, tau) -> None:
+        """Numpy reference of :func:`kernel.controller_tick`, built from the readable modules."""
+        s = self.state
+        dt = self.dt
+        law_support, law_swing = self.law_map
+        # 1-2: beliefs, fusion, Table 4 decision, Extenics mapping
+        for i in range(self.n_legs):
+            m1 = sensor_belief(force[i], self.force_profile)
+            m2 = sensor_belief(gap[i], self.proximity_profile)
+            fused = combine(m1, m2, self.rule)
+            evidence, timer = decide(
+                fused,
+                Law(int(s[i, kernel.S_EVIDENCE])),
+                s[i, kernel.S_TIMER],
+                dt,
+                bool(ref[i, kernel.R_PHASE] == Phase.HOMING),
+                self.contradiction_delay,
+            )
+            s[i, kernel.S_EVIDENCE] = evidence
+            s[i, kernel.S_TIMER] = timer
+            s[i, kernel.S_MASSES : kernel.S_MASSES + 4] = fused.as_tuple()
+            homing = ref[i, kernel.R_PHASE] == Phase.HOMING
+            if homing:
+                law = Law.KINEMATIC
+            else:
+                law = law_support if evidence == Law.DYNAMIC else law_swing
+            # improved: hold a newly selected law for min_dwell (debounce near thresholds)
+            s[i, kernel.S_SINCE] += dt
+            held = s[i, kernel.S_SINCE] < self.min_dwell - 1e-12
+            if law != s[i, kernel.S_LAW] and (homing or not held):
+                s[i, kernel.S_LAW] = law
+                s[i, kernel.S_SINCE] = 0.0
+        if mode == kernel.MODE_TORQUE:
+            out = np.clip(command, -self.torque_limit, self.torque_limit)
+            tau[:] = out
+            s[:, kernel.S_BLEND] = np.nan
+            s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] = out
+            return
+        w = blend if mode == kernel.MODE_BLEND else (s[:, kernel.S_LAW] == Law.DYNAMIC) * 1.0
+        w_prev = s[:, kernel.S_BLEND]
+        had_prev = ~np.isnan(w_prev)
+        kin_on, dyn_on = w < 1.0, w > 0.0
+        kin_new = kin_on & ~(had_prev & (w_prev < 1.0))
+        dyn_new = dyn_on & ~(had_prev & (w_prev > 0.0))
+        improved = self.variant == "improved"
+        self._sync_laws_from_state()
+        if not improved:  # paper: a law that takes over starts from scratch
+            self._kinematic.reset(kin_new)
+            self._sliding.reset(dyn_new)
+        scale = gains / self.nominal_gains[None]
+        p_ref = ref[:, kernel.R_POS : kernel.R_POS + 3]
+        q_ref = ref[:, kernel.R_Q : kernel.R_Q + 3]
+        qd_ref = ref[:, kernel.R_QD : kernel.R_QD + 3]
+        qdd_ref = ref[:, kernel.R_QDD : kernel.R_QDD + 3]
+        # improved: a kinematic law taking over matches the torque being applied (its speed
+        # integrator holds what the other law was giving, e.g. gravity); see the kernel
+        track = (kin_new & had_prev & (w == 0.0)) if improved else None
+        tau_kin = self._kinematic.step(
+            q,
+            qd,
+            p_ref,
+            dt,
+            w_ff=qd_ref if improved else None,
+            scale=scale[:, 0:4, 0],
+            update=kin_on,
+            track=track,
+            target=s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3],
+        )
+        tau_dyn = self._sliding.step(
+            q,
+            qd,
+            q_ref,
+            qd_ref,
+            qdd_ref,
+            dt,
+            scale=scale[:, 4:9, 0],
+            update=dyn_on,
+            foot_force=force if improved else None,
+        )
+        tau_law = (1.0 - w)[:, None] * np.where(kin_on[:, None], tau_kin, 0.0) + w[
+            :, None
+        ] * np.where(dyn_on[:, None], tau_dyn, 0.0)
+        offset = s[:, kernel.S_OFFSET : kernel.S_OFFSET + 3]
+        if improved:
+            takeover = (kin_new | dyn_new) & had_prev
+            offset[takeover] = (
+                s[takeover, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] - tau_law[takeover]
+            )
+        out = np.clip(tau_law + offset + command, -self.torque_limit, self.torque_limit)
+        offset *= math.exp(-dt / self.blend_time)
+        switched = had_prev & ((w > 0.5) != (w_prev > 0.5))
+        s[:, kernel.S_SWITCHES] += switched
+        s[:, kernel.S_BLEND] = w
+        s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] = out
+        self._sync_state_from_laws()
+        tau[:] = out
+
+    def _sync_laws_from_state(self) -> None:
+        s = self.state
+        self._kinematic.position_integral = s[:, kernel.S_KIN_POS : kernel.S_KIN_POS + 3].copy()
+        self._kinematic.speed_integral = s[:, kernel.S_KIN_SPEED : kernel.S_KIN_SPEED + 3].copy()
+        self._sliding.error_integral = s[:, kernel.S_SMC_INT : kernel.S_SMC_INT + 3].copy()
+        self._sliding.s_prev = s[:, kernel.S_S_PREV : kernel.S_S_PREV + 3].copy()
+        self._sliding.s_dot = s[:, kernel.S_S_DOT : kernel.S_S_DOT + 3].copy()
+        self._sliding.primed = s[:, kernel.S_PRIMED] > 0.5
+
+    def _sync_state_from_laws(self) -> None:
+        s = self.state
+        s[:, kernel.S_KIN_POS : kernel.S_KIN_POS + 3] = self._kinematic.position_integral
+        s[:, kernel.S_KIN_SPEED : kernel.S_KIN_SPEED + 3] = self._kinematic.speed_integral
+        s[:, kernel.S_SMC_INT : kernel.S_SMC_INT + 3] = self._sliding.error_integral
+        s[:, kernel.S_S_PREV : kernel.S_S_PREV + 3] = self._sliding.s_prev
+        s[:, kernel.S_S_DOT : kernel.S_S_DOT + 3] = self._sliding.s_dot
+        s[:, kernel.S_PRIMED] = self._sliding.primed

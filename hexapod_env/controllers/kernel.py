@@ -1,0 +1,632 @@
+"""The compiled hot path: one control tick of the hybrid controller, and the physics loop.
+
+Numba versions of exactly what :class:`hexapod_env.controllers.hybrid.HybridController`'s numpy
+reference computes (tests compare them), written as scalar loops so one tick of one leg costs
+well under a microsecond instead of the ~30 us per call of numpy on 3-vectors. Layout:
+
+* ``config``: float64 vector of constants (leg parameters, limits, profiles, flags), built by
+  :func:`make_config`; column indices ``C_*``.
+* ``gains``: (n_legs, 9, 3) effective gains in ``GAIN_NAMES`` order.
+* ``state``: (n_legs, STATE_SIZE) controller state; columns ``S_*``.
+* ``ref``: (n_legs, REF_SIZE) reference of this tick; columns ``R_*``.
+
+:func:`simulate` runs ``n_ticks`` physics steps with the controller in the loop, calling
+MuJoCo's ``mj_step`` through its C symbol (passed in as a ctypes function, so the compiled code
+caches), and stops early on divergence. It is what the envs call once per agent step.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from hexapod_env.robot import GRAVITY
+
+__all__ = ["controller_tick", "make_config", "mj_step_function", "reset_state", "simulate"]
+
+# --- state columns ------------------------------------------------------------------------------
+S_KIN_POS = 0  # 3: kinematic law, integral of the IK error (rad s)
+S_KIN_SPEED = 3  # 3: kinematic law, integral of the speed error (rad)
+S_SMC_INT = 6  # 3: sliding-mode law, integral of e (rad s)
+S_S_PREV = 9  # 3: last sliding surface s
+S_S_DOT = 12  # 3: filtered s'
+S_PRIMED = 15  # 1: s_prev valid
+S_EVIDENCE = 16  # 1: Table 4 decision (Law: 0 kinematic/C, 1 dynamic/D)
+S_TIMER = 17  # 1: contradiction timer (s)
+S_OFFSET = 18  # 3: bumpless-transfer offset torque (improved)
+S_TAU_PREV = 21  # 3: torque applied at the last tick
+S_BLEND = 24  # 1: dynamic-law weight applied at the last tick (NaN: none yet / torque mode)
+S_SWITCHES = 25  # 1: number of switches of the applied law
+S_MASSES = 26  # 4: fused (D, C, D u C, D n C) of the last tick
+S_LAW = 30  # 1: law selected by the decision (after Extenics and the homing override)
+S_SINCE = 31  # 1: time since the selected law last changed (s)
+STATE_SIZE = 32
+
+# --- reference columns --------------------------------------------------------------------------
+R_POS = 0  # 3: foot reference, paper frame (m)
+R_Q = 3  # 3: joint reference (rad)
+R_QD = 6  # 3
+R_QDD = 9  # 3
+R_PHASE = 12  # 1: Phase (0 homing, 1 swing, 2 support)
+REF_SIZE = 13
+
+# --- config columns -----------------------------------------------------------------------------
+C_L1, C_L2, C_L3, C_R1, C_R2, C_R3, C_M1, C_M2, C_M3, C_W, C_H, C_G = range(12)
+C_TAU_LIMIT = 12  # 3
+C_DT = 15
+C_SPEED_LIMIT = 16
+C_SDOT_FILTER = 17
+C_DELAY = 18
+C_BLEND_TIME = 19
+C_IMPROVED = 20
+C_RULE = 21  # 0 dsm_classic, 1 pcr5, 2 dempster
+C_LAW_SUPPORT = 22
+C_LAW_SWING = 23
+C_FORCE = 24  # 6: threshold, band, contact_above, p_D, p_C, p_U
+C_PROX = 30  # 6
+C_MIN_DWELL = 36  # s: the selected law is held at least this long (improved; 0 = off)
+CONFIG_SIZE = 37
+
+MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
+# gains rows (GAIN_NAMES order)
+G_POS_KP, G_POS_KI, G_SPEED_KP, G_SPEED_KI, G_LAMBDA1, G_LAMBDA2, G_KV, G_KSW, G_PHI = range(9)
+
+_TIME_TOLERANCE = 1e-12  # decision timer margin, as in hexapod_env.decision.neutrosophic
+_FUZZY_MIN = 50.0
+_S_UNIVERSE = 3.0
+_S_DOT_UNIVERSE = 20.0
+_SUM_TOL = 1e-12  # Dempster: total-conflict tolerance
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+def make_config(
+    *,
+    params,
+    torque_limit,
+    dt,
+    speed_limit,
+    sdot_filter,
+    contradiction_delay,
+    blend_time,
+    improved,
+    rule,
+    law_map,
+    force_profile,
+    proximity_profile,
+    min_dwell=0.0,
+) -> np.ndarray:
+    """Pack the controller's constants into the ``config`` vector of the kernel."""
+    c = np.zeros(CONFIG_SIZE)
+    c[C_L1 : C_G + 1] = [
+        params.l1,
+        params.l2,
+        params.l3,
+        params.r1,
+        params.r2,
+        params.r3,
+        params.m1,
+        params.m2,
+        params.m3,
+        params.width,
+        params.height,
+        GRAVITY,
+    ]
+    c[C_TAU_LIMIT : C_TAU_LIMIT + 3] = torque_limit
+    c[C_DT] = dt
+    c[C_SPEED_LIMIT] = speed_limit
+    c[C_SDOT_FILTER] = sdot_filter
+    c[C_DELAY] = contradiction_delay
+    c[C_BLEND_TIME] = blend_time
+    c[C_IMPROVED] = float(improved)
+    c[C_RULE] = rule
+    c[C_LAW_SUPPORT], c[C_LAW_SWING] = int(law_map[0]), int(law_map[1])
+    c[C_MIN_DWELL] = min_dwell
+    for col, prof in ((C_FORCE, force_profile), (C_PROX, proximity_profile)):
+        c[col : col + 6] = [prof.threshold, prof.band, float(prof.contact_above), *prof.masses]
+    return c
+
+
+def reset_state(state: np.ndarray) -> None:
+    """Initial controller state: zero integrators, kinematic decision, no previous torque."""
+    state[:] = 0.0
+    state[:, S_BLEND] = np.nan
+
+
+# --- leg math (scalar forms of hexapod_env.kinematics / dynamics) -------------------------------
+@_jit
+def _fk_jacobian(cfg, q, p, jac):
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    c1, s1 = math.cos(q[0]), math.sin(q[0])
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    c23, s23 = math.cos(q[1] + q[2]), math.sin(q[1] + q[2])
+    rho = l2 * s2 + l3 * s23
+    d2 = l2 * c2 + l3 * c23
+    p[0] = c1 * rho
+    p[1] = s1 * rho
+    p[2] = l1 + l2 * c2 + l3 * c23
+    jac[0, 0] = -s1 * rho
+    jac[0, 1] = c1 * d2
+    jac[0, 2] = c1 * l3 * c23
+    jac[1, 0] = c1 * rho
+    jac[1, 1] = s1 * d2
+    jac[1, 2] = s1 * l3 * c23
+    jac[2, 0] = 0.0
+    jac[2, 1] = -rho
+    jac[2, 2] = -l3 * s23
+
+
+@_jit
+def _model_terms(cfg, q, qd, qr_dot, qr_ddot, out):
+    """out = H(q) qr_ddot + C(q, qd) qr_dot + G(q)  (the paper's f_hat, Eq. 32)."""
+    l2, r2, r3 = cfg[C_L2], cfg[C_R2], cfg[C_R3]
+    m1, m2, m3 = cfg[C_M1], cfg[C_M2], cfg[C_M3]
+    w, h, g = cfg[C_W], cfg[C_H], cfg[C_G]
+    l3 = cfg[C_L3]
+    # bar moments: axial, hinge, out-of-plane
+    iax1 = m1 * (w * w + h * h) / 12.0
+    iax2 = m2 * (w * w + h * h) / 12.0
+    ih2 = m2 * (l2 * l2 + w * w) / 12.0
+    io2 = m2 * (l2 * l2 + h * h) / 12.0
+    iax3 = m3 * (w * w + h * h) / 12.0
+    ih3 = m3 * (l3 * l3 + w * w) / 12.0
+    io3 = m3 * (l3 * l3 + h * h) / 12.0
+    s2, c2 = math.sin(q[1]), math.cos(q[1])
+    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    s3, c3 = math.sin(q[2]), math.cos(q[2])
+    rho3 = l2 * s2 + r3 * s23
+    h11 = (
+        iax1
+        + m2 * r2 * r2 * s2 * s2
+        + m3 * rho3 * rho3
+        + io2 * s2 * s2
+        + iax2 * c2 * c2
+        + io3 * s23 * s23
+        + iax3 * c23 * c23
+    )
+    h22 = m2 * r2 * r2 + ih2 + m3 * (l2 * l2 + r3 * r3 + 2.0 * l2 * r3 * c3) + ih3
+    h23 = m3 * (r3 * r3 + l2 * r3 * c3) + ih3
+    h33 = m3 * r3 * r3 + ih3
+    a2 = (
+        2.0 * (m2 * r2 * r2 + io2 - iax2) * s2 * c2
+        + 2.0 * m3 * rho3 * (l2 * c2 + r3 * c23)
+        + 2.0 * (io3 - iax3) * s23 * c23
+    )
+    a3 = 2.0 * m3 * r3 * rho3 * c23 + 2.0 * (io3 - iax3) * s23 * c23
+    b = m3 * l2 * r3 * s3
+    w1, w2, w3 = qd[0], qd[1], qd[2]
+    c11, c12, c13 = 0.5 * (a2 * w2 + a3 * w3), 0.5 * a2 * w1, 0.5 * a3 * w1
+    c21, c22, c23m = -0.5 * a2 * w1, -b * w3, -b * (w2 + w3)
+    c31, c32 = -0.5 * a3 * w1, b * w2
+    out[0] = h11 * qr_ddot[0] + (c11 * qr_dot[0] + c12 * qr_dot[1] + c13 * qr_dot[2])
+    out[1] = (
+        h22 * qr_ddot[1]
+        + h23 * qr_ddot[2]
+        + (c21 * qr_dot[0] + c22 * qr_dot[1] + c23m * qr_dot[2])
+        + g * (m2 * r2 * s2 + m3 * rho3)
+    )
+    out[2] = (
+        h23 * qr_ddot[1]
+        + h33 * qr_ddot[2]
+        + (c31 * qr_dot[0] + c32 * qr_dot[1])
+        + g * m3 * r3 * s23
+    )
+
+
+# --- decision (scalar forms of hexapod_env.decision) --------------------------------------------
+@_jit
+def _belief(cfg, col, x, m):
+    """sensor_belief: masses (D, C, D u C) of reading x for the profile at config[col:col+6]."""
+    if math.isnan(x):
+        m[0], m[1], m[2] = 0.0, 0.0, 1.0
+        return
+    threshold, band, above = cfg[col], cfg[col + 1], cfg[col + 2]
+    p_d, p_c, p_u = cfg[col + 3], cfg[col + 4], cfg[col + 5]
+    t = 0.5 + (x - threshold) / (2.0 * band)
+    t = min(max(t, 0.0), 1.0)
+    u = t if above > 0.5 else 1.0 - t
+    base_d = u * p_d + (1.0 - u) * p_c
+    base_c = u * p_c + (1.0 - u) * p_d
+    ind = 1.0 - abs(2.0 * u - 1.0)
+    m[0] = (1.0 - ind) * base_d
+    m[1] = (1.0 - ind) * base_c
+    m[2] = p_u + ind * (base_d + base_c)
+
+
+@_jit
+def _combine(rule, m1, m2, out):
+    """combine(m1, m2, rule) -> out = (D, C, D u C, D n C)."""
+    d1, c1, u1 = m1[0], m1[1], m1[2]
+    d2, c2, u2 = m2[0], m2[1], m2[2]
+    dyn = d1 * d2 + d1 * u2 + u1 * d2
+    kin = c1 * c2 + c1 * u2 + u1 * c2
+    unc = u1 * u2
+    con = d1 * c2 + c1 * d2
+    if rule == 0:
+        out[0], out[1], out[2], out[3] = dyn, kin, unc, con
+    elif rule == 1:
+        if d1 + c2 > 0.0:
+            dyn += d1 * d1 * c2 / (d1 + c2)
+            kin += c2 * c2 * d1 / (d1 + c2)
+        if c1 + d2 > 0.0:
+            kin += c1 * c1 * d2 / (c1 + d2)
+            dyn += d2 * d2 * c1 / (c1 + d2)
+        out[0], out[1], out[2], out[3] = dyn, kin, unc, 0.0
+    else:
+        norm = 1.0 - con
+        if abs(norm) <= _SUM_TOL:  # total conflict: no evidence either way
+            out[0], out[1], out[2], out[3] = 0.0, 0.0, 1.0, 0.0
+        else:
+            out[0], out[1], out[2], out[3] = dyn / norm, kin / norm, unc / norm, 0.0
+
+
+@_jit
+def _decide(cfg, fused, current, timer, stable):
+    """Table 4 decision: returns (law, timer)."""
+    if stable:
+        return 0, 0.0
+    largest = max(max(fused[0], fused[1]), max(fused[2], fused[3]))
+    winners = 0
+    winner = -1
+    for k in range(4):
+        if fused[k] == largest:
+            winners += 1
+            winner = k
+    if winners != 1:
+        return current, 0.0
+    if winner == 0:
+        return 1, 0.0
+    if winner == 1:
+        return 0, 0.0
+    if winner == 2:
+        return current, 0.0
+    timer += cfg[C_DT]
+    if timer >= cfg[C_DELAY] - _TIME_TOLERANCE:
+        return 1, timer
+    return current, timer
+
+
+# --- the two laws -------------------------------------------------------------------------------
+@_jit
+def _kinematic_law(cfg, gains, st, q, qd, ref, update, improved, track, tau):
+    """KinematicLaw.step for one leg (state columns S_KIN_*); ``track``: back-calculate the
+    speed integrator so the output equals the last applied torque (bumpless takeover)."""
+    p = np.empty(3)
+    jac = np.empty((3, 3))
+    _fk_jacobian(cfg, q, p, jac)
+    de0 = ref[R_POS] - p[0]
+    de1 = ref[R_POS + 1] - p[1]
+    de2 = ref[R_POS + 2] - p[2]
+    jt = np.empty(3)
+    for i in range(3):
+        jt[i] = jac[0, i] * de0 + jac[1, i] * de1 + jac[2, i] * de2
+    jjt0 = jac[0, 0] * jt[0] + jac[0, 1] * jt[1] + jac[0, 2] * jt[2]
+    jjt1 = jac[1, 0] * jt[0] + jac[1, 1] * jt[1] + jac[1, 2] * jt[2]
+    jjt2 = jac[2, 0] * jt[0] + jac[2, 1] * jt[1] + jac[2, 2] * jt[2]
+    num = de0 * jjt0 + de1 * jjt1 + de2 * jjt2
+    den = jjt0 * jjt0 + jjt1 * jjt1 + jjt2 * jjt2
+    alpha = num / den if den > 1e-300 else 0.0
+    dt = cfg[C_DT]
+    limit = cfg[C_SPEED_LIMIT]
+    for i in range(3):
+        dq = alpha * jt[i]
+        w_raw = gains[G_POS_KP, i] * dq + gains[G_POS_KI, i] * st[S_KIN_POS + i]
+        if improved:
+            w_raw += ref[R_QD + i]
+        w_ref = min(max(w_raw, -limit), limit)
+        pos_ok = (w_raw == w_ref) or (np.sign(dq) != np.sign(w_raw))
+        e_w = w_ref - qd[i]
+        if track:
+            st[S_KIN_SPEED + i] = (st[S_TAU_PREV + i] - gains[G_SPEED_KP, i] * e_w) / gains[
+                G_SPEED_KI, i
+            ]
+        t_raw = gains[G_SPEED_KP, i] * e_w + gains[G_SPEED_KI, i] * st[S_KIN_SPEED + i]
+        lim = cfg[C_TAU_LIMIT + i]
+        t = min(max(t_raw, -lim), lim)
+        speed_ok = (t_raw == t) or (np.sign(e_w) != np.sign(t_raw))
+        if update:
+            if pos_ok:
+                st[S_KIN_POS + i] += dq * dt
+            if speed_ok:
+                st[S_KIN_SPEED + i] += e_w * dt
+        tau[i] = t
+
+
+@_jit
+def _sliding_mode_law(cfg, gains, st, q, qd, ref, update, foot_force, tau):
+    """SlidingModeLaw.step for one leg (state columns S_SMC_INT, S_S_PREV, S_S_DOT, S_PRIMED);
+    ``foot_force`` (N, 0 for none) adds the feed-forward J^T (0, 0, F)."""
+    dt = cfg[C_DT]
+    e = np.empty(3)
+    e_dot = np.empty(3)
+    s = np.empty(3)
+    qr_dot = np.empty(3)
+    qr_ddot = np.empty(3)
+    for i in range(3):
+        lam1, lam2 = gains[G_LAMBDA1, i], gains[G_LAMBDA2, i]
+        e[i] = ref[R_Q + i] - q[i]
+        e_dot[i] = ref[R_QD + i] - qd[i]
+        s[i] = e_dot[i] + lam1 * e[i] + lam2 * st[S_SMC_INT + i]
+        qr_dot[i] = ref[R_QD + i] + lam1 * e[i] + lam2 * st[S_SMC_INT + i]
+        qr_ddot[i] = ref[R_QDD + i] + lam1 * e_dot[i] + lam2 * e[i]
+    f_hat = np.empty(3)
+    _model_terms(cfg, q, qd, qr_dot, qr_ddot, f_hat)
+    if foot_force != 0.0:
+        l2, l3 = cfg[C_L2], cfg[C_L3]
+        s23 = math.sin(q[1] + q[2])
+        rho = l2 * math.sin(q[1]) + l3 * s23
+        f_hat[1] += -rho * foot_force
+        f_hat[2] += -l3 * s23 * foot_force
+    primed = st[S_PRIMED] > 0.5
+    alpha = dt / (cfg[C_SDOT_FILTER] + dt)
+    for i in range(3):
+        if primed:
+            raw_rate = (s[i] - st[S_S_PREV + i]) / dt
+            s_dot = st[S_S_DOT + i] + alpha * (raw_rate - st[S_S_DOT + i])
+        else:
+            s_dot = 0.0
+        sc = min(max(s[i], -_S_UNIVERSE), _S_UNIVERSE)
+        sdc = min(max(s_dot, -_S_DOT_UNIVERSE), _S_DOT_UNIVERSE)
+        k_fuzzy = (2.0 * (sdc / 10.0 - sc) ** 2 + _FUZZY_MIN) / _FUZZY_MIN
+        sat = min(max(s[i] / gains[G_PHI, i], -1.0), 1.0)
+        t_raw = f_hat[i] + gains[G_KV, i] * s[i] + gains[G_KSW, i] * k_fuzzy * sat
+        lim = cfg[C_TAU_LIMIT + i]
+        t = min(max(t_raw, -lim), lim)
+        integrate = (t_raw == t) or (np.sign(e[i]) != np.sign(t_raw))
+        if update:
+            if integrate:
+                st[S_SMC_INT + i] += e[i] * dt
+            st[S_S_PREV + i] = s[i]
+            st[S_S_DOT + i] = s_dot
+        tau[i] = t
+    if update:
+        st[S_PRIMED] = 1.0
+
+
+# --- one tick -----------------------------------------------------------------------------------
+@_jit
+def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau):
+    m1 = np.empty(3)
+    m2 = np.empty(3)
+    fused = np.empty(4)
+    _belief(cfg, C_FORCE, force, m1)
+    _belief(cfg, C_PROX, gap, m2)
+    _combine(int(cfg[C_RULE]), m1, m2, fused)
+    homing = ref[R_PHASE] == 0.0
+    evidence, timer = _decide(cfg, fused, int(st[S_EVIDENCE]), st[S_TIMER], homing)
+    st[S_EVIDENCE] = evidence
+    st[S_TIMER] = timer
+    for k in range(4):
+        st[S_MASSES + k] = fused[k]
+    if homing:
+        law = 0.0
+    elif evidence == 1:
+        law = cfg[C_LAW_SUPPORT]
+    else:
+        law = cfg[C_LAW_SWING]
+    st[S_SINCE] += cfg[C_DT]
+    if law != st[S_LAW] and (homing or st[S_SINCE] >= cfg[C_MIN_DWELL] - _TIME_TOLERANCE):
+        st[S_LAW] = law
+        st[S_SINCE] = 0.0
+    if mode == MODE_TORQUE:
+        for i in range(3):
+            lim = cfg[C_TAU_LIMIT + i]
+            tau[i] = min(max(command[i], -lim), lim)
+            st[S_TAU_PREV + i] = tau[i]
+        st[S_BLEND] = np.nan
+        return
+    w = blend if mode == MODE_BLEND else (1.0 if st[S_LAW] == 1.0 else 0.0)
+    w_prev = st[S_BLEND]
+    had_prev = not math.isnan(w_prev)
+    kin_on = w < 1.0
+    dyn_on = w > 0.0
+    kin_new = kin_on and not (had_prev and w_prev < 1.0)
+    dyn_new = dyn_on and not (had_prev and w_prev > 0.0)
+    improved = cfg[C_IMPROVED] > 0.5
+    if not improved:
+        if kin_new:
+            for i in range(6):
+                st[S_KIN_POS + i] = 0.0
+        if dyn_new:
+            for i in range(10):  # S_SMC_INT .. S_PRIMED
+                st[S_SMC_INT + i] = 0.0
+    tau_kin = np.zeros(3)
+    tau_dyn = np.zeros(3)
+    if kin_on:
+        track = improved and kin_new and had_prev and w == 0.0
+        _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin)
+    if dyn_on:
+        _sliding_mode_law(cfg, gains, st, q, qd, ref, True, force if improved else 0.0, tau_dyn)
+    takeover = improved and had_prev and (kin_new or dyn_new)
+    decay = math.exp(-cfg[C_DT] / cfg[C_BLEND_TIME])
+    for i in range(3):
+        t_law = (1.0 - w) * tau_kin[i] + w * tau_dyn[i]
+        if takeover:
+            st[S_OFFSET + i] = st[S_TAU_PREV + i] - t_law
+        lim = cfg[C_TAU_LIMIT + i]
+        t = min(max(t_law + st[S_OFFSET + i] + command[i], -lim), lim)
+        st[S_OFFSET + i] *= decay
+        st[S_TAU_PREV + i] = t
+        tau[i] = t
+    if had_prev and ((w > 0.5) != (w_prev > 0.5)):
+        st[S_SWITCHES] += 1.0
+    st[S_BLEND] = w
+
+
+@_jit
+def controller_tick(cfg, gains, state, q, qd, force, gap, ref, mode, blend, command, tau):
+    """One tick for every leg: arrays (n_legs, ...) as in HybridController.tick."""
+    for leg in range(state.shape[0]):
+        _leg_tick(
+            cfg,
+            gains[leg],
+            state[leg],
+            q[leg],
+            qd[leg],
+            force[leg],
+            gap[leg],
+            ref[leg],
+            mode,
+            blend[leg],
+            command[leg],
+            tau[leg],
+        )
+
+
+# --- the physics loop ---------------------------------------------------------------------------
+def mj_step_function():
+    """MuJoCo's C ``mj_step(const mjModel*, mjData*)`` as a ctypes function, or None."""
+    import mujoco
+
+    folder = Path(mujoco.__file__).resolve().parent
+    for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
+        for path in sorted(folder.glob(pattern)):
+            try:
+                lib = ctypes.CDLL(os.fspath(path))
+            except OSError:
+                continue
+            fn = lib.mj_step
+            fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+            fn.restype = None
+            return fn
+    return None
+
+
+# sensor-model vector (hexapod_env.sensors models, packed by the simulation)
+K_PROX_AMPLITUDE, K_PROX_FREQUENCY, K_PROX_PHASE, K_PROX_NOISE = 0, 1, 2, 3
+K_PROX_MAX, K_FOOT_RADIUS, K_FORCE_NOISE, K_FORCE_MAX = 4, 5, 6, 7
+SENSOR_SIZE = 8
+# rail vector: enabled, rail qpos adr, rail dof adr, support actuator, carried mass, kp, kd,
+# carriage qpos adr, carriage dof adr, carriage actuator, carriage kp, carriage kd; the schedule
+# (n_ticks, 3) gives per tick the leg's load share, the carriage position and its speed
+RAIL_SIZE = 12
+# per-tick log columns (per leg)
+L_FOOT = 0  # 3: foot position from the measured joints, paper frame (m)
+L_TAU = 3  # 3: applied torque (N m)
+L_FORCE = 6  # measured foot force (N)
+L_GAP = 7  # measured foot-ground gap (m)
+L_LAW = 8  # law selected by the decision
+L_BLEND = 9  # dynamic-law weight applied
+L_MASSES = 10  # 4: fused (D, C, D u C, D n C)
+L_POWER = 14  # mechanical power sum(tau * q') (W)
+LOG_SIZE = 15
+
+STATUS_OK, STATUS_NONFINITE, STATUS_WARNING = 0, 1, 2
+
+
+@_jit
+def simulate(
+    step_fn,
+    model_ptr,
+    data_ptr,
+    n_ticks,
+    tick0,
+    cfg,
+    gains,
+    state,
+    qpos,
+    qvel,
+    sensordata,
+    ctrl,
+    site_xmat,
+    warnings,
+    qpos_adr,
+    dof_adr,
+    act_adr,
+    force_adr,
+    range_adr,
+    prox_site,
+    sensor_cfg,
+    noise,
+    ref_table,
+    mode,
+    blend,
+    command,
+    rail,
+    rail_schedule,
+    log,
+):
+    """Run ``n_ticks`` physics steps with the controller in the loop; returns (ticks, status).
+
+    Per tick: read the joints and the foot sensors (MuJoCo computes sensordata inside mj_step,
+    from the state at the start of that step, so sensors lag the joints by one tick), apply the
+    sensor models with the pre-drawn standard-normal ``noise[k]``, run :func:`controller_tick`
+    on the reference row ``ref_table[tick0 + k]`` (the last row after its end), write the motor
+    commands (and, on a rail mount, the rest-of-robot support and carriage forces), call
+    ``mj_step``, log, and stop with a status if the state becomes non-finite or MuJoCo raises a
+    warning.
+    """
+    n_legs = state.shape[0]
+    q = np.empty((n_legs, 3))
+    qd = np.empty((n_legs, 3))
+    force = np.empty(n_legs)
+    gap = np.empty(n_legs)
+    tau = np.empty((n_legs, 3))
+    dt = cfg[C_DT]
+    last_row = ref_table.shape[0] - 1
+    for k in range(n_ticks):
+        row = min(tick0 + k, last_row)
+        t = (tick0 + k) * dt
+        for leg in range(n_legs):
+            for j in range(3):
+                q[leg, j] = qpos[qpos_adr[leg, j]]
+                qd[leg, j] = qvel[dof_adr[leg, j]]
+            f = sensordata[force_adr[leg]] + sensor_cfg[K_FORCE_NOISE] * noise[k, leg, 0]
+            force[leg] = min(max(f, -sensor_cfg[K_FORCE_MAX]), sensor_cfg[K_FORCE_MAX])
+            raw = sensordata[range_adr[leg]]
+            cos_down = -site_xmat[prox_site[leg], 8]
+            if raw >= 0.0 and cos_down > 0.0:
+                g = min(raw * cos_down - sensor_cfg[K_FOOT_RADIUS], sensor_cfg[K_PROX_MAX])
+            else:
+                g = sensor_cfg[K_PROX_MAX]
+            g += sensor_cfg[K_PROX_AMPLITUDE] * math.sin(
+                2.0 * math.pi * sensor_cfg[K_PROX_FREQUENCY] * t + sensor_cfg[K_PROX_PHASE]
+            )
+            gap[leg] = g + sensor_cfg[K_PROX_NOISE] * noise[k, leg, 1]
+        controller_tick(
+            cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau
+        )
+        for leg in range(n_legs):
+            power = 0.0
+            for j in range(3):
+                ctrl[act_adr[leg, j]] = tau[leg, j]
+                power += tau[leg, j] * qd[leg, j]
+            p = np.empty(3)
+            jac = np.empty((3, 3))
+            _fk_jacobian(cfg, q[leg], p, jac)
+            for j in range(3):
+                log[k, leg, L_FOOT + j] = p[j]
+                log[k, leg, L_TAU + j] = tau[leg, j]
+            log[k, leg, L_FORCE] = force[leg]
+            log[k, leg, L_GAP] = gap[leg]
+            log[k, leg, L_LAW] = state[leg, S_LAW]
+            log[k, leg, L_BLEND] = state[leg, S_BLEND]
+            for m in range(4):
+                log[k, leg, L_MASSES + m] = state[leg, S_MASSES + m]
+            log[k, leg, L_POWER] = power
+        if rail[0] > 0.5:
+            z = qpos[int(rail[1])]
+            zd = qvel[int(rail[2])]
+            share = 1.0 - rail_schedule[row, 0]
+            ctrl[int(rail[3])] = share * (rail[4] * cfg[C_G] - rail[5] * z - rail[6] * zd)
+            x = qpos[int(rail[7])]
+            xd = qvel[int(rail[8])]
+            ctrl[int(rail[9])] = rail[10] * (rail_schedule[row, 1] - x) + rail[11] * (
+                rail_schedule[row, 2] - xd
+            )
+        step_fn(model_ptr, data_ptr)
+        for i in range(qpos.shape[0]):
+            if not math.isfinite(qpos[i]):
+                return k + 1, STATUS_NONFINITE
+        for i in range(qvel.shape[0]):
+            if not math.isfinite(qvel[i]):
+                return k + 1, STATUS_NONFINITE
+        for i in range(warnings.shape[0]):
+            if warnings[i] > 0:
+                return k + 1, STATUS_WARNING
+    return n_ticks, STATUS_OK

@@ -1,0 +1,353 @@
+"""Legs in MuJoCo with the hybrid controller in the 1 kHz loop: what the envs and scripts step.
+
+:class:`LegSimulation` owns an ``MjData``, the controller, the per-tick reference table and the
+sensor models, and advances the physics by n ticks at a time with the controller deciding the
+torque every tick. Two backends give the same trajectories (tested): ``"numba"`` runs the whole
+loop compiled (:func:`hexapod_env.controllers.kernel.simulate`, calling MuJoCo's C ``mj_step``),
+``"python"`` runs it tick by tick in Python with the numpy reference controller.
+
+Sensors lag the joints by one tick: MuJoCo computes ``sensordata`` inside ``mj_step`` from the
+state at the start of that step, as a real sampled sensor would.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from hexapod_env.controllers import kernel
+from hexapod_env.controllers.hybrid import HybridController, JointReference
+from hexapod_env.kinematics import forward_kinematics, joint_space_reference
+from hexapod_env.readouts import LegReadout
+from hexapod_env.reference import FootReference, Phase
+from hexapod_env.robot import GRAVITY, LegParams
+from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
+
+__all__ = ["SIM_BACKENDS", "LegSimulation", "RailSupport", "load_share", "reference_table"]
+
+SIM_BACKENDS = ("numba", "python")
+_STATUS_TEXT = {
+    kernel.STATUS_OK: "ok",
+    kernel.STATUS_NONFINITE: "non-finite state",
+    kernel.STATUS_WARNING: "MuJoCo warning",
+}
+
+
+def reference_table(
+    references: list[FootReference], params: LegParams, dt: float, knee: int = 1
+) -> np.ndarray:
+    """Per-tick reference rows (n_ticks, n_legs, kernel.REF_SIZE) over the gait's duration:
+    foot position, joint reference q, q', q'' (analytic IK) and phase."""
+    n_ticks = round(max(r.duration for r in references) / dt) + 1
+    t = np.arange(n_ticks) * dt
+    table = np.empty((n_ticks, len(references), kernel.REF_SIZE))
+    for leg, ref in enumerate(references):
+        sample = ref.sample(t)
+        q, qd, qdd = joint_space_reference(
+            sample.position, sample.velocity, sample.acceleration, params, knee
+        )
+        table[:, leg, kernel.R_POS : kernel.R_POS + 3] = sample.position
+        table[:, leg, kernel.R_Q : kernel.R_Q + 3] = q
+        table[:, leg, kernel.R_QD : kernel.R_QD + 3] = qd
+        table[:, leg, kernel.R_QDD : kernel.R_QDD + 3] = qdd
+        table[:, leg, kernel.R_PHASE] = sample.phase
+    return table
+
+
+def load_share(phase: np.ndarray, dt: float, ramp_in: float, ramp_out: float) -> np.ndarray:
+    """Fraction of the platform's weight the leg carries, per tick, from the reference phase.
+
+    0 in homing and swing; in support it ramps up linearly over ``ramp_in`` s after touchdown
+    (the load transfer of the paper's touchdown dwell), stays 1, and ramps down over the last
+    ``ramp_out`` s before lift-off.
+    """
+    support = np.asarray(phase) == Phase.SUPPORT
+    n = len(support)
+    since = np.zeros(n)
+    until = np.zeros(n)
+    for k in range(n):
+        since[k] = since[k - 1] + dt if (k > 0 and support[k] and support[k - 1]) else 0.0
+    for k in range(n - 1, -1, -1):
+        if not support[k]:
+            continue
+        if k + 1 == n:
+            until[k] = math.inf  # support lasts to the end: no lift-off to prepare for
+        else:
+            until[k] = until[k + 1] + dt if support[k + 1] else dt
+    up = np.clip((since + dt) / ramp_in, 0.0, 1.0) if ramp_in > 0 else np.ones(n)
+    down = np.clip(until / ramp_out, 0.0, 1.0) if ramp_out > 0 else np.ones(n)
+    return np.where(support, up * down, 0.0)
+
+
+@dataclass(frozen=True)
+class RailSupport:
+    """How the rest of the robot holds and moves the platform on a rail mount.
+
+    Vertically, the rail actuator pushes ``(1 - share) (m g + kp (z0 - z) - kd z')``: when the
+    leg is off the ground (share 0) the other legs hold the platform at its home height z0 = 0
+    with a stiff spring-damper and its full weight; in support (share 1) they let go and the leg
+    alone carries ``carried_mass`` (payload + its own mass). ``share`` ramps over ``ramp_in`` s
+    after touchdown and ``ramp_out`` s before lift-off (:func:`load_share`). Horizontally, a stiff
+    servo (``carriage_kp``, ``carriage_kd``) drives the carriage along the body motion a planted
+    foot implies: the body moves forward at minus the foot reference's speed during support and
+    stands still otherwise, so the body walks over its stance foot and the foot need not slip.
+    """
+
+    carried_mass: float
+    kp: float = 20000.0  # N/m
+    kd: float = 1500.0  # N s/m
+    carriage_kp: float = 20000.0  # N/m
+    carriage_kd: float = 2000.0  # N s/m
+    ramp_in: float = 0.5  # s
+    ramp_out: float = 0.2  # s
+
+
+class LegSimulation:
+    """Legs of a compiled model driven by a :class:`HybridController` at every physics tick.
+
+    Args:
+        model: compiled model (``hexapod_env.assets.load_leg`` / ``load_hexapod``).
+        prefixes: leg name prefixes, one per controller leg (``[""]`` for the single leg).
+        controller: the controller, ``n_legs == len(prefixes)``.
+        params: leg parameters of the references' IK (the nominal ones).
+        proximity, force: sensor models.
+        rail: rest-of-robot support for a rail mount, or None.
+        backend: ``"numba"`` or ``"python"``.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        prefixes: list[str],
+        controller: HybridController,
+        params: LegParams = LegParams(),
+        proximity: ProximitySensorModel = ProximitySensorModel(),
+        force: ForceSensorModel = ForceSensorModel(),
+        rail: RailSupport | None = None,
+        backend: str = "numba",
+    ):
+        if backend not in SIM_BACKENDS:
+            raise ValueError(f"backend must be one of {SIM_BACKENDS}, got {backend!r}")
+        if controller.n_legs != len(prefixes):
+            raise ValueError("controller.n_legs must equal the number of leg prefixes")
+        if abs(model.opt.timestep - controller.dt) > 1e-12:
+            raise ValueError(
+                f"the controller ticks every {controller.dt} s but the model steps "
+                f"{model.opt.timestep} s: they must be equal (the controller runs every step)"
+            )
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.legs = [LegReadout(model, p) for p in prefixes]
+        self.controller = controller
+        self.params = params
+        self.proximity = proximity
+        self.force = force
+        self.rail = rail
+        self.n_legs = len(prefixes)
+        self.dt = model.opt.timestep
+        self._step_fn = kernel.mj_step_function() if backend == "numba" else None
+        self.backend = backend if (backend == "python" or self._step_fn is not None) else "python"
+        self._qpos_adr = np.array([leg.qpos_adr for leg in self.legs], dtype=np.int64)
+        self._dof_adr = np.array([leg.dof_adr for leg in self.legs], dtype=np.int64)
+        self._act_adr = np.array([leg.actuator_ids for leg in self.legs], dtype=np.int64)
+        self._force_adr = np.array([leg.force_adr for leg in self.legs], dtype=np.int64)
+        self._range_adr = np.array([leg.proximity_adr for leg in self.legs], dtype=np.int64)
+        self._prox_site = np.array([leg.proximity_site for leg in self.legs], dtype=np.int64)
+        self._sensor_cfg = np.array(
+            [
+                proximity.amplitude,
+                proximity.frequency,
+                proximity.phase,
+                proximity.noise_std,
+                proximity.max_range,
+                proximity.foot_radius,
+                force.noise_std,
+                force.max_force,
+            ]
+        )
+        self._rail_cfg = np.zeros(kernel.RAIL_SIZE)
+        if rail is not None:
+            joint = model.joint("rail")
+            self._rail_cfg[:] = [
+                1.0,
+                joint.qposadr[0],
+                joint.dofadr[0],
+                model.actuator("rail_support").id,
+                rail.carried_mass,
+                rail.kp,
+                rail.kd,
+                model.joint("carriage").qposadr[0],
+                model.joint("carriage").dofadr[0],
+                model.actuator("carriage_drive").id,
+                rail.carriage_kp,
+                rail.carriage_kd,
+            ]
+        self.table = np.zeros((1, self.n_legs, kernel.REF_SIZE))
+        self.rail_schedule = np.zeros((1, 3))
+        self.tick = 0
+
+    # --- episode ---------------------------------------------------------------------------------
+    def reset(self, qpos: np.ndarray, qvel: np.ndarray, references: list[FootReference]) -> None:
+        """Start an episode from (qpos, qvel) with one foot reference per leg."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos
+        self.data.qvel[:] = qvel
+        mujoco.mj_forward(self.model, self.data)
+        self.table = reference_table(references, self.params, self.dt)
+        phase = self.table[:, 0, kernel.R_PHASE]
+        self.rail_schedule = np.zeros((len(phase), 3))
+        if self.rail is not None:
+            self.rail_schedule[:, 0] = load_share(
+                phase, self.dt, self.rail.ramp_in, self.rail.ramp_out
+            )
+            foot_speed = references[0].sample(np.arange(len(phase)) * self.dt).velocity[:, 0]
+            body_speed = np.where(phase == Phase.SUPPORT, -foot_speed, 0.0)
+            body_x = np.concatenate([[0.0], np.cumsum(0.5 * (body_speed[1:] + body_speed[:-1]))])
+            self.rail_schedule[:, 1] = body_x * self.dt
+            self.rail_schedule[:, 2] = body_speed
+        self.controller.reset()
+        self.tick = 0
+
+    @property
+    def n_ticks(self) -> int:
+        """Ticks in the reference table (the gait's duration / dt + 1)."""
+        return self.table.shape[0]
+
+    @property
+    def time(self) -> float:
+        return self.tick * self.dt
+
+    def reference_row(self, tick: int | None = None) -> np.ndarray:
+        """Reference (n_legs, REF_SIZE) at ``tick`` (default: the current one)."""
+        tick = self.tick if tick is None else tick
+        return self.table[min(tick, self.n_ticks - 1)]
+
+    # --- stepping --------------------------------------------------------------------------------
+    def advance(
+        self,
+        n_ticks: int,
+        noise: np.ndarray,
+        mode: int = kernel.MODE_DECIDE,
+        blend: np.ndarray | None = None,
+        command: np.ndarray | None = None,
+        gain_scale: np.ndarray | None = None,
+    ) -> tuple[int, str, np.ndarray]:
+        """Run ``n_ticks`` ticks; returns (ticks run, status text, log (ticks, n_legs, LOG_SIZE)).
+
+        ``noise``: standard-normal samples (n_ticks, n_legs, 2) for (force, proximity). The
+        command arguments are held over the ticks (see :meth:`HybridController.tick`).
+        """
+        n = self.n_legs
+        blend = np.zeros(n) if blend is None else np.ascontiguousarray(blend, dtype=float)
+        command = np.zeros((n, 3)) if command is None else np.ascontiguousarray(command, float)
+        gains = self.controller.effective_gains(gain_scale)
+        log = np.zeros((n_ticks, n, kernel.LOG_SIZE))
+        if self.backend == "numba":
+            d = self.data
+            ticks, status = kernel.simulate(
+                self._step_fn,
+                self.model._address,
+                d._address,
+                n_ticks,
+                self.tick,
+                self.controller.config,
+                gains,
+                self.controller.state,
+                d.qpos,
+                d.qvel,
+                d.sensordata,
+                d.ctrl,
+                d.site_xmat,
+                d.warning.number,
+                self._qpos_adr,
+                self._dof_adr,
+                self._act_adr,
+                self._force_adr,
+                self._range_adr,
+                self._prox_site,
+                self._sensor_cfg,
+                noise,
+                self.table,
+                mode,
+                blend,
+                command,
+                self._rail_cfg,
+                self.rail_schedule,
+                log,
+            )
+        else:
+            ticks, status = self._advance_python(
+                n_ticks, noise, mode, blend, command, gain_scale, log
+            )
+        self.tick += ticks
+        return ticks, _STATUS_TEXT[status], log[:ticks]
+
+    def _advance_python(self, n_ticks, noise, mode, blend, command, gain_scale, log):
+        """The same loop as kernel.simulate, in Python with the controller's numpy backend."""
+        m, d = self.model, self.data
+        ctl = self.controller
+        for k in range(n_ticks):
+            row = self.reference_row(self.tick + k)
+            t = (self.tick + k) * self.dt
+            q = np.array([leg.joint_angles(d) for leg in self.legs])
+            qd = np.array([leg.joint_velocities(d) for leg in self.legs])
+            force = np.array(
+                [
+                    self.force.measure(leg.foot_force(d), noise[k, i, 0])
+                    for i, leg in enumerate(self.legs)
+                ]
+            )
+            gap = np.array(
+                [
+                    self.proximity.measure(
+                        leg.proximity_range(d), leg.proximity_cos_down(d), t, noise[k, i, 1]
+                    )
+                    for i, leg in enumerate(self.legs)
+                ]
+            )
+            ref = JointReference(
+                position=row[:, kernel.R_POS : kernel.R_POS + 3],
+                q=row[:, kernel.R_Q : kernel.R_Q + 3],
+                qd=row[:, kernel.R_QD : kernel.R_QD + 3],
+                qdd=row[:, kernel.R_QDD : kernel.R_QDD + 3],
+                phase=row[:, kernel.R_PHASE],
+            )
+            kwargs = {"gain_scale": gain_scale}
+            if mode == kernel.MODE_TORQUE:
+                kwargs["torque"] = command
+            else:
+                kwargs["residual"] = command
+                if mode == kernel.MODE_BLEND:
+                    kwargs["blend"] = blend
+            tau = ctl.tick(q, qd, force, gap, ref, **kwargs)
+            for i, leg in enumerate(self.legs):
+                d.ctrl[leg.actuator_ids] = tau[i]
+            log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3] = forward_kinematics(q, self.params)
+            log[k, :, kernel.L_TAU : kernel.L_TAU + 3] = tau
+            log[k, :, kernel.L_FORCE] = force
+            log[k, :, kernel.L_GAP] = gap
+            log[k, :, kernel.L_LAW] = ctl.state[:, kernel.S_LAW]
+            log[k, :, kernel.L_BLEND] = ctl.state[:, kernel.S_BLEND]
+            log[k, :, kernel.L_MASSES : kernel.L_MASSES + 4] = ctl.state[
+                :, kernel.S_MASSES : kernel.S_MASSES + 4
+            ]
+            log[k, :, kernel.L_POWER] = np.sum(tau * qd, axis=1)
+            if self.rail is not None:
+                rail = self._rail_cfg
+                z, zd = d.qpos[int(rail[1])], d.qvel[int(rail[2])]
+                row_k = min(self.tick + k, len(self.rail_schedule) - 1)
+                share = 1.0 - self.rail_schedule[row_k, 0]
+                d.ctrl[int(rail[3])] = share * (rail[4] * GRAVITY - rail[5] * z - rail[6] * zd)
+                x, xd = d.qpos[int(rail[7])], d.qvel[int(rail[8])]
+                d.ctrl[int(rail[9])] = rail[10] * (self.rail_schedule[row_k, 1] - x) + rail[11] * (
+                    self.rail_schedule[row_k, 2] - xd
+                )
+            mujoco.mj_step(m, d)
+            if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+                return k + 1, kernel.STATUS_NONFINITE
+            if np.any(d.warning.number > 0):
+                return k + 1, kernel.STATUS_WARNING
+        return n_ticks, kernel.STATUS_OK

@@ -1,0 +1,278 @@
+"""The control laws and the hybrid controller: behaviour, and the compiled path vs the reference."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from hexapod_env.assets import load_leg
+from hexapod_env.controllers import ControllerGains, HybridController, JointReference, kernel
+from hexapod_env.controllers.fuzzy import LEVELS, fuzzy_gain, table_5_level
+from hexapod_env.controllers.hybrid import extenics_law_map
+from hexapod_env.decision import extenics
+from hexapod_env.decision.dsmt import RULES
+from hexapod_env.decision.neutrosophic import Law
+from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
+from hexapod_env.readouts import LegReadout
+from hexapod_env.reference import Phase
+from hexapod_env.robot import LegParams
+
+HOME = np.array([0.0, -0.7074832118, 1.1902491351])
+CONTACT = (30.0, 0.0)  # (force N, gap m): clearly on the ground
+AIR = (0.0, 0.08)  # clearly in the air
+
+
+def _ref(n, p=(0.0, 0.0, 1.1), q=HOME, phase=Phase.SWING, qd=None, qdd=None):
+    return JointReference(
+        position=np.tile(np.asarray(p, float), (n, 1)),
+        q=np.tile(np.asarray(q, float), (n, 1)),
+        qd=np.zeros((n, 3)) if qd is None else np.tile(qd, (n, 1)),
+        qdd=np.zeros((n, 3)) if qdd is None else np.tile(qdd, (n, 1)),
+        phase=np.full(n, float(phase)),
+    )
+
+
+# --- the fuzzy gain ---------------------------------------------------------------------------
+def test_fuzzy_gain_is_eq_17_and_fig_9():
+    assert fuzzy_gain(0.0, 0.0) == 50.0
+    assert fuzzy_gain(0.0, 20.0) == pytest.approx(58.0)
+    assert fuzzy_gain(0.0, -20.0) == pytest.approx(58.0)
+    assert fuzzy_gain(1.0, 10.0) == 50.0  # on the line s = s'/10
+    assert fuzzy_gain(100.0, -100.0) == pytest.approx(100.0)  # clipped universe
+
+
+def test_fuzzy_gain_orders_like_table_5():
+    """Wherever Table 5 says one cell is bigger than another, the parabola agrees."""
+    s_points = [-2.5, -1.5, -0.5, 0.0, 0.5, 1.5, 2.5]
+    sd_points = [-15.0, -5.0, 0.0, 5.0, 15.0]
+    cells = [(s, sd) for s in s_points for sd in sd_points]
+    for a in cells:
+        for b in cells:
+            la, lb = LEVELS.index(table_5_level(*a)), LEVELS.index(table_5_level(*b))
+            if la < lb - 1:  # two grades apart: no overlap of the memberships
+                assert fuzzy_gain(*a) < fuzzy_gain(*b), (a, b)
+
+
+# --- the compiled path equals the reference ---------------------------------------------------
+def _random_inputs(rng, n, k):
+    q = HOME + rng.normal(scale=0.3, size=(n, 3))
+    qd = rng.normal(size=(n, 3))
+    force = rng.choice([0.0, 4.0, 5.0, 30.0], size=n) + rng.normal(scale=0.5, size=n)
+    gap = rng.choice([0.0, 0.01, 0.05], size=n) + rng.normal(scale=0.003, size=n)
+    ref = JointReference(
+        position=np.array([0.0, 0.0, 1.1]) + rng.normal(scale=0.01, size=(n, 3)),
+        q=q + rng.normal(scale=0.02, size=(n, 3)),
+        qd=qd * 0.9,
+        qdd=rng.normal(size=(n, 3)),
+        phase=np.where(np.arange(n) + k < 10, Phase.HOMING, Phase.SUPPORT).astype(float),
+    )
+    return q, qd, force, gap, ref
+
+
+@pytest.mark.parametrize("variant", ["paper", "improved"])
+@pytest.mark.parametrize("rule", RULES)
+def test_compiled_tick_equals_the_numpy_reference(variant, rule, rng):
+    n = 3
+    fast = HybridController(variant=variant, rule=rule, n_legs=n, backend="numba")
+    slow = HybridController(variant=variant, rule=rule, n_legs=n, backend="numpy")
+    worst = 0.0
+    for k in range(300):
+        q, qd, force, gap, ref = _random_inputs(rng, n, k)
+        kwargs = {}
+        if k % 50 > 40:  # exercise the command paths too
+            kwargs = {"blend": rng.uniform(0, 1, n), "residual": rng.normal(size=(n, 3))}
+        elif k % 50 > 35:
+            kwargs = {"gain_scale": rng.uniform(0.5, 2.0, size=(n, 9))}
+        elif k % 50 > 32:
+            kwargs = {"torque": rng.normal(scale=50, size=(n, 3))}
+        a = fast.tick(q, qd, force, gap, ref, **kwargs)
+        b = slow.tick(q, qd, force, gap, ref, **kwargs)
+        worst = max(worst, np.abs(a - b).max())
+        np.testing.assert_allclose(fast.state, slow.state, atol=1e-9, equal_nan=True)
+    assert worst < 1e-10
+    assert fast.diagnostics["switches"].sum() > 10  # the decisions really switched
+
+
+def test_batch_of_six_equals_six_single_legs(rng):
+    batch = HybridController(n_legs=6, variant="improved")
+    singles = [HybridController(variant="improved") for _ in range(6)]
+    for k in range(100):
+        q, qd, force, gap, ref = _random_inputs(rng, 6, k)
+        out = batch.tick(q, qd, force, gap, ref)
+        for i, c in enumerate(singles):
+            one = JointReference(
+                *(np.asarray(getattr(ref, f))[i : i + 1] for f in ref.__dataclass_fields__)
+            )
+            np.testing.assert_array_equal(
+                c.tick(q[i : i + 1], qd[i : i + 1], force[i : i + 1], gap[i : i + 1], one)[0],
+                out[i],
+            )
+
+
+def test_reset_restores_the_initial_state(rng):
+    c = HybridController(variant="improved")
+    fresh = c.state.copy()
+    for k in range(20):
+        c.tick(*_random_inputs(rng, 1, k + 20))
+    assert not np.array_equal(c.state, fresh, equal_nan=True)
+    c.reset()
+    np.testing.assert_array_equal(c.state, fresh)
+
+
+# --- the decision inside the controller -------------------------------------------------------
+def test_homing_forces_kinematic_and_contact_selects_dynamic():
+    c = HybridController()
+    c.tick(HOME, np.zeros(3), [CONTACT[0]], [CONTACT[1]], _ref(1, phase=Phase.HOMING))
+    assert c.law[0] == Law.KINEMATIC  # stable state: homing
+    c.tick(HOME, np.zeros(3), [CONTACT[0]], [CONTACT[1]], _ref(1))
+    assert c.law[0] == Law.DYNAMIC
+    c.tick(HOME, np.zeros(3), [AIR[0]], [AIR[1]], _ref(1))
+    assert c.law[0] == Law.KINEMATIC
+    np.testing.assert_allclose(c.diagnostics["masses"][0].sum(), 1.0)
+
+
+def test_the_extenics_decision_maps_evidence_to_laws():
+    assert extenics_law_map() == (Law.DYNAMIC, Law.KINEMATIC)  # support -> R2, swing -> R1
+    # a rebuilt set where the dynamic law is measured better at everything wins the swing too
+    fast_dynamic = extenics.matter_elements_from_measurements(
+        {
+            "kinematic": {
+                "computation_time_us": 900,
+                "tracking_time_s": 1.5,
+                "tracking_error_mm": 40,
+                "payload_error_mm": 45,
+                "push_error_mm": 45,
+            },
+            "dynamic": {
+                "computation_time_us": 1.2,
+                "tracking_time_s": 0.06,
+                "tracking_error_mm": 0.2,
+                "payload_error_mm": 0.3,
+                "push_error_mm": 0.3,
+            },
+        }
+    )
+    decision = extenics.decide(candidates=(fast_dynamic["kinematic"], fast_dynamic["dynamic"]))
+    law_map = extenics_law_map(decision)
+    assert law_map == (Law.DYNAMIC, Law.DYNAMIC)
+    c = HybridController(law_map=law_map)
+    c.tick(HOME, np.zeros(3), [AIR[0]], [AIR[1]], _ref(1))
+    assert c.law[0] == Law.DYNAMIC  # swing evidence, but the dynamic law was chosen for swing
+
+
+# --- switching: hard (paper) vs bumpless (improved) -------------------------------------------
+def _torque_jump_at_switch(variant):
+    c = HybridController(variant=variant)
+    q = HOME + 0.02
+    taus = []
+    for k in range(400):  # 0.2 s in the air (kinematic), then contact (dynamic)
+        sensors = AIR if k < 200 else CONTACT
+        taus.append(c.tick(q, np.zeros(3), [sensors[0]], [sensors[1]], _ref(1))[0])
+    assert c.diagnostics["switches"][0] == 1
+    jumps = np.abs(np.diff(np.array(taus), axis=0)).max(axis=1)
+    return jumps[195:260].max()
+
+
+def test_improved_switch_is_bumpless_and_paper_switch_is_not():
+    paper_jump = _torque_jump_at_switch("paper")
+    improved_jump = _torque_jump_at_switch("improved")
+    assert paper_jump > 5.0  # N m in one tick: the hard switch
+    assert improved_jump < 0.5 and improved_jump < paper_jump / 10
+
+
+def test_improved_kinematic_takeover_inherits_the_applied_torque():
+    c = HybridController(variant="improved")
+    for _ in range(300):
+        tau_dyn = c.tick(HOME, np.zeros(3), [CONTACT[0]], [CONTACT[1]], _ref(1))
+    tau_kin = c.tick(HOME, np.zeros(3), [AIR[0]], [AIR[1]], _ref(1))
+    assert c.law[0] == Law.KINEMATIC
+    np.testing.assert_allclose(tau_kin, tau_dyn, atol=1e-9)
+
+
+# --- closed loop on the MuJoCo leg ------------------------------------------------------------
+def _free_leg(params=LegParams()):
+    model = load_leg(params)
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    return model, mujoco.MjData(model), LegReadout(model)
+
+
+@pytest.mark.parametrize("target", [(0.1, 0.0, 0.95), (-0.15, 0.05, 1.0), (0.2, -0.1, 0.9)])
+def test_kinematic_law_converges_on_reachable_targets(target):
+    model, data, leg = _free_leg()
+    data.qpos[:] = inverse_kinematics([0.0, 0.0, 1.0])
+    c = HybridController()
+    ref = _ref(1, p=target, q=inverse_kinematics(target))
+    errors = []
+    for _ in range(6000):
+        q, qd = leg.joint_angles(data), leg.joint_velocities(data)
+        data.ctrl[:] = c.tick(q, qd, [AIR[0]], [AIR[1]], ref, blend=[0.0])[0]
+        mujoco.mj_step(model, data)
+        errors.append(np.linalg.norm(forward_kinematics(leg.joint_angles(data)) - target))
+    # no model, gravity on: the integrators find the holding torque; J^T makes it slow
+    assert errors[2999] < 5e-3 and errors[-1] < 2e-4
+
+
+def _track_with_smc(plant_params, seconds=3.0):
+    """The dynamic law alone (blend 1) tracking a joint sine on a free leg; returns s and e."""
+    model, data, leg = _free_leg(plant_params)
+    c = HybridController()  # nominal parameters
+    dt = model.opt.timestep
+    q0 = HOME
+    data.qpos[:] = q0
+    amp, w = np.array([0.2, 0.15, 0.2]), 2.0
+    s_hist, e_hist = [], []
+    for k in range(int(seconds / dt)):
+        t = k * dt
+        q_ref = q0 + amp * np.sin(w * t)
+        qd_ref = amp * w * np.cos(w * t)
+        qdd_ref = -amp * w * w * np.sin(w * t)
+        q, qd = leg.joint_angles(data), leg.joint_velocities(data)
+        ref = _ref(1, q=q_ref, qd=qd_ref, qdd=qdd_ref)
+        data.ctrl[:] = c.tick(q, qd, [CONTACT[0]], [CONTACT[1]], ref, blend=[1.0])[0]
+        mujoco.mj_step(model, data)
+        s_hist.append(c.state[0, kernel.S_S_PREV : kernel.S_S_PREV + 3].copy())
+        e_hist.append(q_ref - q)
+    return np.array(s_hist), np.array(e_hist)
+
+
+def test_sliding_mode_reaches_the_surface_on_the_nominal_model():
+    s, e = _track_with_smc(LegParams())
+    phi = np.asarray(ControllerGains().sliding.phi)
+    after = s[500:]  # after 0.5 s
+    assert np.all(np.abs(after) < phi)  # inside the boundary layer, and stays there
+    assert np.abs(e[500:]).max() < 2e-3  # rad
+
+
+def test_sliding_mode_stays_robust_with_an_unknown_payload():
+    heavy = LegParams(m3=1.76 + 2.0)  # 2 kg the controller does not know about on the shank
+    s, e = _track_with_smc(heavy)
+    phi = np.asarray(ControllerGains().sliding.phi)
+    assert np.all(np.abs(s[1000:]) < phi)
+    assert np.abs(e[1000:]).max() < 1e-2  # rad
+
+
+# --- bad input --------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"variant": "fancy"}, "variant"),
+        ({"rule": "yager"}, "rule"),
+        ({"backend": "cuda"}, "backend"),
+        ({"n_legs": 0}, "n_legs"),
+        ({"dt": 0.0}, "dt"),
+    ],
+)
+def test_bad_controller_arguments_are_rejected(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        HybridController(**kwargs)
+
+
+def test_bad_tick_inputs_are_rejected():
+    c = HybridController()
+    with pytest.raises(ValueError, match="NaN"):
+        c.tick([np.nan, 0, 0], np.zeros(3), [0.0], [0.0], _ref(1))
+    with pytest.raises(ValueError, match="shape"):
+        c.tick(np.zeros(4), np.zeros(3), [0.0], [0.0], _ref(1))
+    with pytest.raises(ValueError, match="gain_scale"):
+        c.tick(HOME, np.zeros(3), [0.0], [0.0], _ref(1), gain_scale=np.zeros((1, 9)))

@@ -1,0 +1,95 @@
+"""The 1 kHz loop: compiled and Python backends agree, the rail mount carries its payload."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hexapod_env.assets import load_leg
+from hexapod_env.controllers import HybridController, kernel
+from hexapod_env.kinematics import inverse_kinematics
+from hexapod_env.reference import FootReference, GaitParams, Phase
+from hexapod_env.robot import GRAVITY, LegParams
+from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
+from hexapod_env.simulation import LegSimulation, RailSupport, load_share
+
+
+def _sim(backend, variant="paper", mount="fixed", payload=0.0, noise=True):
+    model = load_leg(mount=mount, payload_kg=payload)
+    controller = HybridController(
+        variant=variant, backend="numba" if backend == "numba" else "numpy"
+    )
+    sim = LegSimulation(
+        model,
+        [""],
+        controller,
+        proximity=ProximitySensorModel(noise_std=0.001 if noise else 0.0),
+        force=ForceSensorModel(noise_std=0.5 if noise else 0.0),
+        rail=RailSupport(payload + LegParams().total_mass) if mount == "rail" else None,
+        backend=backend,
+    )
+    ref = FootReference(GaitParams(shape="smooth" if variant == "improved" else "paper"))
+    q0 = inverse_kinematics(ref.start)
+    sim.reset(q0 if mount == "fixed" else np.r_[0.0, 0.0, q0], np.zeros(model.nv), [ref])
+    return sim
+
+
+@pytest.mark.parametrize(("variant", "mount"), [("paper", "fixed"), ("improved", "rail")])
+def test_compiled_and_python_loops_give_the_same_trajectory(variant, mount):
+    noise = np.random.default_rng(5).standard_normal((2500, 1, 2))
+    logs = []
+    for backend in ("numba", "python"):
+        sim = _sim(backend, variant, mount, payload=8.0 if mount == "rail" else 0.0)
+        ticks, status, log = sim.advance(2500, noise)  # homing and the first lift-off
+        assert (ticks, status) == (2500, "ok")
+        logs.append((log, sim.data.qpos.copy()))
+    np.testing.assert_allclose(logs[0][0], logs[1][0], atol=1e-9)
+    np.testing.assert_allclose(logs[0][1], logs[1][1], atol=1e-12)
+
+
+def test_advance_in_chunks_equals_one_advance():
+    noise = np.random.default_rng(1).standard_normal((1000, 1, 2))
+    one = _sim("numba")
+    _, _, log_one = one.advance(1000, noise)
+    chunks = _sim("numba")
+    parts = [chunks.advance(20, noise[k : k + 20])[2] for k in range(0, 1000, 20)]
+    np.testing.assert_array_equal(np.concatenate(parts), log_one)
+    np.testing.assert_array_equal(chunks.data.qpos, one.data.qpos)
+
+
+def test_divergence_stops_the_loop_with_a_status():
+    sim = _sim("numba", noise=False)
+    sim.data.qvel[:] = 1e300  # an exploding state
+    ticks, status, _ = sim.advance(50, np.zeros((50, 1, 2)))
+    assert ticks < 50 and status in ("non-finite state", "MuJoCo warning")
+
+
+def test_the_leg_carries_the_payload_in_support_on_the_rail():
+    payload = 10.0
+    sim = _sim("numba", "improved", "rail", payload, noise=False)
+    ticks, status, log = sim.advance(sim.n_ticks, np.zeros((sim.n_ticks, 1, 2)))
+    assert status == "ok"
+    phase = sim.table[:ticks, 0, kernel.R_PHASE]
+    share = sim.rail_schedule[:ticks, 0]
+    carried = (payload + LegParams().total_mass) * GRAVITY
+    full = (phase == Phase.SUPPORT) & (share == 1.0)
+    assert np.median(log[full, 0, kernel.L_FORCE]) == pytest.approx(carried, rel=0.05)
+    lifted = sim.table[:ticks, 0, kernel.R_POS + 2] < 1.1 - 0.02  # swing, 2 cm above the ground
+    assert np.all(log[lifted, 0, kernel.L_FORCE] == 0.0)
+    # the body walked forward by three strokes
+    assert sim.data.qpos[0] == pytest.approx(3 * GaitParams().step_length, abs=0.01)
+
+
+def test_load_share_ramps_in_and_out():
+    dt = 0.01
+    phase = np.array([Phase.SWING] * 5 + [Phase.SUPPORT] * 100 + [Phase.SWING] * 5)
+    share = load_share(phase, dt, ramp_in=0.5, ramp_out=0.2)
+    assert np.all(share[:5] == 0) and np.all(share[-5:] == 0)
+    assert share[5] == pytest.approx(0.02) and share[5 + 49] == pytest.approx(1.0)
+    assert share[104] == pytest.approx(0.05) and np.all(np.diff(share[5:55]) > 0)
+    assert np.all(np.diff(share[85:105]) < 0)
+
+
+def test_controller_and_model_rates_must_match():
+    with pytest.raises(ValueError, match="every step"):
+        LegSimulation(load_leg(), [""], HybridController(dt=0.002))
