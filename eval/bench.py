@@ -41,13 +41,14 @@ def _best_us(fn, number: int, repeat: int = 5) -> float:
 
 @numba.njit
 def _tick_loop(n_iter, cfg, gains, state, q, qd, force, gap, ref, blend, command, tau):
+    work = np.empty(kernel.WORK_SIZE)
     for k in range(n_iter):
         # alternate contact and air every 500 ticks so both laws and the switch logic run
         f = force[0] if (k // 500) % 2 == 0 else 0.0
         for leg in range(force.shape[0]):
             force[leg] = f
         kernel.controller_tick(
-            cfg, gains, state, q, qd, force, gap, ref, kernel.MODE_DECIDE, blend, command, tau
+            cfg, gains, state, q, qd, force, gap, ref, kernel.MODE_DECIDE, blend, command, tau, work
         )
 
 
@@ -117,14 +118,7 @@ def bench_physics(quick: bool = False) -> dict[str, float]:
             min(timeit.repeat(run, number=1, repeat=3)) / n * 1e6
         )
     for name, model in (("leg", load_leg()), ("hexapod", load_hexapod())):
-        data = mujoco.MjData(model)
-
-        def bare(model=model, data=data):
-            mujoco.mj_resetDataKeyframe(model, data, 0)
-            for _ in range(n):
-                mujoco.mj_step(model, data)
-
-        out[f"{name}_bare_mj_step_us"] = min(timeit.repeat(bare, number=1, repeat=3)) / n * 1e6
+        out[f"{name}_bare_mj_step_us"] = min(_bare_step_us(model, n) for _ in range(3))
     for variant in ("paper", "improved"):
         out[f"leg_loop_{variant}_ratio_to_bare_mj_step"] = (
             out[f"leg_loop_{variant}_us_per_tick"] / out["leg_bare_mj_step_us"]
@@ -132,7 +126,143 @@ def bench_physics(quick: bool = False) -> dict[str, float]:
     return out
 
 
-SECTIONS = {"controller": bench_controller, "physics": bench_physics}
+def _env_rate(env, steps: int) -> float:
+    """Env steps per second with zero actions (resetting at episode ends)."""
+    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(zero)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(zero)
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def _bare_step_us(model, n: int, hold: bool = True) -> float:
+    """A bare Python ``mujoco.mj_step`` loop on ``model``, microseconds per step. With ``hold``
+    the legs start at the home keyframe with their gravity torques applied, so the state (feet
+    on the ground, in contact) is the one the envs spend their time in."""
+    from hexapod_env.dynamics import gravity_vector
+    from hexapod_env.readouts import LegReadout
+
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0) if model.nkey else mujoco.mj_resetData(model, data)
+    if hold:
+        for prefix in _leg_prefixes(model):
+            leg = LegReadout(model, prefix)
+            data.ctrl[leg.actuator_ids] = gravity_vector(data.qpos[leg.qpos_adr])
+    start = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(model, data)
+    return (time.perf_counter() - start) / n * 1e6
+
+
+def _leg_prefixes(model) -> list[str]:
+    names = [model.joint(i).name for i in range(model.njnt)]
+    return [n[: -len("coxa")] for n in names if n.endswith("coxa")]
+
+
+def _vec_rate(env_id: str, n_envs: int, steps: int, kwargs: dict) -> float:
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    vec = SubprocVecEnv(
+        [lambda: gym.make(f"hexapod_env:{env_id}", **kwargs) for _ in range(n_envs)]
+    )
+    vec.reset()
+    zero = np.zeros((n_envs, *vec.action_space.shape), dtype=np.float32)
+    for _ in range(20):
+        vec.step(zero)
+    start = time.perf_counter()
+    for _ in range(steps):
+        vec.step(zero)
+    elapsed = time.perf_counter() - start
+    vec.close()
+    return steps * n_envs / elapsed
+
+
+def _episode_and_replay(env, steps: int) -> tuple[float, float]:
+    """(env seconds per tick, bare seconds per tick) over the same ``steps`` agent steps.
+
+    The env runs ``steps`` zero-action steps from a seeded reset, recording the motor commands
+    its controller applied at every tick; the bare loop then replays those commands with plain
+    ``mujoco.mj_step`` calls from the same initial state, so both integrate the same trajectory
+    (the same contacts), and the difference is the controller, the sensors and the env.
+    """
+    from hexapod_env.controllers import kernel
+
+    u = env.unwrapped
+    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    env.reset(seed=0)
+    qpos0, qvel0 = u.data.qpos.copy(), u.data.qvel.copy()
+    ctrl = []
+    start = time.perf_counter()
+    for _ in range(steps):
+        env.step(zero)
+        ctrl.append(
+            u._last_log[:, :, kernel.L_TAU : kernel.L_TAU + 3].reshape(len(u._last_log), -1)
+        )
+    env_time = time.perf_counter() - start
+    ticks = steps * u.frame_skip
+    ctrl = np.concatenate(ctrl)
+    act = np.concatenate([leg.actuator_ids for leg in u.sim.legs])
+    model, data = u.model, mujoco.MjData(u.model)
+    data.qpos[:], data.qvel[:] = qpos0, qvel0
+    mujoco.mj_forward(model, data)
+    full = np.zeros((len(ctrl), model.nu))
+    full[:, act] = ctrl
+    start = time.perf_counter()
+    for k in range(len(full)):
+        data.ctrl[:] = full[k]
+        mujoco.mj_step(model, data)
+    bare_time = time.perf_counter() - start
+    return env_time / ticks, bare_time / len(full)
+
+
+def bench_envs(quick: bool = False) -> dict[str, float]:
+    """Env steps/s and ticks/s per env and mode, against bare mj_step and Gymnasium's Ant-v5."""
+    import gymnasium as gym
+
+    import hexapod_env
+    from hexapod_env.envs import CONTROL_MODES
+
+    steps = 300 if quick else 1150  # the paper's episode
+    repeats = 1 if quick else 3
+    out: dict[str, float] = {}
+    for env_id in hexapod_env.ENV_IDS:
+        for mode in CONTROL_MODES:
+            env = gym.make(env_id, control_mode=mode)
+            runs = [_episode_and_replay(env, steps) for _ in range(repeats)]
+            tick = min(r[0] for r in runs)
+            bare = min(r[1] for r in runs)
+            skip = env.unwrapped.frame_skip
+            out[f"{env_id}_{mode}_steps_per_s"] = 1.0 / (tick * skip)
+            out[f"{env_id}_{mode}_ticks_per_s"] = 1.0 / tick
+            out[f"{env_id}_{mode}_bare_mj_step_us"] = bare * 1e6
+            out[f"{env_id}_{mode}_tick_over_bare_mj_step"] = tick / bare
+            out[f"{env_id}_{mode}_sim_s_per_wall_s"] = 1.0 / tick * env.unwrapped.model.opt.timestep
+            env.close()
+        kwargs = {"control_mode": "gains"}
+        one = _vec_rate(env_id, 1, steps // 2, kwargs)
+        two = _vec_rate(env_id, 2, steps // 2, kwargs)
+        out[f"{env_id}_subproc_1_worker_steps_per_s"] = one
+        out[f"{env_id}_subproc_2_workers_steps_per_s"] = two
+        out[f"{env_id}_subproc_2_over_1"] = two / one
+    try:
+        ant = gym.make("Ant-v5")
+    except Exception:  # pragma: no cover - Gymnasium without the MuJoCo envs
+        return out
+    rate = max(_env_rate(ant, steps) for _ in range(repeats))
+    out["Ant-v5_steps_per_s"] = rate
+    out["Ant-v5_sim_s_per_wall_s"] = rate * ant.unwrapped.dt
+    out["Ant-v5_bare_mj_step_us"] = _bare_step_us(ant.unwrapped.model, 20 * steps, hold=False)
+    ant.close()
+    return out
+
+
+SECTIONS = {"controller": bench_controller, "physics": bench_physics, "envs": bench_envs}
 
 
 def machine() -> dict[str, str]:

@@ -12,6 +12,7 @@ state at the start of that step, as a real sampled sensor would.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -36,24 +37,47 @@ _STATUS_TEXT = {
 }
 
 
+def _rows(reference: FootReference, t: np.ndarray, params: LegParams, knee: int) -> np.ndarray:
+    sample = reference.sample(t)
+    q, qd, qdd = joint_space_reference(
+        sample.position, sample.velocity, sample.acceleration, params, knee
+    )
+    rows = np.empty((len(t), kernel.REF_SIZE))
+    rows[:, kernel.R_POS : kernel.R_POS + 3] = sample.position
+    rows[:, kernel.R_Q : kernel.R_Q + 3] = q
+    rows[:, kernel.R_QD : kernel.R_QD + 3] = qd
+    rows[:, kernel.R_QDD : kernel.R_QDD + 3] = qdd
+    rows[:, kernel.R_PHASE] = sample.phase
+    rows[:, kernel.R_CYCLE] = sample.cycle_phase
+    return rows
+
+
+@functools.lru_cache(maxsize=32)
+def _stepping_rows(
+    gait, phase_offset: float, params: LegParams, dt: float, n0: int, n: int, knee: int
+):
+    """Rows of ticks n0..n-1 (all after homing): they do not depend on where homing starts,
+    so every reset of an env reuses them."""
+    rows = _rows(
+        FootReference(gait, phase_offset=phase_offset), np.arange(n0, n) * dt, params, knee
+    )
+    rows.flags.writeable = False
+    return rows
+
+
 def reference_table(
     references: list[FootReference], params: LegParams, dt: float, knee: int = 1
 ) -> np.ndarray:
     """Per-tick reference rows (n_ticks, n_legs, kernel.REF_SIZE) over the gait's duration:
-    foot position, joint reference q, q', q'' (analytic IK) and phase."""
+    foot position, joint reference q, q', q'' (analytic IK), phase and cycle position."""
     n_ticks = round(max(r.duration for r in references) / dt) + 1
-    t = np.arange(n_ticks) * dt
     table = np.empty((n_ticks, len(references), kernel.REF_SIZE))
     for leg, ref in enumerate(references):
-        sample = ref.sample(t)
-        q, qd, qdd = joint_space_reference(
-            sample.position, sample.velocity, sample.acceleration, params, knee
+        n_home = min(math.ceil(ref.gait.homing_time / dt - 1e-9), n_ticks)
+        table[:n_home, leg] = _rows(ref, np.arange(n_home) * dt, params, knee)
+        table[n_home:, leg] = _stepping_rows(
+            ref.gait, ref.phase_offset, params, dt, n_home, n_ticks, knee
         )
-        table[:, leg, kernel.R_POS : kernel.R_POS + 3] = sample.position
-        table[:, leg, kernel.R_Q : kernel.R_Q + 3] = q
-        table[:, leg, kernel.R_QD : kernel.R_QD + 3] = qd
-        table[:, leg, kernel.R_QDD : kernel.R_QDD + 3] = qdd
-        table[:, leg, kernel.R_PHASE] = sample.phase
     return table
 
 
@@ -66,17 +90,15 @@ def load_share(phase: np.ndarray, dt: float, ramp_in: float, ramp_out: float) ->
     """
     support = np.asarray(phase) == Phase.SUPPORT
     n = len(support)
-    since = np.zeros(n)
-    until = np.zeros(n)
-    for k in range(n):
-        since[k] = since[k - 1] + dt if (k > 0 and support[k] and support[k - 1]) else 0.0
-    for k in range(n - 1, -1, -1):
-        if not support[k]:
-            continue
-        if k + 1 == n:
-            until[k] = math.inf  # support lasts to the end: no lift-off to prepare for
-        else:
-            until[k] = until[k + 1] + dt if support[k + 1] else dt
+    k = np.arange(n)
+    # index of the first tick of the support run each tick is in, and of its last tick
+    first = np.maximum.accumulate(np.where(support & ~np.r_[False, support[:-1]], k, 0))
+    last_flags = support & ~np.r_[support[1:], False]
+    nxt = np.where(last_flags, k, n)
+    last = np.minimum.accumulate(nxt[::-1])[::-1]
+    since = (k - first) * dt
+    # a support lasting to the end of the table has no lift-off to prepare for
+    until = np.where(last == n - 1, math.inf, (last - k + 1) * dt)
     up = np.clip((since + dt) / ramp_in, 0.0, 1.0) if ramp_in > 0 else np.ones(n)
     down = np.clip(until / ramp_out, 0.0, 1.0) if ramp_out > 0 else np.ones(n)
     return np.where(support, up * down, 0.0)
@@ -116,6 +138,7 @@ class LegSimulation:
         proximity, force: sensor models.
         rail: rest-of-robot support for a rail mount, or None.
         backend: ``"numba"`` or ``"python"``.
+        check_inputs: validate ``gain_scale`` in :meth:`advance` (the envs pass checked ones).
     """
 
     def __init__(
@@ -128,7 +151,9 @@ class LegSimulation:
         force: ForceSensorModel = ForceSensorModel(),
         rail: RailSupport | None = None,
         backend: str = "numba",
+        check_inputs: bool = True,
     ):
+        self._check_inputs = check_inputs
         if backend not in SIM_BACKENDS:
             raise ValueError(f"backend must be one of {SIM_BACKENDS}, got {backend!r}")
         if controller.n_legs != len(prefixes):
@@ -187,6 +212,9 @@ class LegSimulation:
             ]
         self.table = np.zeros((1, self.n_legs, kernel.REF_SIZE))
         self.rail_schedule = np.zeros((1, 3))
+        self.accumulated = np.zeros((self.n_legs, kernel.ACC_SIZE))
+        self._zero_blend = np.zeros(self.n_legs)
+        self._zero_command = np.zeros((self.n_legs, 3))
         self.tick = 0
 
     # --- episode ---------------------------------------------------------------------------------
@@ -239,12 +267,14 @@ class LegSimulation:
 
         ``noise``: standard-normal samples (n_ticks, n_legs, 2) for (force, proximity). The
         command arguments are held over the ticks (see :meth:`HybridController.tick`).
+        :attr:`accumulated` then holds the summed foot error (m) and motor work (J) per leg.
         """
         n = self.n_legs
-        blend = np.zeros(n) if blend is None else np.ascontiguousarray(blend, dtype=float)
-        command = np.zeros((n, 3)) if command is None else np.ascontiguousarray(command, float)
-        gains = self.controller.effective_gains(gain_scale)
+        blend = self._zero_blend if blend is None else np.ascontiguousarray(blend, dtype=float)
+        command = self._zero_command if command is None else np.ascontiguousarray(command, float)
+        gains = self.controller.effective_gains(gain_scale, check=self._check_inputs)
         log = np.zeros((n_ticks, n, kernel.LOG_SIZE))
+        self.accumulated = np.zeros((n, kernel.ACC_SIZE))
         if self.backend == "numba":
             d = self.data
             ticks, status = kernel.simulate(
@@ -277,6 +307,7 @@ class LegSimulation:
                 self._rail_cfg,
                 self.rail_schedule,
                 log,
+                self.accumulated,
             )
         else:
             ticks, status = self._advance_python(
@@ -335,6 +366,12 @@ class LegSimulation:
                 :, kernel.S_MASSES : kernel.S_MASSES + 4
             ]
             log[k, :, kernel.L_POWER] = np.sum(tau * qd, axis=1)
+            err = (
+                row[:, kernel.R_POS : kernel.R_POS + 3]
+                - log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3]
+            )
+            self.accumulated[:, kernel.A_ERROR] += np.linalg.norm(err, axis=1)
+            self.accumulated[:, kernel.A_WORK] += np.abs(log[k, :, kernel.L_POWER]) * self.dt
             if self.rail is not None:
                 rail = self._rail_cfg
                 z, zd = d.qpos[int(rail[1])], d.qvel[int(rail[2])]

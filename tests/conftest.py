@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+
+# headless rendering (software EGL); must be set before MuJoCo creates a GL context
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 import numpy as np
 import pytest
 

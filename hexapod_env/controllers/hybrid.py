@@ -207,7 +207,11 @@ class HybridController:
             min_dwell=self.min_dwell,
         )
         self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
+        self._nominal_per_leg = np.ascontiguousarray(
+            np.broadcast_to(self.nominal_gains, (self.n_legs, *self.nominal_gains.shape))
+        )
         self.state = np.zeros((self.n_legs, kernel.STATE_SIZE))
+        self._work = np.empty(kernel.WORK_SIZE)
         self._kinematic = KinematicLaw(params, gains.kinematic, self.torque_limit, self.n_legs)
         self._sliding = SlidingModeLaw(params, gains.sliding, self.torque_limit, self.n_legs)
         self.reset()
@@ -235,15 +239,20 @@ class HybridController:
             "switches": s[:, kernel.S_SWITCHES].astype(int),
         }
 
-    def effective_gains(self, gain_scale=None) -> np.ndarray:
-        """Per-leg gains (n_legs, len(GAIN_NAMES), 3): nominal times ``gain_scale`` (n_legs, 9)."""
-        gains = np.broadcast_to(self.nominal_gains, (self.n_legs, *self.nominal_gains.shape))
+    def effective_gains(self, gain_scale=None, check: bool = True) -> np.ndarray:
+        """Per-leg gains (n_legs, len(GAIN_NAMES), 3): nominal times ``gain_scale`` (n_legs, 9).
+
+        The result must not be modified. ``check=False`` skips validating ``gain_scale`` (for
+        callers that built it themselves from checked actions, once per agent step).
+        """
         if gain_scale is None:
-            return np.ascontiguousarray(gains)
+            return self._nominal_per_leg
+        if not check:
+            return self._nominal_per_leg * gain_scale[:, :, None]
         scale = _vector(gain_scale, self.n_legs, "gain_scale", len(GAIN_NAMES))
         if np.any(scale <= 0):
             raise ValueError("gain_scale must be > 0")
-        return gains * scale[:, :, None]
+        return self._nominal_per_leg * scale[:, :, None]
 
     # --- the tick ------------------------------------------------------------------------------
     def tick(
@@ -310,6 +319,7 @@ class HybridController:
                 blend_arr,
                 command,
                 tau,
+                self._work,
             )
         else:
             self._reference_tick(q, qd, force, gap, ref, mode, blend_arr, command, gains, tau)

@@ -53,7 +53,8 @@ R_Q = 3  # 3: joint reference (rad)
 R_QD = 6  # 3
 R_QDD = 9  # 3
 R_PHASE = 12  # 1: Phase (0 homing, 1 swing, 2 support)
-REF_SIZE = 13
+R_CYCLE = 13  # 1: position in the step cycle, [0, 1) (not used by the controller)
+REF_SIZE = 14
 
 # --- config columns -----------------------------------------------------------------------------
 C_L1, C_L2, C_L3, C_R1, C_R2, C_R3, C_M1, C_M2, C_M3, C_W, C_H, C_G = range(12)
@@ -73,6 +74,11 @@ C_MIN_DWELL = 36  # s: the selected law is held at least this long (improved; 0 
 CONFIG_SIZE = 37
 
 MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
+# scratch slots of the ``work`` vector (so a tick allocates nothing)
+W_M1, W_M2, W_FUSED, W_TAU_KIN, W_TAU_DYN = 0, 3, 6, 10, 13
+W_P, W_JAC, W_JT = 16, 19, 28
+W_E, W_EDOT, W_S, W_QR_DOT, W_QR_DDOT, W_FHAT = 31, 34, 37, 40, 43, 46
+WORK_SIZE = 49
 # gains rows (GAIN_NAMES order)
 G_POS_KP, G_POS_KI, G_SPEED_KP, G_SPEED_KI, G_LAMBDA1, G_LAMBDA2, G_KV, G_KSW, G_PHI = range(9)
 
@@ -293,16 +299,16 @@ def _decide(cfg, fused, current, timer, stable):
 
 # --- the two laws -------------------------------------------------------------------------------
 @_jit
-def _kinematic_law(cfg, gains, st, q, qd, ref, update, improved, track, tau):
+def _kinematic_law(cfg, gains, st, q, qd, ref, update, improved, track, tau, work):
     """KinematicLaw.step for one leg (state columns S_KIN_*); ``track``: back-calculate the
     speed integrator so the output equals the last applied torque (bumpless takeover)."""
-    p = np.empty(3)
-    jac = np.empty((3, 3))
+    p = work[W_P : W_P + 3]
+    jac = work[W_JAC : W_JAC + 9].reshape((3, 3))
     _fk_jacobian(cfg, q, p, jac)
     de0 = ref[R_POS] - p[0]
     de1 = ref[R_POS + 1] - p[1]
     de2 = ref[R_POS + 2] - p[2]
-    jt = np.empty(3)
+    jt = work[W_JT : W_JT + 3]
     for i in range(3):
         jt[i] = jac[0, i] * de0 + jac[1, i] * de1 + jac[2, i] * de2
     jjt0 = jac[0, 0] * jt[0] + jac[0, 1] * jt[1] + jac[0, 2] * jt[2]
@@ -338,15 +344,15 @@ def _kinematic_law(cfg, gains, st, q, qd, ref, update, improved, track, tau):
 
 
 @_jit
-def _sliding_mode_law(cfg, gains, st, q, qd, ref, update, foot_force, tau):
+def _sliding_mode_law(cfg, gains, st, q, qd, ref, update, foot_force, tau, work):
     """SlidingModeLaw.step for one leg (state columns S_SMC_INT, S_S_PREV, S_S_DOT, S_PRIMED);
     ``foot_force`` (N, 0 for none) adds the feed-forward J^T (0, 0, F)."""
     dt = cfg[C_DT]
-    e = np.empty(3)
-    e_dot = np.empty(3)
-    s = np.empty(3)
-    qr_dot = np.empty(3)
-    qr_ddot = np.empty(3)
+    e = work[W_E : W_E + 3]
+    e_dot = work[W_EDOT : W_EDOT + 3]
+    s = work[W_S : W_S + 3]
+    qr_dot = work[W_QR_DOT : W_QR_DOT + 3]
+    qr_ddot = work[W_QR_DDOT : W_QR_DDOT + 3]
     for i in range(3):
         lam1, lam2 = gains[G_LAMBDA1, i], gains[G_LAMBDA2, i]
         e[i] = ref[R_Q + i] - q[i]
@@ -354,7 +360,7 @@ def _sliding_mode_law(cfg, gains, st, q, qd, ref, update, foot_force, tau):
         s[i] = e_dot[i] + lam1 * e[i] + lam2 * st[S_SMC_INT + i]
         qr_dot[i] = ref[R_QD + i] + lam1 * e[i] + lam2 * st[S_SMC_INT + i]
         qr_ddot[i] = ref[R_QDD + i] + lam1 * e_dot[i] + lam2 * e[i]
-    f_hat = np.empty(3)
+    f_hat = work[W_FHAT : W_FHAT + 3]
     _model_terms(cfg, q, qd, qr_dot, qr_ddot, f_hat)
     if foot_force != 0.0:
         l2, l3 = cfg[C_L2], cfg[C_L3]
@@ -390,10 +396,10 @@ def _sliding_mode_law(cfg, gains, st, q, qd, ref, update, foot_force, tau):
 
 # --- one tick -----------------------------------------------------------------------------------
 @_jit
-def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau):
-    m1 = np.empty(3)
-    m2 = np.empty(3)
-    fused = np.empty(4)
+def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau, work):
+    m1 = work[W_M1 : W_M1 + 3]
+    m2 = work[W_M2 : W_M2 + 3]
+    fused = work[W_FUSED : W_FUSED + 4]
     _belief(cfg, C_FORCE, force, m1)
     _belief(cfg, C_PROX, gap, m2)
     _combine(int(cfg[C_RULE]), m1, m2, fused)
@@ -435,13 +441,16 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau)
         if dyn_new:
             for i in range(10):  # S_SMC_INT .. S_PRIMED
                 st[S_SMC_INT + i] = 0.0
-    tau_kin = np.zeros(3)
-    tau_dyn = np.zeros(3)
+    tau_kin = work[W_TAU_KIN : W_TAU_KIN + 3]
+    tau_dyn = work[W_TAU_DYN : W_TAU_DYN + 3]
+    tau_kin[:] = 0.0
+    tau_dyn[:] = 0.0
     if kin_on:
         track = improved and kin_new and had_prev and w == 0.0
-        _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin)
+        _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin, work)
     if dyn_on:
-        _sliding_mode_law(cfg, gains, st, q, qd, ref, True, force if improved else 0.0, tau_dyn)
+        foot_force = force if improved else 0.0
+        _sliding_mode_law(cfg, gains, st, q, qd, ref, True, foot_force, tau_dyn, work)
     takeover = improved and had_prev and (kin_new or dyn_new)
     decay = math.exp(-cfg[C_DT] / cfg[C_BLEND_TIME])
     for i in range(3):
@@ -459,8 +468,9 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau)
 
 
 @_jit
-def controller_tick(cfg, gains, state, q, qd, force, gap, ref, mode, blend, command, tau):
-    """One tick for every leg: arrays (n_legs, ...) as in HybridController.tick."""
+def controller_tick(cfg, gains, state, q, qd, force, gap, ref, mode, blend, command, tau, work):
+    """One tick for every leg: arrays (n_legs, ...) as in HybridController.tick; ``work`` is
+    scratch space (WORK_SIZE,) so the tick allocates nothing."""
     for leg in range(state.shape[0]):
         _leg_tick(
             cfg,
@@ -475,6 +485,7 @@ def controller_tick(cfg, gains, state, q, qd, force, gap, ref, mode, blend, comm
             blend[leg],
             command[leg],
             tau[leg],
+            work,
         )
 
 
@@ -515,6 +526,10 @@ L_BLEND = 9  # dynamic-law weight applied
 L_MASSES = 10  # 4: fused (D, C, D u C, D n C)
 L_POWER = 14  # mechanical power sum(tau * q') (W)
 LOG_SIZE = 15
+# per-call accumulators (per leg), for the env's reward
+A_ERROR = 0  # sum over ticks of |foot reference - foot| (m)
+A_WORK = 1  # sum over ticks of |power| dt (J)
+ACC_SIZE = 2
 
 STATUS_OK, STATUS_NONFINITE, STATUS_WARNING = 0, 1, 2
 
@@ -550,6 +565,7 @@ def simulate(
     rail,
     rail_schedule,
     log,
+    acc,
 ):
     """Run ``n_ticks`` physics steps with the controller in the loop; returns (ticks, status).
 
@@ -567,6 +583,9 @@ def simulate(
     force = np.empty(n_legs)
     gap = np.empty(n_legs)
     tau = np.empty((n_legs, 3))
+    work = np.empty(WORK_SIZE)
+    p = np.empty(3)
+    jac = np.empty((3, 3))
     dt = cfg[C_DT]
     last_row = ref_table.shape[0] - 1
     for k in range(n_ticks):
@@ -589,19 +608,22 @@ def simulate(
             )
             gap[leg] = g + sensor_cfg[K_PROX_NOISE] * noise[k, leg, 1]
         controller_tick(
-            cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau
+            cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau, work
         )
         for leg in range(n_legs):
             power = 0.0
             for j in range(3):
                 ctrl[act_adr[leg, j]] = tau[leg, j]
                 power += tau[leg, j] * qd[leg, j]
-            p = np.empty(3)
-            jac = np.empty((3, 3))
             _fk_jacobian(cfg, q[leg], p, jac)
+            err2 = 0.0
             for j in range(3):
                 log[k, leg, L_FOOT + j] = p[j]
                 log[k, leg, L_TAU + j] = tau[leg, j]
+                diff = ref_table[row, leg, R_POS + j] - p[j]
+                err2 += diff * diff
+            acc[leg, A_ERROR] += math.sqrt(err2)
+            acc[leg, A_WORK] += abs(power) * dt
             log[k, leg, L_FORCE] = force[leg]
             log[k, leg, L_GAP] = gap[leg]
             log[k, leg, L_LAW] = state[leg, S_LAW]
@@ -630,3 +652,33 @@ def simulate(
             if warnings[i] > 0:
                 return k + 1, STATUS_WARNING
     return n_ticks, STATUS_OK
+
+
+@_jit
+def leg_observation(qpos, qvel, qpos_adr, dof_adr, last_log, ref_row, low, high, obs):
+    """The envs' per-leg observation (layout of hexapod_env.envs.base.LEG_OBSERVATION) into
+    ``obs`` (n_legs, 21), from the last tick's log and reference rows; NaN -> 0, clipped."""
+    for leg in range(obs.shape[0]):
+        o = obs[leg]
+        log = last_log[leg]
+        ref = ref_row[leg]
+        for j in range(3):
+            o[j] = qpos[qpos_adr[leg, j]]
+            o[3 + j] = qvel[dof_adr[leg, j]]
+            o[8 + j] = ref[R_POS + j] - log[L_FOOT + j]
+        o[6] = ref[R_POS]
+        o[7] = ref[R_POS + 2]
+        angle = 2.0 * math.pi * ref[R_CYCLE]
+        o[11] = math.sin(angle)
+        o[12] = math.cos(angle)
+        o[13] = log[L_FORCE]
+        o[14] = log[L_GAP]
+        for m in range(4):
+            o[15 + m] = log[L_MASSES + m]
+        o[19] = log[L_LAW]
+        o[20] = log[L_LAW] if math.isnan(log[L_BLEND]) else log[L_BLEND]
+        for i in range(o.shape[0]):
+            v = o[i]
+            if math.isnan(v):
+                v = 0.0
+            o[i] = min(max(v, low[i]), high[i])

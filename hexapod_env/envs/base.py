@@ -1,0 +1,370 @@
+"""Machinery shared by the project's envs: legs under the hybrid controller, agent on top.
+
+:class:`HybridControlEnv` is a Gymnasium ``MujocoEnv`` whose physics step runs the built-in
+hybrid controller at every 1 kHz tick (through :class:`hexapod_env.simulation.LegSimulation`)
+while the agent acts every ``frame_skip`` ticks, in one of four ``control_mode`` s. Subclasses
+(one per robot: the single leg, the hexapod) build the model, name the legs and define the
+scenario; this class owns the action decoding, the per-leg observation, the reward terms, the
+episode logic, divergence handling, seeding and rendering. The public contract (spaces, info
+keys, kwargs) is documented on each env class.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+import mujoco
+import numpy as np
+from gymnasium import spaces, utils
+from gymnasium.envs.mujoco import MujocoEnv
+
+from hexapod_env.controllers import GAIN_NAMES, HybridController, kernel
+from hexapod_env.decision.dsmt import RULES
+from hexapod_env.reference import FootReference
+from hexapod_env.simulation import SIM_BACKENDS, LegSimulation
+
+__all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "HybridControlEnv"]
+
+CONTROL_MODES = ("gains", "residual", "switch", "torque")
+
+# per-leg observation layout: (name, size, low, high); values are clipped to [low, high]
+LEG_OBSERVATION = (
+    ("joint_angles", 3, -np.pi, np.pi),  # rad (the joint ranges lie inside)
+    ("joint_speeds", 3, -100.0, 100.0),  # rad/s
+    ("foot_reference_xz", 2, -2.0, 2.0),  # m, paper frame
+    ("foot_error", 3, -3.0, 3.0),  # m (the leg reaches 1.3 m)
+    ("reference_phase_sin_cos", 2, -1.0, 1.0),
+    ("foot_force", 1, -2000.0, 2000.0),  # N, the sensor's range
+    ("foot_proximity", 1, -0.5, 2.5),  # m, gap (range 2 m plus errors)
+    ("dsmt_masses", 4, 0.0, 1.0),
+    ("decided_law", 1, 0.0, 1.0),
+    ("applied_law", 1, 0.0, 1.0),
+)
+LEG_OBSERVATION_SIZE = sum(entry[1] for entry in LEG_OBSERVATION)
+_LEG_LOW = np.concatenate([np.full(n, lo) for _, n, lo, _ in LEG_OBSERVATION]).astype(np.float32)
+_LEG_HIGH = np.concatenate([np.full(n, hi) for _, n, _, hi in LEG_OBSERVATION]).astype(np.float32)
+
+
+def _check_choice(name: str, value, allowed) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
+
+
+def _check_number(name: str, value, minimum: float = 0.0, strict: bool = False) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    ok = math.isfinite(value) and (value > minimum if strict else value >= minimum)
+    if not ok:
+        raise ValueError(
+            f"{name} must be finite and {'>' if strict else '>='} {minimum}, got {value}"
+        )
+    return value
+
+
+class HybridControlEnv(MujocoEnv, utils.EzPickle):
+    """Base class; see :class:`hexapod_env.envs.leg_v0.HexapodLegEnv` for the documented env.
+
+    Subclasses implement :meth:`_build_model` (returning the compiled model), set
+    ``self._prefixes`` before calling ``__init__``, and implement :meth:`_episode_setup` (the
+    initial state and one foot reference per leg, drawing from ``self.np_random``).
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array", "depth_array"]}
+
+    def __init__(
+        self,
+        *,
+        scene_xml: str,
+        control_mode: str,
+        variant: str,
+        switching_rule: str,
+        frame_skip: int,
+        tracking_weight: float,
+        energy_weight: float,
+        switch_weight: float,
+        gain_range: float,
+        residual_fraction: float,
+        max_tracking_error: float,
+        backend: str,
+        controller_kwargs: dict,
+        default_camera_config: dict | None,
+        camera_name: str | None,
+        **kwargs,
+    ):
+        _check_choice("control_mode", control_mode, CONTROL_MODES)
+        _check_choice("variant", variant, ("paper", "improved"))
+        _check_choice("switching_rule", switching_rule, RULES)
+        _check_choice("backend", backend, SIM_BACKENDS)
+        if not (isinstance(frame_skip, (int, np.integer)) and frame_skip >= 1):
+            raise ValueError(f"frame_skip must be an int >= 1, got {frame_skip!r}")
+        self.control_mode = control_mode
+        self.variant = variant
+        self.switching_rule = switching_rule
+        self._tracking_weight = _check_number("tracking_weight", tracking_weight)
+        self._energy_weight = _check_number("energy_weight", energy_weight)
+        self._switch_weight = _check_number("switch_weight", switch_weight)
+        self._gain_range = _check_number("gain_range", gain_range, 1.0, strict=True)
+        self._residual_fraction = _check_number("residual_fraction", residual_fraction, 0.0, True)
+        self._max_tracking_error = _check_number("max_tracking_error", max_tracking_error, 0, True)
+        self._backend = backend
+        self._controller_kwargs = controller_kwargs
+        self.n_legs = len(self._prefixes)
+        MujocoEnv.__init__(
+            self,
+            scene_xml,
+            int(frame_skip),
+            observation_space=None,
+            default_camera_config=default_camera_config,
+            camera_name=camera_name,
+            **kwargs,
+        )
+        self.metadata = {
+            "render_modes": ["human", "rgb_array", "depth_array"],
+            "render_fps": int(np.round(1.0 / self.dt)),
+        }
+        self.controller = HybridController(
+            self.leg_params,
+            variant=variant,
+            rule=switching_rule,
+            n_legs=self.n_legs,
+            dt=self.model.opt.timestep,
+            torque_limit=self.model.actuator_ctrlrange[:3, 1],
+            **controller_kwargs,
+        )
+        self.sim = LegSimulation(
+            self.model,
+            list(self._prefixes),
+            self.controller,
+            self.leg_params,
+            proximity=self.proximity_model,
+            force=self.force_model,
+            rail=self._rail_support(),
+            backend=backend,
+            check_inputs=False,
+        )
+        # the sim owns an MjData; the env (renderer, set_state, users) must see the same one
+        self.data = self.sim.data
+        self.mujoco_renderer.data = self.data
+        self._torque_limit = np.concatenate([leg.torque_limit for leg in self.sim.legs])
+        self._set_spaces()
+        self._episode_ticks = 0
+        self._switches = np.zeros(self.n_legs, dtype=int)
+        self._last_log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
+        self._diverged = False
+
+    # --- hooks for subclasses ------------------------------------------------------------------
+    def _build_model(self) -> mujoco.MjModel:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _episode_setup(self) -> tuple[np.ndarray, np.ndarray, list[FootReference]]:
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def _rail_support(self):
+        return None
+
+    def _before_step(self) -> None:
+        """Called before the physics of each agent step (pushes, etc.)."""
+
+    def _extra_info(self) -> dict:
+        return {}
+
+    # --- MujocoEnv plumbing --------------------------------------------------------------------
+    def _initialize_simulation(self):
+        model = self._build_model()
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
+        return model, mujoco.MjData(model)
+
+    def _set_spaces(self) -> None:
+        n = self.n_legs
+        sizes = {"gains": len(GAIN_NAMES), "residual": 3, "switch": 1, "torque": 3}
+        self.action_space = spaces.Box(-1.0, 1.0, (n * sizes[self.control_mode],), np.float32)
+        self.observation_space = spaces.Box(np.tile(_LEG_LOW, n), np.tile(_LEG_HIGH, n))
+        self.observation_structure = {
+            name: (n, size) if n > 1 else size for name, size, _, _ in LEG_OBSERVATION
+        }
+
+    def _set_action_space(self):
+        # MujocoEnv calls this before the controller exists; the real space is set after
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        return self.action_space
+
+    # --- actions -------------------------------------------------------------------------------
+    def _decode_action(
+        self, action
+    ) -> tuple[int, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+        """Checked action -> (kernel mode, blend, command torque, gain scale)."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape:
+            raise ValueError(
+                f"action must have shape {self.action_space.shape} "
+                f"(control_mode={self.control_mode!r}), got {action.shape}"
+            )
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action contains NaN or inf: {action}")
+        a = np.clip(action, -1.0, 1.0).reshape(self.n_legs, -1)
+        limit = self._torque_limit.reshape(self.n_legs, 3)
+        if self.control_mode == "gains":
+            return kernel.MODE_DECIDE, None, None, self._gain_range**a
+        if self.control_mode == "residual":
+            return kernel.MODE_DECIDE, None, a * self._residual_fraction * limit, None
+        if self.control_mode == "switch":
+            return kernel.MODE_BLEND, (a[:, 0] + 1.0) / 2.0, None, None
+        return kernel.MODE_TORQUE, None, a * limit, None
+
+    # --- episode -------------------------------------------------------------------------------
+    def reset_model(self) -> np.ndarray:
+        qpos, qvel, references = self._episode_setup()
+        self.sim.reset(qpos, qvel, references)
+        self._episode_ticks = 0
+        self._switches[:] = 0
+        self._diverged = False
+        self._last_log = self._initial_log()
+        return self._get_obs()
+
+    def _initial_log(self) -> np.ndarray:
+        """A log row describing the state right after reset (no tick has run yet)."""
+        log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
+        d = self.data
+        for i, leg in enumerate(self.sim.legs):
+            log[0, i, kernel.L_FOOT : kernel.L_FOOT + 3] = leg.foot_position(d)
+            log[0, i, kernel.L_FORCE] = self.force_model.measure(leg.foot_force(d))
+            log[0, i, kernel.L_GAP] = self.proximity_model.measure(
+                leg.proximity_range(d), leg.proximity_cos_down(d), 0.0
+            )
+        log[0, :, kernel.L_MASSES + 2] = 1.0  # no evidence yet: all mass on D u C
+        return log
+
+    def _get_reset_info(self) -> dict:
+        return self._info(reward_terms=(0.0, 0.0, 0.0))
+
+    def step(self, action):
+        mode, blend, command, gain_scale = self._decode_action(action)
+        self._before_step()
+        noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, 2))
+        switches_before = self.controller.state[:, kernel.S_SWITCHES].copy()
+        ticks, status, log = self.sim.advance(
+            self.frame_skip, noise, mode, blend, command, gain_scale
+        )
+        self._episode_ticks += ticks
+        self._diverged = status != "ok"
+        if ticks:
+            self._last_log = log
+        new_switches = self.controller.state[:, kernel.S_SWITCHES] - switches_before
+        self._switches += new_switches.astype(int)
+        reward_terms = self._reward_terms(ticks, new_switches)
+        reward = reward_terms[0] + reward_terms[1] + reward_terms[2]
+        obs = self._get_obs()  # finite even after a divergence (NaN -> 0, clipped)
+        terminated = (not self._diverged) and not self._is_healthy(obs)
+        truncated = self._diverged or self.sim.tick >= self.sim.n_ticks - 1
+        info = self._info(reward_terms)
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, truncated, info
+
+    # --- reward --------------------------------------------------------------------------------
+    def _reward_terms(self, ticks: int, new_switches: np.ndarray) -> tuple[float, float, float]:
+        """(tracking, energy, switch) reward terms of the last step, all <= 0."""
+        if ticks == 0:
+            return 0.0, 0.0, 0.0
+        acc = self.sim.accumulated
+        mean_error = float(acc[:, kernel.A_ERROR].sum()) / (ticks * self.n_legs)
+        work = float(acc[:, kernel.A_WORK].sum())
+        if not (math.isfinite(mean_error) and math.isfinite(work)):
+            mean_error, work = self._max_tracking_error, 0.0  # diverged: a bounded penalty
+        tracking = -self._tracking_weight * mean_error / 0.01  # per cm of mean error
+        energy = -self._energy_weight * work
+        switch = -self._switch_weight * float(new_switches.sum())
+        return tracking, energy, switch
+
+    def _is_healthy(self, obs: np.ndarray) -> bool:
+        """Every foot within ``max_tracking_error`` of its reference (obs holds the errors)."""
+        limit = self._max_tracking_error**2
+        for leg in range(self.n_legs):
+            ex, ey, ez = obs[leg * LEG_OBSERVATION_SIZE + 8 : leg * LEG_OBSERVATION_SIZE + 11]
+            if ex * ex + ey * ey + ez * ez > limit:
+                return False
+        return True
+
+    # --- observation ---------------------------------------------------------------------------
+    def _last_row(self) -> np.ndarray:
+        """Reference (n_legs, REF_SIZE) of the last tick run (the first after a reset)."""
+        return self.sim.table[min(max(self.sim.tick - 1, 0), self.sim.n_ticks - 1)]
+
+    def _foot_error(self) -> np.ndarray:
+        """Reference minus foot (n_legs, 3) at the last tick, m, paper frame."""
+        return (
+            self._last_row()[:, kernel.R_POS : kernel.R_POS + 3]
+            - self._last_log[-1, :, kernel.L_FOOT : kernel.L_FOOT + 3]
+        )
+
+    def _get_obs(self) -> np.ndarray:
+        obs = np.empty((self.n_legs, LEG_OBSERVATION_SIZE), dtype=np.float32)
+        kernel.leg_observation(
+            self.data.qpos,
+            self.data.qvel,
+            self.sim._qpos_adr,
+            self.sim._dof_adr,
+            self._last_log[-1],
+            self._last_row(),
+            _LEG_LOW,
+            _LEG_HIGH,
+            obs,
+        )
+        return obs.reshape(-1)
+
+    def _cycle_phase(self) -> np.ndarray:
+        return self._last_row()[:, kernel.R_CYCLE]
+
+    # --- info ----------------------------------------------------------------------------------
+    def _info(self, reward_terms) -> dict:
+        """The step's info. Per-leg entries are scalars / (3,) arrays for a single leg and
+        (n_legs, ...) arrays otherwise; ``foot_error_x/y/z`` average over the legs."""
+        last = self._last_log[-1]
+        row = self._last_row()
+        foot = last[:, kernel.L_FOOT : kernel.L_FOOT + 3]
+        ref = row[:, kernel.R_POS : kernel.R_POS + 3]
+        err = ref - foot
+        mean_err = err.sum(axis=0) / self.n_legs
+        blend = last[:, kernel.L_BLEND]
+        d = self.data
+        info = {
+            "reward_tracking": reward_terms[0],
+            "reward_energy": reward_terms[1],
+            "reward_switch": reward_terms[2],
+            "foot_error": _per_leg(err),
+            "foot_error_x": float(mean_err[0]),
+            "foot_error_y": float(mean_err[1]),
+            "foot_error_z": float(mean_err[2]),
+            "foot_position": _per_leg(foot),
+            "foot_reference": _per_leg(ref),
+            "active_law": _per_leg(np.where(np.isnan(blend), -1.0, blend)),
+            "decided_law": _per_leg(last[:, kernel.L_LAW].astype(int)),
+            "dsmt_masses": _per_leg(last[:, kernel.L_MASSES : kernel.L_MASSES + 4]),
+            "phase": _per_leg(row[:, kernel.R_PHASE].astype(int)),
+            "contact": _per_leg(d.sensordata[self.sim._force_adr] > 0.0),
+            "switches": _per_leg(self._switches),
+            "diverged": self._diverged,
+            "time": self.sim.tick * self.sim.dt,
+        }
+        info.update(self._extra_info())
+        return info
+
+    def close(self):
+        """Free the rendering contexts and drop the viewers (a later render makes new ones)."""
+        super().close()
+        renderer = self.mujoco_renderer
+        if renderer is not None:
+            renderer._viewers.clear()
+            renderer.viewer = None
+
+
+def _per_leg(values: np.ndarray):
+    """A per-leg array (n_legs, ...) as the single leg's value when there is one leg."""
+    if values.shape[0] == 1:
+        one = values[0]
+        return one.item() if one.ndim == 0 else one.copy()
+    return values.copy()

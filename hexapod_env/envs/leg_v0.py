@@ -1,0 +1,364 @@
+"""HexapodLeg-v0: one leg of the paper's hexapod under its hybrid controller, as a Gymnasium env."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from gymnasium import utils
+
+from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
+from hexapod_env.envs.base import HybridControlEnv, _check_choice, _check_number
+from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
+from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
+from hexapod_env.robot import ContactParams, LegParams
+from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
+from hexapod_env.simulation import RailSupport
+from hexapod_env.terrain import TERRAINS, TerrainParams, add_terrain, randomize_terrain
+
+__all__ = ["DEFAULT_CAMERA_CONFIG", "HexapodLegEnv"]
+
+DEFAULT_CAMERA_CONFIG = {
+    "distance": 2.6,
+    "elevation": -10.0,
+    "azimuth": 90.0,
+    "lookat": np.array([0.0, 0.0, 0.6]),
+}
+PUSH_TARGETS = ("foot", "platform")
+
+
+class HexapodLegEnv(HybridControlEnv):
+    r"""
+    ## Description
+    One 3-DOF leg of the hexapod of Gal, Ciocîrlan and Vlădăreanu, *The Hybrid Position/Force
+    Walking Robot Control Using Extenics Theory and Neutrosophic Logic Decision* (Sensors 2022),
+    with the paper's dimensions (Table 1), walking the paper's experiment: homing, then three
+    steps of swing (a lift forward) and support (a stroke backward on the ground). The paper's
+    hybrid controller is built in and runs at the 1 kHz physics rate: every tick it fuses the
+    foot force and proximity sensors with DSmT, decides between the kinematic law
+    (Jacobian-transpose IK with PI loops) and the dynamic law (PID sliding-mode control with a
+    fuzzy gain), and applies that law's joint torques. The agent acts at 50 Hz on top of it, in
+    one of four ``control_mode`` s, so learned control is compared with the paper's on the same
+    seeds: zero action in ``gains`` and ``residual`` *is* the paper's controller.
+
+    ## Action Space
+    ``Box(-1, 1, (n,), float32)``; actions are clipped to [-1, 1].
+
+    | control_mode | n | action a | effect |
+    |---|---|---|---|
+    | `"gains"` | 9 | one factor per gain, shared by the 3 joints | gain = nominal x `gain_range` ** a, for (position_kp, position_ki, speed_kp, speed_ki, lambda1, lambda2, kv, k_switch, phi) in this order |
+    | `"residual"` | 3 | torque added to the controller's (coxa, femur, tibia) | a x `residual_fraction` x torque limit (60, 150, 150) N m |
+    | `"switch"` | 1 | which law runs | tau = (1 - w) tau_kinematic + w tau_dynamic, w = (a + 1) / 2 (-1: kinematic, +1: dynamic); the DSmT decision is observed |
+    | `"torque"` | 3 | raw joint torques, no controller | a x torque limit |
+
+    ## Observation Space
+    ``Box(low, high, (21,), float32)``, physical units (wrap with ``VecNormalize`` for
+    learning), each entry clipped to its range; layout in ``env.observation_structure``:
+
+    | Num | Observation | Min | Max | Unit |
+    |---|---|---|---|---|
+    | 0-2 | joint angles q1 (coxa), q2 (femur), q3 (tibia) | -pi | pi | rad |
+    | 3-5 | joint speeds | -100 | 100 | rad/s |
+    | 6-7 | foot reference x, z (paper frame: origin at joint 1, z down; the reference's y is 0) | -2 | 2 | m |
+    | 8-10 | foot error x, y, z = reference - foot | -3 | 3 | m |
+    | 11-12 | sin, cos of the step-cycle phase (0 at lift-off; 0 during homing) | -1 | 1 | - |
+    | 13 | foot force sensor (touch, with its noise) | -2000 | 2000 | N |
+    | 14 | foot proximity sensor: foot-ground gap with the paper's sinusoidal error and noise | -0.5 | 2.5 | m |
+    | 15-18 | fused DSmT masses m(D), m(C), m(D u C), m(D n C) | 0 | 1 | - |
+    | 19 | law the built-in decision selects (0 kinematic, 1 dynamic) | 0 | 1 | - |
+    | 20 | applied dynamic-law weight (the decision, or the `switch` action; the decision in `torque` mode) | 0 | 1 | - |
+
+    Sensor values are those the controller saw at the last tick; they lag the joints by one
+    1 ms tick, as MuJoCo computes sensors inside the step.
+
+    ## Rewards
+    ``reward = reward_tracking + reward_energy + reward_switch``, each in ``info``:
+
+    - *reward_tracking* = -`tracking_weight` x mean over the step's ticks of |reference - foot| / 1 cm;
+    - *reward_energy* = -`energy_weight` x sum over ticks of |tau . q'| dt (J of motor work);
+    - *reward_switch* = -`switch_weight` x number of law switches in the step (chattering).
+
+    ## Starting State
+    Joint angles that put the foot 10 cm above the ground below the hip, plus
+    U(-`reset_noise_scale`, `reset_noise_scale`) per joint, at rest. The reference homes from the
+    actual foot position. With randomisation on, masses, friction, the terrain and pushes are
+    drawn from the reset seed.
+
+    ## Episode End
+    - Truncation: at the end of the reference (homing 2 s + `n_steps` x 7 s: 1150 steps at the
+      default 50 Hz), or when the simulation diverges (non-finite state or a MuJoCo warning):
+      then ``truncated=True``, ``info["diverged"] = True`` and the observation is finite.
+    - Termination: the foot is farther than `max_tracking_error` from its reference.
+
+    ## Arguments
+    | Parameter | Type | Default | Description |
+    |---|---|---|---|
+    | `control_mode` | str | `"gains"` | `"gains"`, `"residual"`, `"switch"` or `"torque"` (see Action Space) |
+    | `variant` | str | `"paper"` | built-in controller: `"paper"` (hard switch) or `"improved"` (bumpless) |
+    | `reference_shape` | str or None | None | `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
+    | `switching_rule` | str | `"dsm_classic"` | DSmT rule: `"dsm_classic"`, `"pcr5"`, `"dempster"` |
+    | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step |
+    | `mount` | str | `"fixed"` | `"fixed"` (the paper's simulation) or `"rail"` (platform with a payload on a vertical rail, carried by the leg in support) |
+    | `payload_kg` | float or None | None | platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`) |
+    | `terrain` | str | `"flat"` | `"flat"`, `"rough"` (heightfield) or `"step"` (an obstacle) |
+    | `roughness` | float | 0.015 | m, height range of the rough terrain (+-) |
+    | `step_height` | float | 0.03 | m, largest step height |
+    | `ground_stiffness`, `ground_damping` | float | 5000, 141 | contact spring-damper (Eq. 12), see `ContactParams` |
+    | `ground_friction` | float | 1.0 | foot-ground friction coefficient |
+    | `force_noise_std` | float | 0.0 | N, white noise on the force sensor |
+    | `proximity_noise_std` | float | 0.0 | m, white noise on the proximity sensor |
+    | `proximity_error_amplitude` | float | 0.002 | m, the paper's sinusoidal proximity error |
+    | `push_force` | float | 0.0 | N, magnitude of random pushes (0: none) |
+    | `push_probability` | float | 0.5 | pushes started per second (Poisson) |
+    | `push_duration` | float | 0.1 | s |
+    | `push_target` | str | `"foot"` | `"foot"` (the tibia) or `"platform"` (rail mount) |
+    | `mass_randomization` | float | 0.0 | segment masses (and inertias) x U(1 - r, 1 + r) per reset; the controller keeps the nominal model |
+    | `friction_randomization` | float | 0.0 | friction x U(1 - r, 1 + r) per reset |
+    | `reset_noise_scale` | float | 0.01 | rad, initial joint noise |
+    | `step_length`, `lift_height` | float | 0.3, 0.1 | m, stroke and lift of the steps |
+    | `n_steps` | int | 3 | steps after homing (the paper's 3) |
+    | `tracking_weight`, `energy_weight`, `switch_weight` | float | 1.0, 0.01, 0.1 | reward weights |
+    | `gain_range` | float | 4.0 | `"gains"`: a = +-1 scales a gain by 4 or 1/4 |
+    | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
+    | `max_tracking_error` | float | 0.5 | m, foot error that ends the episode |
+    | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
+    | `backend` | str | `"numba"` | `"numba"` (compiled loop) or `"python"` (reference) |
+    | `render_mode` | str or None | None | `"human"`, `"rgb_array"` or `"depth_array"` |
+    | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv` (default camera `"side"`) |
+
+    ## Version History
+    * v0: first version.
+    """
+
+    def __init__(
+        self,
+        control_mode: str = "gains",
+        variant: str = "paper",
+        reference_shape: str | None = None,
+        switching_rule: str = "dsm_classic",
+        frame_skip: int = 20,
+        mount: str = "fixed",
+        payload_kg: float | None = None,
+        terrain: str = "flat",
+        roughness: float = 0.015,
+        step_height: float = 0.03,
+        ground_stiffness: float = 5000.0,
+        ground_damping: float = 141.0,
+        ground_friction: float = 1.0,
+        force_noise_std: float = 0.0,
+        proximity_noise_std: float = 0.0,
+        proximity_error_amplitude: float = 0.002,
+        push_force: float = 0.0,
+        push_probability: float = 0.5,
+        push_duration: float = 0.1,
+        push_target: str = "foot",
+        mass_randomization: float = 0.0,
+        friction_randomization: float = 0.0,
+        reset_noise_scale: float = 0.01,
+        step_length: float = 0.3,
+        lift_height: float = 0.1,
+        n_steps: int = 3,
+        tracking_weight: float = 1.0,
+        energy_weight: float = 0.01,
+        switch_weight: float = 0.1,
+        gain_range: float = 4.0,
+        residual_fraction: float = 0.2,
+        max_tracking_error: float = 0.5,
+        contradiction_delay: float = 0.02,
+        backend: str = "numba",
+        camera_name: str | None = "side",
+        default_camera_config: dict | None = None,
+        **kwargs,
+    ):
+        utils.EzPickle.__init__(
+            self,
+            control_mode,
+            variant,
+            reference_shape,
+            switching_rule,
+            frame_skip,
+            mount,
+            payload_kg,
+            terrain,
+            roughness,
+            step_height,
+            ground_stiffness,
+            ground_damping,
+            ground_friction,
+            force_noise_std,
+            proximity_noise_std,
+            proximity_error_amplitude,
+            push_force,
+            push_probability,
+            push_duration,
+            push_target,
+            mass_randomization,
+            friction_randomization,
+            reset_noise_scale,
+            step_length,
+            lift_height,
+            n_steps,
+            tracking_weight,
+            energy_weight,
+            switch_weight,
+            gain_range,
+            residual_fraction,
+            max_tracking_error,
+            contradiction_delay,
+            backend,
+            camera_name,
+            default_camera_config,
+            **kwargs,
+        )
+        _check_choice("mount", mount, MOUNTS)
+        _check_choice("terrain", terrain, TERRAINS)
+        _check_choice("push_target", push_target, PUSH_TARGETS)
+        if reference_shape is not None:
+            _check_choice("reference_shape", reference_shape, REFERENCE_SHAPES)
+        if push_target == "platform" and mount != "rail":
+            raise ValueError(
+                "push_target='platform' needs mount='rail' (a fixed platform cannot move)"
+            )
+        if payload_kg is None:
+            payload_kg = 10.0 if mount == "rail" else 0.0
+        self.mount = mount
+        self.payload_kg = _check_number("payload_kg", payload_kg)
+        if mount == "rail" and self.payload_kg <= 0:
+            raise ValueError("mount='rail' needs payload_kg > 0")
+        if mount == "fixed" and self.payload_kg != 0:
+            raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
+        self.terrain = terrain
+        self.terrain_params = TerrainParams(
+            roughness=_check_number("roughness", roughness, 0, True),
+            step_height=_check_number("step_height", step_height, 0, True),
+        )
+        self.contact = ContactParams(
+            stiffness=_check_number("ground_stiffness", ground_stiffness, 0, True),
+            damping=_check_number("ground_damping", ground_damping, 0, True),
+            friction=_check_number("ground_friction", ground_friction, 0, True),
+        )
+        self.leg_params = LegParams()
+        self.force_model = ForceSensorModel(
+            noise_std=_check_number("force_noise_std", force_noise_std)
+        )
+        self.proximity_model = ProximitySensorModel(
+            amplitude=_check_number("proximity_error_amplitude", proximity_error_amplitude),
+            noise_std=_check_number("proximity_noise_std", proximity_noise_std),
+            foot_radius=self.leg_params.foot_radius,
+        )
+        self._push_force = _check_number("push_force", push_force)
+        self._push_probability = _check_number("push_probability", push_probability)
+        self._push_duration = _check_number("push_duration", push_duration, 0, True)
+        self._push_target = push_target
+        self._mass_randomization = _check_number("mass_randomization", mass_randomization)
+        self._friction_randomization = _check_number(
+            "friction_randomization", friction_randomization
+        )
+        if self._mass_randomization >= 1 or self._friction_randomization >= 1:
+            raise ValueError("mass_randomization and friction_randomization must be < 1")
+        self._reset_noise_scale = _check_number("reset_noise_scale", reset_noise_scale)
+        if not (isinstance(n_steps, (int, np.integer)) and n_steps >= 1):
+            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
+        self.gait = GaitParams(
+            step_length=_check_number("step_length", step_length, 0, True),
+            lift_height=_check_number("lift_height", lift_height, 0, True),
+            n_steps=int(n_steps),
+            shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
+        )
+        self._prefixes = ("",)
+        super().__init__(
+            scene_xml=str(LEG_SCENE_XML),
+            control_mode=control_mode,
+            variant=variant,
+            switching_rule=switching_rule,
+            frame_skip=frame_skip,
+            tracking_weight=tracking_weight,
+            energy_weight=energy_weight,
+            switch_weight=switch_weight,
+            gain_range=gain_range,
+            residual_fraction=residual_fraction,
+            max_tracking_error=max_tracking_error,
+            backend=backend,
+            controller_kwargs={
+                "contradiction_delay": _check_number("contradiction_delay", contradiction_delay)
+            },
+            default_camera_config=default_camera_config
+            if default_camera_config is not None or camera_name is not None
+            else DEFAULT_CAMERA_CONFIG,
+            camera_name=camera_name,
+            **kwargs,
+        )
+        self._nominal_mass = self.model.body_mass.copy()
+        self._nominal_inertia = self.model.body_inertia.copy()
+        self._nominal_friction = self.model.geom_friction.copy()
+        self._segment_bodies = np.array([self.model.body(n).id for n in ("coxa", "femur", "tibia")])
+        self._foot_geom = self.model.geom("foot").id
+        self._push_body = self.model.body("tibia" if push_target == "foot" else "mount").id
+        self._push_left = 0
+        self._push = np.zeros(6)
+
+    # --- model and episode ---------------------------------------------------------------------
+    def _build_model(self) -> mujoco.MjModel:
+        spec = leg_spec(self.leg_params, self.contact, self.mount, self.payload_kg)
+        add_terrain(spec, self.terrain, self.terrain_params)
+        return spec.compile()
+
+    def _rail_support(self):
+        if self.mount != "rail":
+            return None
+        return RailSupport(carried_mass=self.payload_kg + self.leg_params.total_mass)
+
+    def _episode_setup(self):
+        rng = self.np_random
+        model = self.model
+        # domain randomisation (the controller keeps the nominal model)
+        model.body_mass[:] = self._nominal_mass
+        model.body_inertia[:] = self._nominal_inertia
+        model.geom_friction[:] = self._nominal_friction
+        if self._mass_randomization > 0:
+            r = self._mass_randomization
+            scale = rng.uniform(1 - r, 1 + r, size=len(self._segment_bodies))
+            model.body_mass[self._segment_bodies] *= scale
+            model.body_inertia[self._segment_bodies] *= scale[:, None]
+        if self._friction_randomization > 0:
+            r = self._friction_randomization
+            model.geom_friction[self._foot_geom, 0] *= rng.uniform(1 - r, 1 + r)
+        if self.terrain != "flat":
+            randomize_terrain(model, self.terrain, rng, self.terrain_params)
+            self._upload_terrain()
+        start = np.array([0.0, 0.0, self.gait.ground_z - self.gait.lift_height])
+        noise = self._reset_noise_scale
+        q0 = inverse_kinematics(start, self.leg_params) + rng.uniform(-noise, noise, size=3)
+        reference = FootReference(self.gait, start=forward_kinematics(q0, self.leg_params))
+        qpos = q0 if self.mount == "fixed" else np.r_[0.0, 0.0, q0]
+        self._push_left = 0
+        self.data.xfrc_applied[:] = 0.0
+        return qpos, np.zeros(model.nv), [reference]
+
+    def _upload_terrain(self) -> None:
+        """Tell live render contexts that the heightfield changed."""
+        if self.terrain != "rough":
+            return
+        hid = self.model.hfield("terrain").id
+        for viewer in getattr(self.mujoco_renderer, "_viewers", {}).values():
+            con = getattr(viewer, "con", None)
+            if con is not None:
+                mujoco.mjr_uploadHField(self.model, con, hid)
+
+    def _before_step(self) -> None:
+        if self._push_force <= 0:
+            return
+        if self._push_left <= 0 and self.np_random.uniform() < self._push_probability * self.dt:
+            angle = self.np_random.uniform(0, 2 * np.pi)  # in the leg's x-z plane
+            self._push = np.array([np.cos(angle), 0.0, np.sin(angle), 0, 0, 0]) * self._push_force
+            self._push_left = max(1, round(self._push_duration / self.dt))
+        if self._push_left > 0:
+            self.data.xfrc_applied[self._push_body] = self._push
+            self._push_left -= 1
+        else:
+            self.data.xfrc_applied[self._push_body] = 0.0
+
+    def _extra_info(self) -> dict:
+        info = {"push": self._push_left > 0}
+        if self.mount == "rail":
+            info["platform_height"] = float(self.data.qpos[self.model.joint("rail").qposadr[0]])
+        return info

@@ -1,0 +1,300 @@
+"""Every env of the project, in every control mode: the checks users and RL libraries rely on."""
+
+from __future__ import annotations
+
+import itertools
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+import hexapod_env
+from hexapod_env.envs import CONTROL_MODES
+
+ENVS = [(env_id, mode) for env_id in hexapod_env.ENV_IDS for mode in CONTROL_MODES]
+
+
+def _rollout(env, seed, steps, action_seed=0):
+    """(obs, rewards, infos) of a seeded rollout with seeded random actions."""
+    rng = np.random.default_rng(action_seed)
+    obs, info = env.reset(seed=seed)
+    out = [(obs, 0.0, info)]
+    for _ in range(steps):
+        action = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        out.append((obs, reward, info))
+        if terminated or truncated:
+            obs, info = env.reset()
+    return out
+
+
+@pytest.mark.parametrize(("env_id", "mode"), ENVS)
+def test_gymnasium_and_sb3_check_env_without_warnings(env_id, mode):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env = gym.make(env_id, control_mode=mode)
+        # "human" needs a display; rgb_array and depth_array are tested in test_rendering
+        check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(gym.make(env_id, control_mode=mode), warn=True)
+        env.close()
+    assert [str(w.message) for w in caught] == []
+
+
+@pytest.mark.parametrize(("env_id", "mode"), ENVS)
+def test_reward_is_the_sum_of_its_terms(env_id, mode):
+    env = gym.make(env_id, control_mode=mode)
+    for _, reward, info in _rollout(env, 3, 60)[1:]:
+        terms = [info[k] for k in info if k.startswith("reward_")]
+        assert len(terms) == 3
+        assert reward == pytest.approx(sum(terms), abs=1e-12)
+        assert all(t <= 0 for t in terms)
+
+
+@pytest.mark.parametrize(("env_id", "mode"), ENVS)
+def test_same_seed_gives_bitwise_identical_trajectories(env_id, mode):
+    kwargs = dict(control_mode=mode, force_noise_std=0.5, proximity_noise_std=0.001)
+    runs = [_rollout(gym.make(env_id, **kwargs), 11, 80) for _ in range(2)]
+    for (o1, r1, i1), (o2, r2, i2) in zip(*runs, strict=True):
+        np.testing.assert_array_equal(o1, o2)
+        assert r1 == r2
+        np.testing.assert_array_equal(i1["foot_position"], i2["foot_position"])
+    other = _rollout(gym.make(env_id, **kwargs), 12, 80)
+    assert not np.array_equal(runs[0][-1][0], other[-1][0])  # another seed, another run
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_vector_envs_reproduce_single_envs(env_id):
+    kwargs = dict(control_mode="residual", force_noise_std=0.5, reset_noise_scale=0.05)
+    # "module:id" makes subprocess workers (forkserver) import hexapod_env, which registers it
+    fns = [lambda: gym.make(f"hexapod_env:{env_id}", **kwargs) for _ in range(2)]
+    actions = np.random.default_rng(0).uniform(-1, 1, (30, 2, 3)).astype(np.float32)
+    results = []
+    for vec_cls in (DummyVecEnv, SubprocVecEnv):
+        vec = vec_cls(fns)
+        vec.seed(7)
+        obs = [vec.reset()]
+        for a in actions:
+            obs.append(vec.step(a)[0])
+        vec.close()
+        results.append(np.array(obs))
+    np.testing.assert_array_equal(results[0], results[1])
+    single = gym.make(env_id, **kwargs)
+    o, _ = single.reset(seed=8)  # DummyVecEnv seeds env i with seed + i
+    seq = [o]
+    for a in actions:
+        seq.append(single.step(a[1])[0])
+    np.testing.assert_array_equal(results[0][:, 1], np.array(seq))
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_env_pickles(env_id):
+    env = gym.make(env_id, control_mode="gains", terrain="rough")
+    clone = pickle.loads(pickle.dumps(env))
+    a, b = _rollout(env, 5, 20), _rollout(clone, 5, 20)
+    for (o1, r1, _), (o2, r2, _) in zip(a, b, strict=True):
+        np.testing.assert_array_equal(o1, o2)
+        assert r1 == r2
+
+
+@pytest.mark.parametrize(("env_id", "mode"), ENVS)
+def test_ten_thousand_random_steps_stay_finite(env_id, mode):
+    env = gym.make(env_id, control_mode=mode, force_noise_std=1.0, push_force=50.0)
+    rng = np.random.default_rng(1)
+    env.reset(seed=0)
+    episodes = 0
+    for _ in range(10_000):
+        obs, reward, terminated, truncated, _ = env.step(
+            rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        )
+        assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+        assert env.observation_space.contains(obs)
+        if terminated or truncated:
+            episodes += 1
+            env.reset()
+    assert episodes >= 1
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_observations_have_no_constant_entries_and_share_no_memory(env_id):
+    env = gym.make(env_id, control_mode="gains", reset_noise_scale=0.05)
+    out = _rollout(env, 0, 400)  # homing and the first step
+    obs = np.array([o for o, _, _ in out])
+    assert np.all(obs.std(axis=0) > 0), np.flatnonzero(obs.std(axis=0) == 0)
+    for (a, _, _), (b, _, _) in itertools.pairwise(out):
+        assert not np.shares_memory(a, b)
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize("mode", ["gains", "residual"])
+def test_zero_action_is_the_built_in_controller(env_id, mode):
+    from eval.reproduce_paper import run_paper_experiment
+
+    run = run_paper_experiment("paper")  # the built-in controller alone, same start
+    env = gym.make(env_id, control_mode=mode, reset_noise_scale=0.0)
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    skip = env.unwrapped.frame_skip
+    for k in range(1, 400):
+        info = env.step(zero)[-1]
+        np.testing.assert_array_equal(info["foot_position"], run.foot[k * skip - 1])
+
+
+def test_info_carries_the_documented_keys():
+    env = gym.make("HexapodLeg-v0")
+    _, info = env.reset(seed=0)
+    keys = {
+        "reward_tracking",
+        "reward_energy",
+        "reward_switch",
+        "foot_error",
+        "foot_error_x",
+        "foot_error_y",
+        "foot_error_z",
+        "foot_position",
+        "foot_reference",
+        "active_law",
+        "decided_law",
+        "dsmt_masses",
+        "phase",
+        "contact",
+        "switches",
+        "diverged",
+    }
+    assert keys <= set(info)
+    info = env.step(env.action_space.sample())[-1]
+    assert keys <= set(info)
+
+
+def test_episode_is_the_papers_experiment():
+    env = gym.make("HexapodLeg-v0")
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(np.zeros(9, np.float32))
+        steps += 1
+        assert not terminated
+    assert steps == hexapod_env.PAPER_EPISODE_STEPS == 1150
+    assert info["time"] == pytest.approx(23.0)
+    assert env.unwrapped.metadata["render_fps"] == round(1 / env.unwrapped.dt) == 50
+
+
+# --- bad input --------------------------------------------------------------------------------
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_bad_actions_raise_clear_errors(env_id):
+    env = gym.make(env_id, control_mode="residual")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.array([0.0, np.nan, 0.0], np.float32))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.array([0.0, np.inf, 0.0], np.float32))
+    with pytest.raises(ValueError, match=r"shape \(3,\)"):
+        env.step(np.zeros(9, np.float32))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"colour": "red"}, TypeError, "colour"),
+        ({"control_mode": "joystick"}, ValueError, "gains"),
+        ({"variant": "best"}, ValueError, "improved"),
+        ({"switching_rule": "yager"}, ValueError, "pcr5"),
+        ({"terrain": "ice"}, ValueError, "rough"),
+        ({"mount": "ceiling"}, ValueError, "rail"),
+        ({"frame_skip": 0}, ValueError, "frame_skip"),
+        ({"payload_kg": 5.0}, ValueError, "rail"),
+        ({"ground_stiffness": -1.0}, ValueError, "ground_stiffness"),
+        ({"push_target": "platform"}, ValueError, "rail"),
+        ({"reference_shape": "zigzag"}, ValueError, "smooth"),
+        ({"backend": "gpu"}, ValueError, "python"),
+    ],
+)
+def test_bad_constructor_arguments_raise_clear_errors(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        gym.make("HexapodLeg-v0", **kwargs)
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_divergence_ends_the_episode_cleanly(env_id):
+    env = gym.make(env_id, control_mode="torque")
+    env.reset(seed=0)
+    env.unwrapped.data.qvel[:] = 1e200  # a state MuJoCo cannot integrate
+    obs, reward, terminated, truncated, info = env.step(np.zeros(3, np.float32))
+    assert truncated and not terminated and info["diverged"]
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    obs, info = env.reset(seed=1)  # and the env is usable again
+    assert not info["diverged"] and np.all(np.isfinite(env.step(np.zeros(3, np.float32))[0]))
+
+
+# --- scenarios --------------------------------------------------------------------------------
+def test_terrain_is_drawn_from_the_reset_seed():
+    env = gym.make("HexapodLeg-v0", terrain="rough").unwrapped
+    env.reset(seed=1)
+    a = env.model.hfield_data.copy()
+    env.reset(seed=1)
+    np.testing.assert_array_equal(env.model.hfield_data, a)
+    env.reset(seed=2)
+    assert not np.array_equal(env.model.hfield_data, a)
+    step = gym.make("HexapodLeg-v0", terrain="step").unwrapped
+    step.reset(seed=1)
+    pos = step.model.geom("step").pos.copy()
+    step.reset(seed=2)
+    assert not np.array_equal(step.model.geom("step").pos, pos)
+
+
+def test_mass_and_friction_randomisation_follow_the_seed():
+    env = gym.make("HexapodLeg-v0", mass_randomization=0.2, friction_randomization=0.3).unwrapped
+    segments = env._segment_bodies
+    nominal = env._nominal_mass.copy()
+    env.reset(seed=3)
+    m3 = env.model.body_mass.copy()
+    assert not np.array_equal(m3[segments], nominal[segments])
+    assert np.all(np.abs(m3[segments] / nominal[segments] - 1) <= 0.2 + 1e-12)
+    env.reset(seed=3)
+    np.testing.assert_array_equal(env.model.body_mass, m3)
+    # the controller keeps the nominal model
+    assert env.controller.params.m3 == 1.76
+
+
+def test_rail_mount_carries_the_payload_and_pushes_act():
+    env = gym.make(
+        "HexapodLeg-v0",
+        mount="rail",
+        payload_kg=8.0,
+        push_force=80.0,
+        push_probability=5.0,
+        push_target="platform",
+    )
+    env.reset(seed=0)
+    forces, pushes = [], 0
+    for _ in range(450):
+        obs, _, terminated, truncated, info = env.step(np.zeros(9, np.float32))
+        assert not (terminated or truncated)
+        if info["phase"] == 2:
+            forces.append(obs[13])
+        pushes += info["push"]
+    assert np.max(forces) > (8.0 + 3.26) * 9.81 * 0.9  # the leg carries the platform
+    assert pushes > 0 and "platform_height" in info
+
+
+@pytest.mark.parametrize("rule", ["dsm_classic", "pcr5", "dempster"])
+@pytest.mark.parametrize("variant", ["paper", "improved"])
+def test_every_rule_and_variant_walks_the_loaded_leg(rule, variant):
+    """On the rail the foot force shows the load, so every rule sees support and switches."""
+    env = gym.make(
+        "HexapodLeg-v0", switching_rule=rule, variant=variant, mount="rail", payload_kg=5.0
+    )
+    env.reset(seed=0)
+    errors, laws = [], []
+    for _ in range(600):
+        info = env.step(np.zeros(9, np.float32))[-1]
+        errors.append(np.abs(info["foot_error"]).max())
+        laws.append((info["phase"], info["active_law"]))
+    assert max(errors) < 0.1
+    assert info["switches"] >= 2
+    support_dynamic = [law for phase, law in laws if phase == 2]
+    assert np.mean(support_dynamic) > 0.8  # the dynamic law carries the load
