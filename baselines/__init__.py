@@ -1,0 +1,21 @@
+"""Classical baseline policies (SB3's predict protocol) for the project's envs."""
+
+from baselines.policies import (
+    POLICIES,
+    DynamicOnlyPolicy,
+    EnvPolicy,
+    KinematicOnlyPolicy,
+    PaperHybridPolicy,
+    ThresholdSwitchPolicy,
+    make_policy,
+)
+
+__all__ = [
+    "POLICIES",
+    "DynamicOnlyPolicy",
+    "EnvPolicy",
+    "KinematicOnlyPolicy",
+    "PaperHybridPolicy",
+    "ThresholdSwitchPolicy",
+    "make_policy",
+]

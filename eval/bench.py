@@ -40,7 +40,10 @@ def _best_us(fn, number: int, repeat: int = 5) -> float:
 
 
 @numba.njit
-def _tick_loop(n_iter, cfg, gains, state, q, qd, force, gap, ref, blend, command, tau):
+def _tick_loop(
+    n_iter, cfg, gains, state, q, qd, force, gap, ref, blend, command, tau, mode=kernel.MODE_DECIDE
+):
+    """``n_iter`` controller ticks in a compiled loop (what one tick costs without Python)."""
     work = np.empty(kernel.WORK_SIZE)
     for k in range(n_iter):
         # alternate contact and air every 500 ticks so both laws and the switch logic run
@@ -48,7 +51,7 @@ def _tick_loop(n_iter, cfg, gains, state, q, qd, force, gap, ref, blend, command
         for leg in range(force.shape[0]):
             force[leg] = f
         kernel.controller_tick(
-            cfg, gains, state, q, qd, force, gap, ref, kernel.MODE_DECIDE, blend, command, tau, work
+            cfg, gains, state, q, qd, force, gap, ref, mode, blend, command, tau, work
         )
 
 

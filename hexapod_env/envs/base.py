@@ -151,6 +151,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._torque_limit = np.concatenate([leg.torque_limit for leg in self.sim.legs])
         self._set_spaces()
         self._episode_ticks = 0
+        self._last_step_ticks = 0
         self._switches = np.zeros(self.n_legs, dtype=int)
         self._last_log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
         self._diverged = False
@@ -220,6 +221,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         qpos, qvel, references = self._episode_setup()
         self.sim.reset(qpos, qvel, references)
         self._episode_ticks = 0
+        self._last_step_ticks = 0
         self._switches[:] = 0
         self._diverged = False
         self._last_log = self._initial_log()
@@ -251,6 +253,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         )
         self._episode_ticks += ticks
         self._diverged = status != "ok"
+        self._last_step_ticks = ticks
         if ticks:
             self._last_log = log
         new_switches = self.controller.state[:, kernel.S_SWITCHES] - switches_before
@@ -318,6 +321,33 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     def _cycle_phase(self) -> np.ndarray:
         return self._last_row()[:, kernel.R_CYCLE]
+
+    # --- per-tick record ------------------------------------------------------------------------
+    def last_step_ticks(self) -> dict[str, np.ndarray]:
+        """What happened at each 1 kHz tick of the last step (after a reset: no ticks).
+
+        Arrays over (ticks, n_legs, ...): ``time`` (ticks,) s; ``reference`` and ``foot`` (3) m,
+        paper frame; ``phase`` (ground truth); ``dynamic`` the applied dynamic-law weight (NaN in
+        ``torque`` mode); ``law`` the decided law; ``masses`` (4) fused DSmT masses; ``torque``
+        (3) N m; ``power`` W; ``force`` N and ``gap`` m as the controller measured them.
+        """
+        n = self._last_step_ticks if self._episode_ticks else 0
+        log = self._last_log[len(self._last_log) - n :]
+        ticks = np.arange(self.sim.tick - n, self.sim.tick)
+        rows = self.sim.table[np.minimum(ticks, self.sim.n_ticks - 1)]
+        return {
+            "time": ticks * self.sim.dt,
+            "reference": rows[:, :, kernel.R_POS : kernel.R_POS + 3],
+            "phase": rows[:, :, kernel.R_PHASE].astype(int),
+            "foot": log[:, :, kernel.L_FOOT : kernel.L_FOOT + 3],
+            "dynamic": log[:, :, kernel.L_BLEND],
+            "law": log[:, :, kernel.L_LAW],
+            "masses": log[:, :, kernel.L_MASSES : kernel.L_MASSES + 4],
+            "torque": log[:, :, kernel.L_TAU : kernel.L_TAU + 3],
+            "power": log[:, :, kernel.L_POWER],
+            "force": log[:, :, kernel.L_FORCE],
+            "gap": log[:, :, kernel.L_GAP],
+        }
 
     # --- info ----------------------------------------------------------------------------------
     def _info(self, reward_terms) -> dict:

@@ -1,0 +1,232 @@
+"""Classical baseline policies that act through the envs' action interface.
+
+Each speaks Stable-Baselines3's protocol,
+``predict(observation, state=None, episode_start=None, deterministic=False) -> (action, state)``,
+so ``evaluate_policy``, :mod:`eval.evaluate` and the training callbacks treat them like trained
+agents. They are built for a given env (a Gymnasium env, or an SB3 ``DummyVecEnv`` of them,
+possibly inside ``VecNormalize``) of any of the project's envs, read its observation, and where
+they need what the observation does not carry (the joint-space reference of the paper's dynamic
+law, in ``torque`` mode) read it from the env.
+
+=====================  ======================================================================
+policy                 what it does
+=====================  ======================================================================
+PaperHybridPolicy      the paper's controller: zero action in ``gains`` / ``residual`` (the
+                       built-in controller *is* the paper's); in ``switch`` the built-in DSmT
+                       decision, read from the observation; in ``torque`` a copy of the hybrid
+                       controller computing the torques at the agent's rate
+KinematicOnlyPolicy    the kinematic law all the time (``switch``: -1; ``torque``: own law)
+DynamicOnlyPolicy      the dynamic (sliding-mode) law all the time (``switch``: +1; ``torque``)
+ThresholdSwitchPolicy  the "simple trigger" the paper argues against: dynamic while the foot
+                       force exceeds a threshold, kinematic otherwise
+=====================  ======================================================================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hexapod_env.controllers import HybridController, JointReference, kernel
+from hexapod_env.decision.neutrosophic import FORCE_PROFILE
+from hexapod_env.envs.base import LEG_OBSERVATION_SIZE
+
+__all__ = [
+    "POLICIES",
+    "DynamicOnlyPolicy",
+    "EnvPolicy",
+    "KinematicOnlyPolicy",
+    "PaperHybridPolicy",
+    "ThresholdSwitchPolicy",
+    "make_policy",
+]
+
+# per-leg observation offsets (hexapod_env.envs.base.LEG_OBSERVATION)
+_Q, _QD, _FORCE, _GAP, _DECIDED = slice(0, 3), slice(3, 6), 13, 14, 19
+
+
+def unwrap_envs(env) -> list:
+    """The in-process unwrapped envs behind a Gymnasium env or an SB3 VecEnv (DummyVecEnv,
+    possibly wrapped by VecNormalize / VecMonitor); [] when they live in other processes."""
+    while hasattr(env, "venv"):  # VecEnvWrapper chain
+        env = env.venv
+    if hasattr(env, "envs"):  # DummyVecEnv
+        return [e.unwrapped for e in env.envs]
+    if hasattr(env, "unwrapped") and not hasattr(env, "num_envs"):
+        return [env.unwrapped]
+    return []
+
+
+class EnvPolicy:
+    """Base class: SB3's ``predict`` over one or a batch of observations, per-env state reset
+    on ``episode_start``. Subclasses implement :meth:`_act` for one env's observation.
+
+    Args:
+        env: the env the policy acts in (Gymnasium env or DummyVecEnv).
+        supported_modes: control modes the policy can act in.
+    """
+
+    name = "policy"
+    supported_modes: tuple[str, ...] = ("gains", "residual", "switch", "torque")
+
+    def __init__(self, env):
+        self._envs = unwrap_envs(env)
+        probe = self._envs[0] if self._envs else None
+        mode = getattr(probe, "control_mode", None)
+        if mode is None:
+            mode = env.get_attr("control_mode")[0]  # a SubprocVecEnv
+        if mode not in self.supported_modes:
+            raise ValueError(
+                f"{type(self).__name__} acts in control_mode {self.supported_modes}, the env uses "
+                f"{mode!r}: in 'gains' and 'residual' the built-in decision picks the law"
+            )
+        self.control_mode = mode
+        self.action_space = env.action_space
+        self.observation_space = env.observation_space
+        self.n_legs = self.observation_space.shape[0] // LEG_OBSERVATION_SIZE
+        self.n_envs = getattr(env, "num_envs", 1)
+        self.reset()
+
+    def reset(self, index: int | None = None) -> None:
+        """Forget the state of env ``index`` (all envs if None)."""
+
+    def _act(self, obs: np.ndarray, index: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        batch = obs[None] if single else obs
+        if episode_start is not None:
+            for i, start in enumerate(np.atleast_1d(episode_start)):
+                if start:
+                    self.reset(i)
+        actions = np.stack([self._act(o.reshape(self.n_legs, -1), i) for i, o in enumerate(batch)])
+        actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
+        return (actions[0] if single else actions), state
+
+    def _env(self, index: int):
+        if index >= len(self._envs):
+            raise ValueError(
+                f"{type(self).__name__} in {self.control_mode!r} mode reads the env's reference: "
+                "it needs in-process envs (a Gymnasium env or a DummyVecEnv), not a SubprocVecEnv"
+            )
+        return self._envs[index]
+
+
+class _OwnControllerPolicy(EnvPolicy):
+    """A policy that in ``torque`` mode runs its own copy of the hybrid controller."""
+
+    def reset(self, index: int | None = None) -> None:
+        if not hasattr(self, "_controllers"):
+            self._controllers = {}
+        if index is None:
+            self._controllers.clear()
+        else:
+            self._controllers.pop(index, None)
+
+    def _controller(self, index: int) -> HybridController:
+        if index not in self._controllers:
+            env = self._env(index)
+            self._controllers[index] = HybridController(
+                env.leg_params,
+                variant=env.variant,
+                rule=env.switching_rule,
+                n_legs=env.n_legs,
+                dt=env.dt,  # one tick per agent step
+                torque_limit=env.controller.torque_limit,
+                contradiction_delay=env.controller.contradiction_delay,
+            )
+        return self._controllers[index]
+
+    def _torque_action(self, obs: np.ndarray, index: int, blend) -> np.ndarray:
+        env = self._env(index)
+        row = env.sim.reference_row(env.sim.tick)  # the next tick to run
+        reference = JointReference(
+            position=row[:, kernel.R_POS : kernel.R_POS + 3],
+            q=row[:, kernel.R_Q : kernel.R_Q + 3],
+            qd=row[:, kernel.R_QD : kernel.R_QD + 3],
+            qdd=row[:, kernel.R_QDD : kernel.R_QDD + 3],
+            phase=row[:, kernel.R_PHASE],
+        )
+        tau = self._controller(index).tick(
+            obs[:, _Q], obs[:, _QD], obs[:, _FORCE], obs[:, _GAP], reference, blend=blend
+        )
+        limit = env.controller.torque_limit
+        return (tau / limit).reshape(-1)
+
+
+class PaperHybridPolicy(_OwnControllerPolicy):
+    """The paper's hybrid controller through the env's action interface, in every mode.
+
+    ``torque`` mode holds each torque for an agent step (20 ms by default) instead of the
+    built-in 1 ms: it tracks like the built-in controller at ``frame_skip=1`` and less well at
+    50 Hz (see ``tests/test_baselines.py`` for the tolerances).
+    """
+
+    name = "paper"
+
+    def _act(self, obs, index):
+        if self.control_mode in ("gains", "residual"):
+            return np.zeros(self.action_space.shape[-1])
+        if self.control_mode == "switch":
+            return 2.0 * obs[:, _DECIDED] - 1.0
+        return self._torque_action(obs, index, blend=None)
+
+
+class KinematicOnlyPolicy(_OwnControllerPolicy):
+    """The kinematic law (Jacobian-transpose IK + PI loops) all the time."""
+
+    name = "kinematic"
+    supported_modes = ("switch", "torque")
+    weight = 0.0
+
+    def _act(self, obs, index):
+        if self.control_mode == "switch":
+            return np.full(self.n_legs, 2.0 * self.weight - 1.0)
+        return self._torque_action(obs, index, blend=np.full(self.n_legs, self.weight))
+
+
+class DynamicOnlyPolicy(KinematicOnlyPolicy):
+    """The dynamic law (PID sliding-mode control with the fuzzy gain) all the time."""
+
+    name = "dynamic"
+    weight = 1.0
+
+
+class ThresholdSwitchPolicy(_OwnControllerPolicy):
+    """Dynamic law while the foot force exceeds ``threshold`` (N), kinematic otherwise.
+
+    The "simple trigger" of the paper's Sec. 4 ("a simple control switch cannot decide between
+    options when the information received is inaccurate"); the default threshold is the
+    force sensor's DSmT threshold X.
+    """
+
+    name = "threshold"
+    supported_modes = ("switch", "torque")
+
+    def __init__(self, env, threshold: float = FORCE_PROFILE.threshold):
+        self.threshold = float(threshold)
+        super().__init__(env)
+
+    def _act(self, obs, index):
+        weight = (obs[:, _FORCE] > self.threshold).astype(float)
+        if self.control_mode == "switch":
+            return 2.0 * weight - 1.0
+        return self._torque_action(obs, index, blend=weight)
+
+
+POLICIES = {
+    "paper": PaperHybridPolicy,
+    "kinematic": KinematicOnlyPolicy,
+    "dynamic": DynamicOnlyPolicy,
+    "threshold": ThresholdSwitchPolicy,
+}
+
+
+def make_policy(name: str, env) -> EnvPolicy:
+    """The baseline called ``name`` (one of :data:`POLICIES`) for ``env``."""
+    try:
+        cls = POLICIES[name]
+    except KeyError:
+        raise ValueError(f"unknown baseline {name!r}; choose one of {sorted(POLICIES)}") from None
+    return cls(env)

@@ -1,0 +1,467 @@
+"""Evaluate controllers on the same seeds: the paper's hybrid, simpler laws, trained agents.
+
+    python -m eval.evaluate --policy paper --policy dynamic --episodes 3 --out runs/eval
+
+``--policy`` (repeatable) is a baseline (``paper``, ``kinematic``, ``dynamic``, ``threshold``,
+see :mod:`baselines`) or the path of a Stable-Baselines3 model saved by :mod:`train.train` (its
+``run.json`` and ``vecnormalize.pkl`` beside it are used when present). Every policy runs the
+same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` + 1, ... of ``--env`` with the
+given env kwargs. Each policy acts in ``--control-mode`` if given; otherwise in the mode it needs
+(``paper``: the env's default, where zero action is the built-in controller; ``kinematic``,
+``dynamic``, ``threshold``: ``switch``; a trained model: the mode it was trained in). All modes
+share the physics and the seeds.
+
+It prints a comparison table (foot error per axis and per phase in mm, computed at the 1 kHz
+physics rate; switches, motor energy, return, timing) and writes into ``--out``:
+``metrics.json``, ``steps.csv`` (one row per agent step and leg) and PNG figures (reference vs
+foot per axis with the dynamic law shaded, error per axis, 3-D foot trace, DSmT masses, error per
+phase).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import hexapod_env
+from baselines import POLICIES, make_policy
+from eval.metrics import tracking_metrics
+
+__all__ = ["EpisodeRecord", "evaluate", "load_policy", "main"]
+
+# CLI flag -> env kwarg (type) for the scenario arguments users change most
+ENV_FLAGS = {
+    "--control-mode": ("control_mode", str),
+    "--variant": ("variant", str),
+    "--reference-shape": ("reference_shape", str),
+    "--switching-rule": ("switching_rule", str),
+    "--mount": ("mount", str),
+    "--payload-kg": ("payload_kg", float),
+    "--terrain": ("terrain", str),
+    "--roughness": ("roughness", float),
+    "--step-height": ("step_height", float),
+    "--force-noise": ("force_noise_std", float),
+    "--proximity-noise": ("proximity_noise_std", float),
+    "--push-force": ("push_force", float),
+    "--mass-randomization": ("mass_randomization", float),
+    "--friction-randomization": ("friction_randomization", float),
+    "--frame-skip": ("frame_skip", int),
+    "--reset-noise-scale": ("reset_noise_scale", float),
+    "--n-steps": ("n_steps", int),
+}
+BASELINE_MODE = {"kinematic": "switch", "dynamic": "switch", "threshold": "switch"}
+
+
+@dataclass
+class EpisodeRecord:
+    """One episode of one policy: per-tick arrays (ticks, n_legs, ...), per-step rows."""
+
+    seed: int
+    ticks: dict[str, np.ndarray]
+    rows: list[dict] = field(default_factory=list)
+    episode_return: float = 0.0
+    steps: int = 0
+    env_seconds: float = 0.0
+    policy_seconds: float = 0.0
+    diverged: bool = False
+
+
+class _ModelPolicy:
+    """An SB3 model (with its VecNormalize statistics) behind the predict protocol."""
+
+    def __init__(self, model, obs_rms=None, clip_obs=10.0, epsilon=1e-8):
+        self.model = model
+        self.obs_rms = obs_rms
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.obs_rms is not None:
+            obs = np.clip(
+                (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
+                -self.clip_obs,
+                self.clip_obs,
+            ).astype(np.float32)
+        return self.model.predict(obs, state, episode_start, deterministic=deterministic)
+
+
+def load_policy(spec: str, env) -> object:
+    """A baseline by name, or a trained SB3 model by path, acting in ``env``."""
+    if spec in POLICIES:
+        return make_policy(spec, env)
+    path = Path(spec)
+    if not path.exists() and path.with_suffix(".zip").exists():
+        path = path.with_suffix(".zip")
+    if not path.exists():
+        raise ValueError(
+            f"--policy {spec!r} is neither a baseline ({', '.join(POLICIES)}) nor a model file"
+        )
+    meta = _run_metadata(path)
+    from train.algorithms import ALGORITHMS
+
+    algo = meta.get("algo")
+    if algo not in ALGORITHMS:
+        raise ValueError(f"cannot tell the algorithm of {path}: no run.json with 'algo' beside it")
+    model = ALGORITHMS[algo].load(str(path), device="cpu")
+    obs_rms = None
+    stats = path.parent / "vecnormalize.pkl"
+    if stats.exists():
+        import pickle
+
+        with open(stats, "rb") as fh:
+            vecnorm = pickle.load(fh)
+        obs_rms = vecnorm.obs_rms
+        return _ModelPolicy(model, obs_rms, vecnorm.clip_obs, vecnorm.epsilon)
+    return _ModelPolicy(model, obs_rms)
+
+
+def _run_metadata(model_path: Path) -> dict:
+    for folder in (model_path.parent, model_path.parent.parent):
+        meta = folder / "run.json"
+        if meta.exists():
+            return json.loads(meta.read_text())
+    return {}
+
+
+def policy_mode(spec: str, explicit: str | None) -> str | None:
+    """The control mode a policy acts in (None: the env's default)."""
+    if explicit is not None:
+        return explicit
+    if spec in POLICIES:
+        return BASELINE_MODE.get(spec)
+    return _run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
+
+
+def run_episode(env, policy, seed: int, max_steps: int | None = None) -> EpisodeRecord:
+    """Run one seeded episode; collect the 1 kHz ticks and one row per agent step and leg."""
+    u = env.unwrapped
+    obs, info = env.reset(seed=seed)
+    ticks: dict[str, list] = {}
+    record = EpisodeRecord(seed=seed, ticks={})
+    start_flag = np.array([True])
+    while True:
+        t0 = time.perf_counter()
+        action, _ = policy.predict(obs, episode_start=start_flag, deterministic=True)
+        t1 = time.perf_counter()
+        start_flag = np.array([False])
+        obs, reward, terminated, truncated, info = env.step(action)
+        t2 = time.perf_counter()
+        record.policy_seconds += t1 - t0
+        record.env_seconds += t2 - t1
+        record.episode_return += float(reward)
+        record.steps += 1
+        for key, value in u.last_step_ticks().items():
+            ticks.setdefault(key, []).append(value)
+        record.rows.extend(_rows(u, info, reward, record.steps))
+        record.diverged = record.diverged or bool(info.get("diverged", False))
+        if terminated or truncated or (max_steps is not None and record.steps >= max_steps):
+            break
+    record.ticks = {k: np.concatenate(v) for k, v in ticks.items()}
+    return record
+
+
+def _rows(env, info: dict, reward: float, step: int) -> list[dict]:
+    n = env.n_legs
+    err = np.atleast_2d(info["foot_error"])
+    foot = np.atleast_2d(info["foot_position"])
+    ref = np.atleast_2d(info["foot_reference"])
+    masses = np.atleast_2d(info["dsmt_masses"])
+    out = []
+    for leg in range(n):
+
+        def pick(key, leg=leg):
+            return np.atleast_1d(info[key])[leg]
+
+        out.append(
+            {
+                "step": step,
+                "time": info["time"],
+                "leg": leg,
+                "phase": int(pick("phase")),
+                "ref_x": ref[leg, 0],
+                "ref_y": ref[leg, 1],
+                "ref_z": ref[leg, 2],
+                "foot_x": foot[leg, 0],
+                "foot_y": foot[leg, 1],
+                "foot_z": foot[leg, 2],
+                "err_x": err[leg, 0],
+                "err_y": err[leg, 1],
+                "err_z": err[leg, 2],
+                "active_law": float(pick("active_law")),
+                "decided_law": int(pick("decided_law")),
+                "m_D": masses[leg, 0],
+                "m_C": masses[leg, 1],
+                "m_DuC": masses[leg, 2],
+                "m_DnC": masses[leg, 3],
+                "contact": int(pick("contact")),
+                "switches": int(pick("switches")),
+                "reward": reward,
+                "reward_tracking": info["reward_tracking"],
+                "reward_energy": info["reward_energy"],
+                "reward_switch": info["reward_switch"],
+            }
+        )
+    return out
+
+
+def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
+    """Tracking metrics over all legs' ticks of one episode (legs pooled)."""
+    t = record.ticks
+    n_legs = t["foot"].shape[1]
+    flat = {k: v.reshape(-1, *v.shape[2:]) if v.ndim > 1 else v for k, v in t.items()}
+    legs = [slice(i, None, n_legs) for i in range(n_legs)]
+    per_leg = [
+        tracking_metrics(
+            flat["reference"][s],
+            flat["foot"][s],
+            flat["phase"][s],
+            flat["dynamic"][s],
+            dt,
+            power=flat["power"][s],
+            torque=flat["torque"][s],
+        )
+        for s in legs
+    ]
+    pooled = tracking_metrics(
+        flat["reference"], flat["foot"], flat["phase"], flat["dynamic"], dt, power=flat["power"]
+    )
+    pooled["switches"] = int(sum(m["switches"] for m in per_leg))
+    pooled["energy_J"] = float(sum(m["energy_J"] for m in per_leg))
+    pooled["return"] = record.episode_return
+    pooled["steps"] = record.steps
+    pooled["diverged"] = record.diverged
+    return pooled
+
+
+def _aggregate(per_episode: list[dict]) -> dict:
+    """Mean over episodes (max errors: the worst episode)."""
+    out: dict = {}
+    for axis in ("x", "y", "z"):
+        out[axis] = {
+            "mean_mm": float(np.mean([m[axis]["mean_mm"] for m in per_episode])),
+            "max_mm": float(np.max([m[axis]["max_mm"] for m in per_episode])),
+        }
+    out["phases"] = {}
+    for phase in per_episode[0]["phases"]:
+        out["phases"][phase] = {
+            axis: {
+                "mean_mm": float(
+                    np.nanmean([m["phases"][phase][axis]["mean_mm"] for m in per_episode])
+                ),
+                "max_mm": float(
+                    np.nanmax([m["phases"][phase][axis]["max_mm"] for m in per_episode])
+                ),
+            }
+            for axis in ("x", "y", "z")
+        }
+    for key in ("error_3d_mean_mm", "switches", "energy_J", "return", "steps", "time_dynamic_s"):
+        out[key] = float(np.mean([m[key] for m in per_episode]))
+    out["error_3d_max_mm"] = float(np.max([m["error_3d_max_mm"] for m in per_episode]))
+    out["return_std"] = float(np.std([m["return"] for m in per_episode]))
+    out["diverged_episodes"] = int(sum(m["diverged"] for m in per_episode))
+    return out
+
+
+def _builtin_controller_us(env) -> float:
+    """Compiled cost of one built-in controller tick per leg for this env's controller."""
+    import timeit
+
+    from eval.bench import _controller_inputs, _tick_loop
+    from hexapod_env.controllers import HybridController
+
+    u = env.unwrapped
+    c = HybridController(u.leg_params, variant=u.variant, rule=u.switching_rule, n_legs=u.n_legs)
+    q, qd, force, gap, ref = _controller_inputs(u.n_legs)
+    n = u.n_legs
+    args = (c.config, c.effective_gains(), c.state, q, qd, force, gap, ref)
+    rest = (np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3)))
+    _tick_loop(10, *args, *rest)
+    iters = 20000
+    best = min(timeit.repeat(lambda: _tick_loop(iters, *args, *rest), number=1, repeat=3))
+    return best / iters / n * 1e6
+
+
+def evaluate(
+    env_id: str = "HexapodLeg-v0",
+    policies: tuple[str, ...] = ("paper",),
+    episodes: int = 1,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
+    out: Path | None = None,
+    max_steps: int | None = None,
+    progress: bool = True,
+    plots: bool = True,
+) -> dict:
+    """Run every policy on the same seeded episodes; returns (and writes) the metrics."""
+    env_kwargs = dict(env_kwargs or {})
+    explicit_mode = env_kwargs.pop("control_mode", None)
+    seeds = [seed + k for k in range(episodes)]
+    result: dict = {
+        "env": env_id,
+        "env_kwargs": env_kwargs | ({"control_mode": explicit_mode} if explicit_mode else {}),
+        "seeds": seeds,
+        "policies": {},
+    }
+    records: dict[str, EpisodeRecord] = {}
+    bar = _progress(len(policies) * episodes, progress)
+    for spec in policies:
+        mode = policy_mode(spec, explicit_mode)
+        kwargs = env_kwargs | ({"control_mode": mode} if mode else {})
+        env = gym.make(env_id, **kwargs)
+        policy = load_policy(spec, env)
+        label = spec if spec in POLICIES else Path(spec).stem
+        per_episode, env_s, pol_s, ticks = [], 0.0, 0.0, 0
+        for k, s in enumerate(seeds):
+            record = run_episode(env, policy, s, max_steps)
+            per_episode.append(episode_metrics(record, env.unwrapped.model.opt.timestep))
+            env_s += record.env_seconds
+            pol_s += record.policy_seconds
+            ticks += len(record.ticks["time"])
+            if k == 0:
+                records[label] = record
+            bar.update(1)
+        summary = _aggregate(per_episode)
+        summary["control_mode"] = env.unwrapped.control_mode
+        summary["env_us_per_tick"] = env_s / max(ticks, 1) * 1e6
+        summary["policy_us_per_step"] = pol_s / max(sum(m["steps"] for m in per_episode), 1) * 1e6
+        summary["builtin_controller_us_per_leg_tick"] = _builtin_controller_us(env)
+        summary["per_episode"] = per_episode
+        result["policies"][label] = summary
+        env.close()
+    bar.close()
+    print(format_table(result))
+    if out is not None:
+        _write(out, result, records, plots)
+    return result
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc="episodes", unit="ep", disable=not enabled)
+
+
+def format_table(result: dict) -> str:
+    """The comparison table printed by :func:`evaluate`."""
+    head = (
+        f"{'policy':<14}{'mode':<9}{'phase':<9}"
+        + "".join(f"{a + ' mean':>9}{a + ' max':>9}" for a in "xyz")
+        + f"{'switch':>8}{'energy J':>10}{'return':>10}{'env us/tick':>12}{'ctrl us':>9}"
+        + f"{'policy us':>11}"
+    )
+    lines = [
+        f"{result['env']} {result['env_kwargs']}, seeds {result['seeds']}, errors in mm",
+        head,
+        "-" * len(head),
+    ]
+    for label, m in result["policies"].items():
+        for i, phase in enumerate(("all", "homing", "swing", "support")):
+            stats = m if phase == "all" else m["phases"][phase]
+            cells = "".join(f"{stats[a]['mean_mm']:9.2f}{stats[a]['max_mm']:9.2f}" for a in "xyz")
+            tail = ""
+            if i == 0:
+                tail = (
+                    f"{m['switches']:8.1f}{m['energy_J']:10.1f}{m['return']:10.1f}"
+                    f"{m['env_us_per_tick']:12.2f}{m['builtin_controller_us_per_leg_tick']:9.2f}"
+                    f"{m['policy_us_per_step']:11.1f}"
+                )
+            name = label if i == 0 else ""
+            mode = m["control_mode"] if i == 0 else ""
+            lines.append(f"{name:<14}{mode:<9}{phase:<9}{cells}{tail}")
+    lines.append(
+        "env us/tick: the whole env step (physics, built-in controller, sensors, bookkeeping) "
+        "per 1 ms tick; ctrl us: the built-in controller per leg-tick (compiled); policy us: "
+        "predict() per agent step"
+    )
+    return "\n".join(lines)
+
+
+def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bool) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(result, indent=2))
+    with open(out / "steps.csv", "w", newline="") as fh:
+        writer = None
+        for label, record in records.items():
+            for row in record.rows:
+                row = {"policy": label, "seed": record.seed, **row}
+                if writer is None:
+                    writer = csv.DictWriter(fh, fieldnames=list(row))
+                    writer.writeheader()
+                writer.writerow(row)
+    if not plots:
+        return
+    from eval import plots as P
+
+    for label, record in records.items():
+        t = record.ticks
+        leg = 0
+        ref, foot, dyn = t["reference"][:, leg], t["foot"][:, leg], t["dynamic"][:, leg]
+        time_s = t["time"]
+        P.plot_axes(out / f"{label}_axes.png", time_s, ref, foot, dyn, f"{label}: foot tracking")
+        P.plot_errors(out / f"{label}_errors.png", time_s, ref, foot, dyn, f"{label}: foot error")
+        P.plot_trace_3d(out / f"{label}_trace3d.png", ref, foot, f"{label}: foot trace")
+        P.plot_dsmt_masses(
+            out / f"{label}_dsmt.png", time_s, t["masses"][:, leg], dyn, f"{label}: DSmT masses"
+        )
+    P.plot_phase_errors(
+        out / "phase_errors.png",
+        {label: m for label, m in result["policies"].items()},
+        "Mean foot error per phase",
+    )
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--env", default="HexapodLeg-v0", choices=hexapod_env.ENV_IDS)
+    parser.add_argument(
+        "--policy", action="append", help="baseline name or SB3 model path (repeatable)"
+    )
+    parser.add_argument("--episodes", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    parser.add_argument("--out", type=Path, help="folder for metrics.json, steps.csv, PNGs")
+    parser.add_argument("--max-steps", type=int, help="cut episodes after this many steps")
+    parser.add_argument("--no-plots", action="store_true")
+    parser.add_argument("--no-progress", action="store_true")
+    for flag, (_, kind) in ENV_FLAGS.items():
+        parser.add_argument(flag, type=kind)
+    parser.add_argument(
+        "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="any env kwarg"
+    )
+    args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error("--episodes must be >= 1")
+    env_kwargs = {
+        kwarg: getattr(args, flag[2:].replace("-", "_"))
+        for flag, (kwarg, _) in ENV_FLAGS.items()
+        if getattr(args, flag[2:].replace("-", "_")) is not None
+    }
+    import yaml
+
+    for item in args.env_kwarg:
+        key, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
+        env_kwargs[key] = yaml.safe_load(value)
+    return evaluate(
+        args.env,
+        tuple(args.policy or ["paper"]),
+        args.episodes,
+        args.seed,
+        env_kwargs,
+        args.out,
+        args.max_steps,
+        progress=not args.no_progress,
+        plots=not args.no_plots,
+    )
+
+
+if __name__ == "__main__":
+    main()
