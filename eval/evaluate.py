@@ -251,17 +251,15 @@ def _aggregate(per_episode: list[dict]) -> dict:
         }
     out["phases"] = {}
     for phase in per_episode[0]["phases"]:
-        out["phases"][phase] = {
-            axis: {
-                "mean_mm": float(
-                    np.nanmean([m["phases"][phase][axis]["mean_mm"] for m in per_episode])
-                ),
-                "max_mm": float(
-                    np.nanmax([m["phases"][phase][axis]["max_mm"] for m in per_episode])
-                ),
+        out["phases"][phase] = {}
+        for axis in ("x", "y", "z"):
+            means = [m["phases"][phase][axis]["mean_mm"] for m in per_episode]
+            maxes = [m["phases"][phase][axis]["max_mm"] for m in per_episode]
+            seen = [k for k, v in enumerate(means) if not np.isnan(v)]  # episodes with the phase
+            out["phases"][phase][axis] = {
+                "mean_mm": float(np.mean([means[k] for k in seen])) if seen else float("nan"),
+                "max_mm": float(np.max([maxes[k] for k in seen])) if seen else float("nan"),
             }
-            for axis in ("x", "y", "z")
-        }
     for key in ("error_3d_mean_mm", "switches", "energy_J", "return", "steps", "time_dynamic_s"):
         out[key] = float(np.mean([m[key] for m in per_episode]))
     out["error_3d_max_mm"] = float(np.max([m["error_3d_max_mm"] for m in per_episode]))
@@ -299,8 +297,12 @@ def evaluate(
     max_steps: int | None = None,
     progress: bool = True,
     plots: bool = True,
+    labels: tuple[str, ...] | None = None,
 ) -> dict:
-    """Run every policy on the same seeded episodes; returns (and writes) the metrics."""
+    """Run every policy on the same seeded episodes; returns (and writes) the metrics.
+
+    ``labels`` names the policies in the table and files (default: the baseline's name, or a
+    model's file name, with its folder when the file is called ``model``)."""
     env_kwargs = dict(env_kwargs or {})
     explicit_mode = env_kwargs.pop("control_mode", None)
     seeds = [seed + k for k in range(episodes)]
@@ -312,12 +314,14 @@ def evaluate(
     }
     records: dict[str, EpisodeRecord] = {}
     bar = _progress(len(policies) * episodes, progress)
-    for spec in policies:
+    if labels is not None and len(labels) != len(policies):
+        raise ValueError("labels must name every policy")
+    for index, spec in enumerate(policies):
         mode = policy_mode(spec, explicit_mode)
         kwargs = env_kwargs | ({"control_mode": mode} if mode else {})
         env = gym.make(env_id, **kwargs)
         policy = load_policy(spec, env)
-        label = spec if spec in POLICIES else Path(spec).stem
+        label = labels[index] if labels is not None else _label(spec)
         per_episode, env_s, pol_s, ticks = [], 0.0, 0.0, 0
         for k, s in enumerate(seeds):
             record = run_episode(env, policy, s, max_steps)
@@ -341,6 +345,13 @@ def evaluate(
     if out is not None:
         _write(out, result, records, plots)
     return result
+
+
+def _label(spec: str) -> str:
+    if spec in POLICIES:
+        return spec
+    path = Path(spec)
+    return f"{path.parent.name}_{path.stem}" if path.stem == "model" else path.stem
 
 
 def _progress(total: int, enabled: bool):

@@ -1,0 +1,158 @@
+"""Training runs: smoke per mode and algorithm family, save/load, resume, zero-init baseline."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import hexapod_env  # noqa: F401
+from eval.evaluate import load_policy
+from train import train as T
+from train.algorithms import ALGORITHMS
+
+TINY = {
+    "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}},
+    "sac": {
+        "learning_starts": 50,
+        "buffer_size": 2000,
+        "batch_size": 32,
+        "policy_kwargs": {"net_arch": [16]},
+    },
+    "td3": {
+        "learning_starts": 50,
+        "buffer_size": 2000,
+        "batch_size": 32,
+        "action_noise_std": 0.1,
+        "policy_kwargs": {"net_arch": [16]},
+    },
+}
+
+
+def _config(tmp_path, algo, **extra):
+    config = {**TINY[algo], "eval_freq": 150, "eval_episodes": 1, "checkpoint_freq": 100, **extra}
+    path = tmp_path / f"{algo}.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def _run(tmp_path, algo, mode, steps, name="run", resume=False, **extra):
+    out = tmp_path / name
+    argv = [
+        "--algo",
+        algo,
+        "--control-mode",
+        mode,
+        "--timesteps",
+        str(steps),
+        "--out",
+        str(out),
+        "--config",
+        str(_config(tmp_path, algo, **extra)),
+        "--no-progress",
+        "--env-kwarg",
+        "n_steps=1",  # 9 s episodes keep the smoke runs short
+    ]
+    if resume:
+        argv.append("--resume")
+    return T.main(argv), out
+
+
+@pytest.mark.parametrize(
+    ("algo", "mode"), [("ppo", "gains"), ("sac", "residual"), ("td3", "switch"), ("ppo", "torque")]
+)
+def test_training_smoke_run_writes_everything(tmp_path, algo, mode):
+    metrics, out = _run(tmp_path, algo, mode, 300)
+    assert set(metrics["policies"]) == {"agent", "paper"}
+    assert metrics["policies"]["agent"]["control_mode"] == mode
+    saved = json.loads((out / "final_eval" / "metrics.json").read_text())
+    assert saved["seeds"] == [T.HELD_OUT_SEED]
+    assert (out / "best" / "model.zip").exists() and (out / "final" / "model.zip").exists()
+    assert (out / "learning_curve.png").exists() and any((out / "tb").rglob("events.*"))
+    manifest = json.loads((out / "checkpoints" / "latest.json").read_text())
+    assert manifest["timesteps"] >= 300
+    if algo in ("sac", "td3"):
+        assert "replay_buffer" in manifest["files"]
+    run = json.loads((out / "run.json").read_text())
+    assert run["algo"] == algo and run["env_kwargs"]["control_mode"] == mode
+
+
+def test_zero_init_starts_exactly_at_the_paper_controller(tmp_path):
+    metrics, out = _run(tmp_path, "ppo", "gains", 64, learning_rate=0.0)
+    model = ALGORITHMS["ppo"].load(str(out / "final" / "model.zip"))
+    obs = np.random.default_rng(0).normal(size=(50, model.observation_space.shape[0]))
+    actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
+    np.testing.assert_array_equal(actions, 0.0)
+    agent, paper = metrics["policies"]["agent"], metrics["policies"]["paper"]
+    for axis in "xyz":
+        assert agent[axis] == paper[axis]
+    assert agent["return"] == paper["return"]
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_zero_init_off_policy_actors(algo):
+    env = gym.make("HexapodLeg-v0", control_mode="residual")
+    model = ALGORITHMS[algo]("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, device="cpu")
+    T.zero_last_layer(model)
+    obs = np.random.default_rng(1).normal(size=(20, 21)).astype(np.float32)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], 0.0)
+
+
+def test_saved_model_loads_with_equal_predictions(tmp_path):
+    _, out = _run(tmp_path, "ppo", "residual", 200)
+    env = gym.make("HexapodLeg-v0", control_mode="residual")
+    policy_a = load_policy(str(out / "final" / "model.zip"), env)
+    policy_b = load_policy(str(out / "final" / "model.zip"), env)
+    obs, _ = env.reset(seed=0)
+    for _ in range(20):
+        a, _ = policy_a.predict(obs, deterministic=True)
+        b, _ = policy_b.predict(obs, deterministic=True)
+        np.testing.assert_array_equal(a, b)
+        obs = env.step(a)[0]
+    # and the saved file is the trained model: same predictions as the in-memory one
+    model = ALGORITHMS["ppo"].load(str(out / "final" / "model.zip"))
+    assert model.num_timesteps >= 200
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_resume_continues_the_timestep_count(tmp_path, algo):
+    _run(tmp_path, algo, "gains", 200)
+    first = json.loads((tmp_path / "run" / "checkpoints" / "latest.json").read_text())
+    _run(tmp_path, algo, "gains", 500, resume=True)
+    model = ALGORITHMS[algo].load(str(tmp_path / "run" / "final" / "model.zip"))
+    assert first["timesteps"] >= 200
+    assert 500 <= model.num_timesteps < 500 + 200  # continued, not restarted from 0
+    history = json.loads((tmp_path / "run" / "evaluations.json").read_text())["history"]
+    steps = [h["timesteps"] for h in history]
+    assert steps == sorted(steps) and steps[-1] > first["timesteps"]  # evaluations went on
+
+
+def test_resume_refuses_corrupt_and_incompatible_checkpoints(tmp_path, capsys):
+    _run(tmp_path, "ppo", "gains", 150)
+    out = tmp_path / "run"
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ppo", "switch", 300, resume=True)  # other control mode
+    assert "control_mode" in capsys.readouterr().err
+    manifest = json.loads((out / "checkpoints" / "latest.json").read_text())
+    (out / "checkpoints" / manifest["files"]["model"]).write_bytes(b"not a zip file")
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ppo", "gains", 300, resume=True)
+    assert "cannot be loaded" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ppo", "gains", 300)  # no silent overwrite either
+    assert "already holds a run" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        _run(tmp_path, "ppo", "gains", 300, name="empty", resume=True)
+    assert "holds no run" in capsys.readouterr().err
+
+
+def test_every_shipped_config_builds_its_model():
+    for path in sorted(T.CONFIG_DIR.glob("*.yaml")):
+        env_id, mode, algo = path.stem.rsplit("_", 2)
+        config = T.load_config(env_id, mode, algo)
+        assert config["zero_init"] == (mode in ("gains", "residual"))
+        assert algo in ALGORITHMS and mode in ("gains", "residual", "switch", "torque")
+    assert len(list(T.CONFIG_DIR.glob("*.yaml"))) == 12

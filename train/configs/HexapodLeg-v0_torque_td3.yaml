@@ -1,0 +1,20 @@
+# TD3 on HexapodLeg-v0 in "torque" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# zero_init: the actor starts at the paper's controller (no: action 0 is not the paper's controller in this mode).
+n_envs: 1
+policy: MlpPolicy
+learning_rate: 0.001
+buffer_size: 300000
+learning_starts: 5000
+batch_size: 256
+tau: 0.005
+gamma: 0.99
+train_freq: 1
+gradient_steps: 1
+action_noise_std: 0.1
+policy_kwargs:
+  net_arch: [128, 128]
+normalize: true
+zero_init: false
+eval_freq: 50000
+eval_episodes: 3
+checkpoint_freq: 25000
