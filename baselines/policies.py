@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hexapod_env.controllers import HybridController, JointReference, kernel
+from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
 from hexapod_env.envs.base import LEG_OBSERVATION_SIZE
 
@@ -140,14 +140,7 @@ class _OwnControllerPolicy(EnvPolicy):
 
     def _torque_action(self, obs: np.ndarray, index: int, blend) -> np.ndarray:
         env = self._env(index)
-        row = env.sim.reference_row(env.sim.tick)  # the next tick to run
-        reference = JointReference(
-            position=row[:, kernel.R_POS : kernel.R_POS + 3],
-            q=row[:, kernel.R_Q : kernel.R_Q + 3],
-            qd=row[:, kernel.R_QD : kernel.R_QD + 3],
-            qdd=row[:, kernel.R_QDD : kernel.R_QDD + 3],
-            phase=row[:, kernel.R_PHASE],
-        )
+        reference = JointReference.from_rows(env.sim.reference_row(env.sim.tick))  # next tick
         tau = self._controller(index).tick(
             obs[:, _Q], obs[:, _QD], obs[:, _FORCE], obs[:, _GAP], reference, blend=blend
         )

@@ -339,13 +339,7 @@ class LegSimulation:
                     for i, leg in enumerate(self.legs)
                 ]
             )
-            ref = JointReference(
-                position=row[:, kernel.R_POS : kernel.R_POS + 3],
-                q=row[:, kernel.R_Q : kernel.R_Q + 3],
-                qd=row[:, kernel.R_QD : kernel.R_QD + 3],
-                qdd=row[:, kernel.R_QDD : kernel.R_QDD + 3],
-                phase=row[:, kernel.R_PHASE],
-            )
+            ref = JointReference.from_rows(row)
             kwargs = {"gain_scale": gain_scale}
             if mode == kernel.MODE_TORQUE:
                 kwargs["torque"] = command

@@ -58,3 +58,10 @@ def test_rough_terrain_renders():
     env.reset(seed=1)  # new heightfield, uploaded to the live context
     assert env.render().shape == (48, 64, 3)
     env.close()
+
+
+def test_human_rendering_without_a_display_is_a_clear_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(ValueError, match="display"):
+        gym.make("HexapodLeg-v0", render_mode="human")

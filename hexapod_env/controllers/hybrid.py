@@ -99,6 +99,17 @@ class JointReference:
     qdd: np.ndarray
     phase: np.ndarray
 
+    @classmethod
+    def from_rows(cls, rows: np.ndarray) -> JointReference:
+        """From reference-table rows (n, kernel.REF_SIZE), see ``kernel.R_*``."""
+        return cls(
+            position=rows[:, kernel.R_POS : kernel.R_POS + 3],
+            q=rows[:, kernel.R_Q : kernel.R_Q + 3],
+            qd=rows[:, kernel.R_QD : kernel.R_QD + 3],
+            qdd=rows[:, kernel.R_QDD : kernel.R_QDD + 3],
+            phase=rows[:, kernel.R_PHASE],
+        )
+
 
 def _vector(value, n: int, name: str, width: int | None = None) -> np.ndarray:
     shape = (n,) if width is None else (n, width)

@@ -12,6 +12,7 @@ keys, kwargs) is documented on each env class.
 from __future__ import annotations
 
 import math
+import os
 from typing import ClassVar
 
 import mujoco
@@ -21,6 +22,7 @@ from gymnasium.envs.mujoco import MujocoEnv
 
 from hexapod_env.controllers import GAIN_NAMES, HybridController, kernel
 from hexapod_env.decision.dsmt import RULES
+from hexapod_env.readouts import LegReadout
 from hexapod_env.reference import FootReference
 from hexapod_env.simulation import SIM_BACKENDS, LegSimulation
 
@@ -100,6 +102,14 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         _check_choice("backend", backend, SIM_BACKENDS)
         if not (isinstance(frame_skip, (int, np.integer)) and frame_skip >= 1):
             raise ValueError(f"frame_skip must be an int >= 1, got {frame_skip!r}")
+        if kwargs.get("render_mode") == "human" and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        ):
+            # GLFW would abort the process when it opens the window; say so instead
+            raise ValueError(
+                "render_mode='human' opens a window and needs a display (DISPLAY is not set); "
+                "headless, use render_mode='rgb_array' (with MUJOCO_GL=egl)"
+            )
         self.control_mode = control_mode
         self.variant = variant
         self.switching_rule = switching_rule
@@ -109,8 +119,6 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._gain_range = _check_number("gain_range", gain_range, 1.0, strict=True)
         self._residual_fraction = _check_number("residual_fraction", residual_fraction, 0.0, True)
         self._max_tracking_error = _check_number("max_tracking_error", max_tracking_error, 0, True)
-        self._backend = backend
-        self._controller_kwargs = controller_kwargs
         self.n_legs = len(self._prefixes)
         MujocoEnv.__init__(
             self,
@@ -131,7 +139,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             rule=switching_rule,
             n_legs=self.n_legs,
             dt=self.model.opt.timestep,
-            torque_limit=self.model.actuator_ctrlrange[:3, 1],
+            torque_limit=LegReadout(self.model, self._prefixes[0]).torque_limit,
             **controller_kwargs,
         )
         self.sim = LegSimulation(
