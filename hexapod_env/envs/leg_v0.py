@@ -86,7 +86,11 @@ class HexapodLegEnv(HybridControlEnv):
     ## Episode End
     - Truncation: at the end of the reference (homing 2 s + `n_steps` x 7 s: 1150 steps at the
       default 50 Hz), or when the simulation diverges (non-finite state or a MuJoCo warning):
-      then ``truncated=True``, ``info["diverged"] = True`` and the observation is finite.
+      then ``truncated=True``, ``info["diverged"] = True`` and the observation is finite. The
+      registration's ``max_episode_steps=1150`` matches the defaults; with another
+      ``frame_skip`` or ``n_steps`` pass ``max_episode_steps=round((2 + 7 n_steps) / dt)`` to
+      ``gym.make`` (dt = 0.001 x ``frame_skip``): the env truncates itself at the end of the
+      reference anyway, but Gymnasium's TimeLimit would cut a longer episode short.
     - Termination: the foot is farther than `max_tracking_error` from its reference.
 
     ## Arguments
@@ -122,7 +126,7 @@ class HexapodLegEnv(HybridControlEnv):
     | `max_tracking_error` | float | 0.5 | m, foot error that ends the episode |
     | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
     | `backend` | str | `"numba"` | `"numba"` (compiled loop) or `"python"` (reference) |
-    | `render_mode` | str or None | None | `"human"`, `"rgb_array"` or `"depth_array"` |
+    | `render_mode` | str or None | None | `"human"` (needs a display), `"rgb_array"` or `"depth_array"` (headless with `MUJOCO_GL=egl`) |
     | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv` (default camera `"side"`) |
 
     ## Version History
