@@ -2,6 +2,7 @@
 
 from baselines.policies import (
     POLICIES,
+    ConstantActionPolicy,
     DynamicOnlyPolicy,
     EnvPolicy,
     KinematicOnlyPolicy,
@@ -12,6 +13,7 @@ from baselines.policies import (
 
 __all__ = [
     "POLICIES",
+    "ConstantActionPolicy",
     "DynamicOnlyPolicy",
     "EnvPolicy",
     "KinematicOnlyPolicy",

@@ -19,6 +19,7 @@ KinematicOnlyPolicy    the kinematic law all the time (``switch``: -1; ``torque`
 DynamicOnlyPolicy      the dynamic (sliding-mode) law all the time (``switch``: +1; ``torque``)
 ThresholdSwitchPolicy  the "simple trigger" the paper argues against: dynamic while the foot
                        force exceeds a threshold, kinematic otherwise
+ConstantActionPolicy   one fixed action (``constant:a1,a2,...``), e.g. fixed gain factors
 =====================  ======================================================================
 """
 
@@ -32,6 +33,7 @@ from hexapod_env.envs.base import LEG_OBSERVATION_SIZE
 
 __all__ = [
     "POLICIES",
+    "ConstantActionPolicy",
     "DynamicOnlyPolicy",
     "EnvPolicy",
     "KinematicOnlyPolicy",
@@ -208,6 +210,26 @@ class ThresholdSwitchPolicy(_OwnControllerPolicy):
         return self._torque_action(obs, index, blend=weight)
 
 
+class ConstantActionPolicy(EnvPolicy):
+    """The same action every step, e.g. hand-picked gain factors in ``gains`` mode
+    (``eval.evaluate --policy constant:a1,a2,...``; one value is used for every dimension)."""
+
+    name = "constant"
+
+    def __init__(self, env, action):
+        values = np.atleast_1d(np.asarray(action, dtype=float))
+        shape = env.action_space.shape
+        if values.size == 1:
+            values = np.full(shape, values.item())
+        if values.shape != shape or not np.all(np.isfinite(values)):
+            raise ValueError(f"a constant action for this env has shape {shape}, got {action!r}")
+        self.action = np.clip(values, -1.0, 1.0)
+        super().__init__(env)
+
+    def _act(self, obs, index):
+        return self.action
+
+
 POLICIES = {
     "paper": PaperHybridPolicy,
     "kinematic": KinematicOnlyPolicy,
@@ -217,7 +239,13 @@ POLICIES = {
 
 
 def make_policy(name: str, env) -> EnvPolicy:
-    """The baseline called ``name`` (one of :data:`POLICIES`) for ``env``."""
+    """The baseline called ``name`` (one of :data:`POLICIES`, or ``constant:a1,a2,...``)."""
+    if name.startswith("constant:"):
+        try:
+            values = [float(v) for v in name.split(":", 1)[1].split(",")]
+        except ValueError:
+            raise ValueError(f"constant policy needs numbers, got {name!r}") from None
+        return ConstantActionPolicy(env, values)
     try:
         cls = POLICIES[name]
     except KeyError:

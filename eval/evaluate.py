@@ -3,7 +3,8 @@
     python -m eval.evaluate --policy paper --policy dynamic --episodes 3 --out runs/eval
 
 ``--policy`` (repeatable) is a baseline (``paper``, ``kinematic``, ``dynamic``, ``threshold``,
-see :mod:`baselines`) or the path of a Stable-Baselines3 model saved by :mod:`train.train` (its
+``constant:a1,a2,...``, see :mod:`baselines`) or the path of a Stable-Baselines3 model saved by
+:mod:`train.train` (its
 ``run.json`` and ``vecnormalize.pkl`` beside it are used when present). Every policy runs the
 same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` + 1, ... of ``--env`` with the
 given env kwargs. Each policy acts in ``--control-mode`` if given; otherwise in the mode it needs
@@ -95,7 +96,7 @@ class _ModelPolicy:
 
 def load_policy(spec: str, env) -> object:
     """A baseline by name, or a trained SB3 model by path, acting in ``env``."""
-    if spec in POLICIES:
+    if spec in POLICIES or spec.startswith("constant:"):
         return make_policy(spec, env)
     path = Path(spec)
     if not path.exists() and path.with_suffix(".zip").exists():
@@ -135,7 +136,7 @@ def policy_mode(spec: str, explicit: str | None) -> str | None:
     """The control mode a policy acts in (None: the env's default)."""
     if explicit is not None:
         return explicit
-    if spec in POLICIES:
+    if spec in POLICIES or spec.startswith("constant:"):
         return BASELINE_MODE.get(spec)
     return _run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
 
@@ -322,6 +323,8 @@ def evaluate(
         env = gym.make(env_id, **kwargs)
         policy = load_policy(spec, env)
         label = labels[index] if labels is not None else _label(spec)
+        if label in result["policies"]:
+            label = f"{label}-{index}"
         per_episode, env_s, pol_s, ticks = [], 0.0, 0.0, 0
         for k, s in enumerate(seeds):
             record = run_episode(env, policy, s, max_steps)
@@ -348,10 +351,16 @@ def evaluate(
 
 
 def _label(spec: str) -> str:
+    """A baseline's name; for a model, its file name, or ``<run>-<folder>`` for the
+    ``<run>/best/model.zip`` layout of :mod:`train.train`."""
     if spec in POLICIES:
         return spec
+    if spec.startswith("constant:"):
+        return "constant"
     path = Path(spec)
-    return f"{path.parent.name}_{path.stem}" if path.stem == "model" else path.stem
+    if path.stem == "model":
+        return f"{path.resolve().parent.parent.name}-{path.resolve().parent.name}"
+    return path.stem
 
 
 def _progress(total: int, enabled: bool):
@@ -363,7 +372,7 @@ def _progress(total: int, enabled: bool):
 def format_table(result: dict) -> str:
     """The comparison table printed by :func:`evaluate`."""
     head = (
-        f"{'policy':<14}{'mode':<9}{'phase':<9}"
+        f"{'policy':<30}{'mode':<9}{'phase':<9}"
         + "".join(f"{a + ' mean':>9}{a + ' max':>9}" for a in "xyz")
         + f"{'switch':>8}{'energy J':>10}{'return':>10}{'env us/tick':>12}{'ctrl us':>9}"
         + f"{'policy us':>11}"
@@ -386,7 +395,7 @@ def format_table(result: dict) -> str:
                 )
             name = label if i == 0 else ""
             mode = m["control_mode"] if i == 0 else ""
-            lines.append(f"{name:<14}{mode:<9}{phase:<9}{cells}{tail}")
+            lines.append(f"{name:<30}{mode:<9}{phase:<9}{cells}{tail}")
     lines.append(
         "env us/tick: the whole env step (physics, built-in controller, sensors, bookkeeping) "
         "per 1 ms tick; ctrl us: the built-in controller per leg-tick (compiled); policy us: "

@@ -115,3 +115,16 @@ def test_policies_work_with_sb3_evaluate_policy_on_vector_envs():
     single = gym.make("HexapodLeg-v0", control_mode="switch")
     assert mean < 0 and np.isfinite(mean)
     assert PaperHybridPolicy(single).n_envs == 1
+
+
+def test_constant_action_policy():
+    env = gym.make("HexapodLeg-v0", control_mode="gains")
+    obs, _ = env.reset(seed=0)
+    policy = make_policy("constant:0.5", env)
+    np.testing.assert_array_equal(policy.predict(obs)[0], np.full(9, 0.5, np.float32))
+    full = make_policy("constant:" + ",".join(["0.1"] * 9), env)
+    assert full.predict(np.stack([obs, obs]))[0].shape == (2, 9)
+    with pytest.raises(ValueError, match="shape"):
+        make_policy("constant:0.1,0.2", env)
+    with pytest.raises(ValueError, match="numbers"):
+        make_policy("constant:fast", env)

@@ -81,7 +81,12 @@ def test_training_smoke_run_writes_everything(tmp_path, algo, mode):
 
 
 def test_zero_init_starts_exactly_at_the_paper_controller(tmp_path):
+    from train.gain_schedule import gain_schedule
+
     metrics, out = _run(tmp_path, "ppo", "gains", 64, learning_rate=0.0)
+    schedule = gain_schedule(str(out / "final" / "model.zip"), [0])
+    np.testing.assert_array_equal(schedule["mean_action"], 0.0)  # nominal gains everywhere
+    assert set(schedule["factors"]) == {"homing", "swing", "support", "all"}
     model = ALGORITHMS["ppo"].load(str(out / "final" / "model.zip"))
     obs = np.random.default_rng(0).normal(size=(50, model.observation_space.shape[0]))
     actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
