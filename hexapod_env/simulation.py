@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from dataclasses import dataclass
 
 import mujoco
@@ -174,7 +175,15 @@ class LegSimulation:
         self.n_legs = len(prefixes)
         self.dt = model.opt.timestep
         self._step_fn = kernel.mj_step_function() if backend == "numba" else None
-        self.backend = backend if (backend == "python" or self._step_fn is not None) else "python"
+        if backend == "numba" and (self._step_fn is None or not hasattr(model, "_address")):
+            warnings.warn(
+                "MuJoCo's C library (or the bindings' _address) was not found: the compiled loop "
+                "cannot call mj_step; falling back to the Python loop (about 100x slower)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            backend = "python"
+        self.backend = backend
         self._qpos_adr = np.array([leg.qpos_adr for leg in self.legs], dtype=np.int64)
         self._dof_adr = np.array([leg.dof_adr for leg in self.legs], dtype=np.int64)
         self._act_adr = np.array([leg.actuator_ids for leg in self.legs], dtype=np.int64)
