@@ -322,6 +322,8 @@ def evaluate(
         kwargs = env_kwargs | ({"control_mode": mode} if mode else {})
         env = gym.make(env_id, **kwargs)
         policy = load_policy(spec, env)
+        env.reset(seed=seeds[0])  # warm up (compiles the kernels on a fresh install) untimed
+        env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))
         label = labels[index] if labels is not None else _label(spec)
         if label in result["policies"]:
             label = f"{label}-{index}"

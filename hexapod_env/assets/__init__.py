@@ -81,6 +81,16 @@ def _apply_contact(spec: mujoco.MjSpec, contact: ContactParams, prefix: str = ""
     foot.friction = [contact.friction, 0.005, 0.0001]
 
 
+def _add_force_motor(spec: mujoco.MjSpec, name: str, joint: str, limit: float) -> None:
+    """A motor (force in N, ctrl limited to +-limit) on a slide joint."""
+    motor = spec.add_actuator()
+    motor.name = name
+    motor.target = joint
+    motor.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    motor.ctrlrange = [-limit, limit]
+    motor.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+
+
 def _home_qpos(params: LegParams) -> np.ndarray:
     from hexapod_env.kinematics import inverse_kinematics
 
@@ -124,18 +134,8 @@ def leg_spec(
         rail.range = [-RAIL_TRAVEL, RAIL_TRAVEL]
         rail.limited = mujoco.mjtLimited.mjLIMITED_TRUE
         # the joint list of `mount` is new, so the leg joints keep their order after it
-        support = spec.add_actuator()
-        support.name = "rail_support"
-        support.target = "rail"
-        support.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        support.ctrlrange = [-RAIL_SUPPORT_LIMIT, RAIL_SUPPORT_LIMIT]
-        support.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        drive = spec.add_actuator()
-        drive.name = "carriage_drive"
-        drive.target = "carriage"
-        drive.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        drive.ctrlrange = [-CARRIAGE_FORCE_LIMIT, CARRIAGE_FORCE_LIMIT]
-        drive.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        _add_force_motor(spec, "rail_support", "rail", RAIL_SUPPORT_LIMIT)
+        _add_force_motor(spec, "carriage_drive", "carriage", CARRIAGE_FORCE_LIMIT)
         sensor = spec.add_sensor()
         sensor.name = "rail_pos"
         sensor.type = mujoco.mjtSensor.mjSENS_JOINTPOS

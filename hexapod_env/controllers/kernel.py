@@ -71,7 +71,9 @@ C_LAW_SWING = 23
 C_FORCE = 24  # 6: threshold, band, contact_above, p_D, p_C, p_U
 C_PROX = 30  # 6
 C_MIN_DWELL = 36  # s: the selected law is held at least this long (improved; 0 = off)
-CONFIG_SIZE = 37
+C_DECAY = 37  # per-tick decay factor of the bumpless offset, exp(-dt / blend_time)
+C_INERTIA = 38  # 7: bar moments I_ax1, I_ax2, I_hinge2, I_out2, I_ax3, I_hinge3, I_out3
+CONFIG_SIZE = 45
 
 MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
 # scratch slots of the ``work`` vector (so a tick allocates nothing)
@@ -133,6 +135,11 @@ def make_config(
     c[C_RULE] = rule
     c[C_LAW_SUPPORT], c[C_LAW_SWING] = int(law_map[0]), int(law_map[1])
     c[C_MIN_DWELL] = min_dwell
+    c[C_DECAY] = math.exp(-dt / blend_time)
+    (iax1, _, _), (iax2, ih2, io2), (iax3, ih3, io3) = (
+        (m[2], m[1], m[0]) for m in (params.inertia(1), params.inertia(2), params.inertia(3))
+    )
+    c[C_INERTIA : C_INERTIA + 7] = [iax1, iax2, ih2, io2, iax3, ih3, io3]
     for col, prof in ((C_FORCE, force_profile), (C_PROX, proximity_profile)):
         c[col : col + 6] = [prof.threshold, prof.band, float(prof.contact_above), *prof.masses]
     return c
@@ -171,17 +178,15 @@ def _fk_jacobian(cfg, q, p, jac):
 def _model_terms(cfg, q, qd, qr_dot, qr_ddot, out):
     """out = H(q) qr_ddot + C(q, qd) qr_dot + G(q)  (the paper's f_hat, Eq. 32)."""
     l2, r2, r3 = cfg[C_L2], cfg[C_R2], cfg[C_R3]
-    m1, m2, m3 = cfg[C_M1], cfg[C_M2], cfg[C_M3]
-    w, h, g = cfg[C_W], cfg[C_H], cfg[C_G]
-    l3 = cfg[C_L3]
-    # bar moments: axial, hinge, out-of-plane
-    iax1 = m1 * (w * w + h * h) / 12.0
-    iax2 = m2 * (w * w + h * h) / 12.0
-    ih2 = m2 * (l2 * l2 + w * w) / 12.0
-    io2 = m2 * (l2 * l2 + h * h) / 12.0
-    iax3 = m3 * (w * w + h * h) / 12.0
-    ih3 = m3 * (l3 * l3 + w * w) / 12.0
-    io3 = m3 * (l3 * l3 + h * h) / 12.0
+    m2, m3, g = cfg[C_M2], cfg[C_M3], cfg[C_G]
+    # bar moments (axial, hinge, out-of-plane), precomputed by make_config
+    iax1, iax2, ih2, io2 = (
+        cfg[C_INERTIA],
+        cfg[C_INERTIA + 1],
+        cfg[C_INERTIA + 2],
+        cfg[C_INERTIA + 3],
+    )
+    iax3, ih3, io3 = cfg[C_INERTIA + 4], cfg[C_INERTIA + 5], cfg[C_INERTIA + 6]
     s2, c2 = math.sin(q[1]), math.cos(q[1])
     s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
     s3, c3 = math.sin(q[2]), math.cos(q[2])
@@ -452,7 +457,7 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
         foot_force = force if improved else 0.0
         _sliding_mode_law(cfg, gains, st, q, qd, ref, True, foot_force, tau_dyn, work)
     takeover = improved and had_prev and (kin_new or dyn_new)
-    decay = math.exp(-cfg[C_DT] / cfg[C_BLEND_TIME])
+    decay = cfg[C_DECAY]
     for i in range(3):
         t_law = (1.0 - w) * tau_kin[i] + w * tau_dyn[i]
         if takeover:
