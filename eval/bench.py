@@ -29,7 +29,7 @@ import numpy as np
 from hexapod_env.controllers import HybridController, JointReference, kernel
 from hexapod_env.reference import Phase
 
-__all__ = ["bench_controller", "bench_physics", "main"]
+__all__ = ["bench_controller", "bench_envs", "bench_physics", "controller_tick_us", "main"]
 
 HOME = np.array([0.0, -0.7074832118, 1.1902491351])
 
@@ -69,6 +69,26 @@ def _controller_inputs(n: int):
     )
 
 
+def controller_tick_us(
+    controller: HybridController, iterations: int = 20_000, blend: float | None = None
+) -> float:
+    """Compiled cost of one tick of ``controller`` per leg, in microseconds (best of 3).
+
+    ``blend=None`` runs the built-in decision; 0 or 1 runs only the kinematic or the dynamic
+    law (``MODE_BLEND``). The controller's state is used and changed.
+    """
+    n = controller.n_legs
+    q, qd, force, gap, ref = _controller_inputs(n)
+    mode = kernel.MODE_DECIDE if blend is None else kernel.MODE_BLEND
+    args = (controller.config, controller.effective_gains(), controller.state, q, qd, force, gap)
+    rest = (ref, np.full(n, 0.0 if blend is None else blend), np.zeros((n, 3)), np.zeros((n, 3)))
+    _tick_loop(10, *args, *rest, mode)  # compile
+    best = min(
+        timeit.repeat(lambda: _tick_loop(iterations, *args, *rest, mode), number=1, repeat=3)
+    )
+    return best / iterations / n * 1e6
+
+
 def bench_controller(quick: bool = False) -> dict[str, float]:
     """Microseconds per leg-tick of the controller, compiled and reference."""
     out: dict[str, float] = {}
@@ -76,18 +96,10 @@ def bench_controller(quick: bool = False) -> dict[str, float]:
     for n_legs in (1, 6):
         for variant in ("paper", "improved"):
             c = HybridController(variant=variant, n_legs=n_legs)
-            q, qd, force, gap, ref = _controller_inputs(n_legs)
-            gains = c.effective_gains()
-            blend, command, tau = np.zeros(n_legs), np.zeros((n_legs, 3)), np.zeros((n_legs, 3))
-            args = (c.config, gains, c.state, q, qd, force, gap, ref, blend, command, tau)
-            _tick_loop(10, *args)  # compile
-            t = min(timeit.repeat(lambda a=args: _tick_loop(n_iter, *a), number=1, repeat=3))
-            out[f"kernel_{variant}_{n_legs}leg_us_per_leg_tick"] = t / n_iter / n_legs * 1e6
+            out[f"kernel_{variant}_{n_legs}leg_us_per_leg_tick"] = controller_tick_us(c, n_iter)
         c = HybridController(n_legs=n_legs)
         q, qd, force, gap, ref = _controller_inputs(n_legs)
-        jref = JointReference(
-            ref[:, 0:3], ref[:, 3:6], ref[:, 6:9], ref[:, 9:12], ref[:, kernel.R_PHASE]
-        )
+        jref = JointReference.from_rows(ref)
         out[f"tick_from_python_{n_legs}leg_us"] = _best_us(
             lambda c=c, a=(q, qd, force, gap, jref): c.tick(*a), 2000 if quick else 20000
         )
@@ -194,8 +206,6 @@ def _episode_and_replay(env, steps: int) -> tuple[float, float]:
     ``mujoco.mj_step`` calls from the same initial state, so both integrate the same trajectory
     (the same contacts), and the difference is the controller, the sensors and the env.
     """
-    from hexapod_env.controllers import kernel
-
     u = env.unwrapped
     zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     env.reset(seed=0)
@@ -204,9 +214,8 @@ def _episode_and_replay(env, steps: int) -> tuple[float, float]:
     start = time.perf_counter()
     for _ in range(steps):
         env.step(zero)
-        ctrl.append(
-            u._last_log[:, :, kernel.L_TAU : kernel.L_TAU + 3].reshape(len(u._last_log), -1)
-        )
+        torque = u.last_step_ticks()["torque"]
+        ctrl.append(torque.reshape(len(torque), -1))
     env_time = time.perf_counter() - start
     ticks = steps * u.frame_skip
     ctrl = np.concatenate(ctrl)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import time
 from dataclasses import dataclass, field
@@ -35,7 +36,17 @@ import hexapod_env
 from baselines import POLICIES, make_policy
 from eval.metrics import tracking_metrics
 
-__all__ = ["EpisodeRecord", "evaluate", "load_policy", "main"]
+__all__ = [
+    "EpisodeRecord",
+    "ModelPolicy",
+    "aggregate_metrics",
+    "episode_metrics",
+    "evaluate",
+    "load_policy",
+    "main",
+    "run_episode",
+    "run_metadata",
+]
 
 # CLI flag -> env kwarg (type) for the scenario arguments users change most
 ENV_FLAGS = {
@@ -74,7 +85,7 @@ class EpisodeRecord:
     diverged: bool = False
 
 
-class _ModelPolicy:
+class ModelPolicy:
     """An SB3 model (with its VecNormalize statistics) behind the predict protocol."""
 
     def __init__(self, model, obs_rms=None, clip_obs=10.0, epsilon=1e-8):
@@ -105,7 +116,7 @@ def load_policy(spec: str, env) -> object:
         raise ValueError(
             f"--policy {spec!r} is neither a baseline ({', '.join(POLICIES)}) nor a model file"
         )
-    meta = _run_metadata(path)
+    meta = run_metadata(path)
     from train.algorithms import ALGORITHMS
 
     algo = meta.get("algo")
@@ -120,11 +131,11 @@ def load_policy(spec: str, env) -> object:
         with open(stats, "rb") as fh:
             vecnorm = pickle.load(fh)
         obs_rms = vecnorm.obs_rms
-        return _ModelPolicy(model, obs_rms, vecnorm.clip_obs, vecnorm.epsilon)
-    return _ModelPolicy(model, obs_rms)
+        return ModelPolicy(model, obs_rms, vecnorm.clip_obs, vecnorm.epsilon)
+    return ModelPolicy(model, obs_rms)
 
 
-def _run_metadata(model_path: Path) -> dict:
+def run_metadata(model_path: Path) -> dict:
     for folder in (model_path.parent, model_path.parent.parent):
         meta = folder / "run.json"
         if meta.exists():
@@ -138,7 +149,7 @@ def policy_mode(spec: str, explicit: str | None) -> str | None:
         return explicit
     if spec in POLICIES or spec.startswith("constant:"):
         return BASELINE_MODE.get(spec)
-    return _run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
+    return run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
 
 
 def run_episode(env, policy, seed: int, max_steps: int | None = None) -> EpisodeRecord:
@@ -242,7 +253,7 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
     return pooled
 
 
-def _aggregate(per_episode: list[dict]) -> dict:
+def aggregate_metrics(per_episode: list[dict]) -> dict:
     """Mean over episodes (max errors: the worst episode)."""
     out: dict = {}
     for axis in ("x", "y", "z"):
@@ -269,23 +280,13 @@ def _aggregate(per_episode: list[dict]) -> dict:
     return out
 
 
-def _builtin_controller_us(env) -> float:
-    """Compiled cost of one built-in controller tick per leg for this env's controller."""
-    import timeit
-
-    from eval.bench import _controller_inputs, _tick_loop
+@functools.lru_cache(maxsize=8)
+def _builtin_controller_us(variant: str, rule: str, n_legs: int) -> float:
+    """Compiled cost of one built-in controller tick per leg (measured once per setting)."""
+    from eval.bench import controller_tick_us
     from hexapod_env.controllers import HybridController
 
-    u = env.unwrapped
-    c = HybridController(u.leg_params, variant=u.variant, rule=u.switching_rule, n_legs=u.n_legs)
-    q, qd, force, gap, ref = _controller_inputs(u.n_legs)
-    n = u.n_legs
-    args = (c.config, c.effective_gains(), c.state, q, qd, force, gap, ref)
-    rest = (np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3)))
-    _tick_loop(10, *args, *rest)
-    iters = 20000
-    best = min(timeit.repeat(lambda: _tick_loop(iters, *args, *rest), number=1, repeat=3))
-    return best / iters / n * 1e6
+    return controller_tick_us(HybridController(variant=variant, rule=rule, n_legs=n_legs))
 
 
 def evaluate(
@@ -337,11 +338,14 @@ def evaluate(
             if k == 0:
                 records[label] = record
             bar.update(1)
-        summary = _aggregate(per_episode)
+        summary = aggregate_metrics(per_episode)
         summary["control_mode"] = env.unwrapped.control_mode
         summary["env_us_per_tick"] = env_s / max(ticks, 1) * 1e6
         summary["policy_us_per_step"] = pol_s / max(sum(m["steps"] for m in per_episode), 1) * 1e6
-        summary["builtin_controller_us_per_leg_tick"] = _builtin_controller_us(env)
+        u = env.unwrapped
+        summary["builtin_controller_us_per_leg_tick"] = _builtin_controller_us(
+            u.variant, u.switching_rule, u.n_legs
+        )
         summary["per_episode"] = per_episode
         result["policies"][label] = summary
         env.close()

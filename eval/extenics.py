@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import timeit
 
 import gymnasium as gym
 import mujoco
@@ -29,10 +28,10 @@ import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
 from baselines import DynamicOnlyPolicy, KinematicOnlyPolicy
-from eval.bench import _controller_inputs, _tick_loop
+from eval.bench import controller_tick_us
 from eval.evaluate import episode_metrics, run_episode
 from hexapod_env.assets import load_leg
-from hexapod_env.controllers import HybridController, JointReference, kernel
+from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision import extenics
 from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
 from hexapod_env.readouts import LegReadout
@@ -44,13 +43,7 @@ LAWS = {"kinematic": (0.0, KinematicOnlyPolicy), "dynamic": (1.0, DynamicOnlyPol
 
 def computation_time_us(weight: float, iterations: int = 50_000) -> float:
     """Compiled cost of one tick of the law with dynamic weight ``weight`` (0 or 1), per leg."""
-    c = HybridController()
-    q, qd, force, gap, ref = _controller_inputs(1)
-    args = (c.config, c.effective_gains(), c.state, q, qd, force, gap, ref)
-    rest = (np.full(1, weight), np.zeros((1, 3)), np.zeros((1, 3)), kernel.MODE_BLEND)
-    _tick_loop(10, *args, *rest)
-    best = min(timeit.repeat(lambda: _tick_loop(iterations, *args, *rest), number=1, repeat=3))
-    return best / iterations * 1e6
+    return controller_tick_us(HybridController(), iterations, blend=weight)
 
 
 def tracking_time_s(weight: float, tolerance: float = 0.002, offset: float = 0.05) -> float:

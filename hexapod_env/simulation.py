@@ -184,12 +184,12 @@ class LegSimulation:
             )
             backend = "python"
         self.backend = backend
-        self._qpos_adr = np.array([leg.qpos_adr for leg in self.legs], dtype=np.int64)
-        self._dof_adr = np.array([leg.dof_adr for leg in self.legs], dtype=np.int64)
-        self._act_adr = np.array([leg.actuator_ids for leg in self.legs], dtype=np.int64)
-        self._force_adr = np.array([leg.force_adr for leg in self.legs], dtype=np.int64)
-        self._range_adr = np.array([leg.proximity_adr for leg in self.legs], dtype=np.int64)
-        self._prox_site = np.array([leg.proximity_site for leg in self.legs], dtype=np.int64)
+        self.qpos_adr = np.array([leg.qpos_adr for leg in self.legs], dtype=np.int64)
+        self.dof_adr = np.array([leg.dof_adr for leg in self.legs], dtype=np.int64)
+        self.act_adr = np.array([leg.actuator_ids for leg in self.legs], dtype=np.int64)
+        self.force_adr = np.array([leg.force_adr for leg in self.legs], dtype=np.int64)
+        self.range_adr = np.array([leg.proximity_adr for leg in self.legs], dtype=np.int64)
+        self.prox_site = np.array([leg.proximity_site for leg in self.legs], dtype=np.int64)
         self._sensor_cfg = np.array(
             [
                 proximity.amplitude,
@@ -301,12 +301,12 @@ class LegSimulation:
                 d.ctrl,
                 d.site_xmat,
                 d.warning.number,
-                self._qpos_adr,
-                self._dof_adr,
-                self._act_adr,
-                self._force_adr,
-                self._range_adr,
-                self._prox_site,
+                self.qpos_adr,
+                self.dof_adr,
+                self.act_adr,
+                self.force_adr,
+                self.range_adr,
+                self.prox_site,
                 self._sensor_cfg,
                 noise,
                 self.table,

@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401
-from eval.evaluate import _run_metadata, load_policy
+from eval.evaluate import load_policy, run_metadata
 from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.reference import Phase
 
@@ -26,7 +26,7 @@ __all__ = ["gain_schedule", "main"]
 
 def gain_schedule(model_path: str, seeds: list[int]) -> dict:
     """Mean action per phase and overall over deterministic episodes of ``seeds``."""
-    meta = _run_metadata(Path(model_path))
+    meta = run_metadata(Path(model_path))
     kwargs = dict(meta.get("env_kwargs", {}))
     if kwargs.get("control_mode") != "gains":
         raise ValueError(f"{model_path} was not trained in 'gains' mode (run.json: {kwargs})")
@@ -45,7 +45,7 @@ def gain_schedule(model_path: str, seeds: list[int]) -> dict:
             if terminated or truncated:
                 break
     actions, phases = np.array(actions), np.array(phases)
-    base = env.unwrapped._gain_range
+    base = env.unwrapped.gain_range
     out = {"mean_action": actions.mean(axis=0).tolist(), "factors": {}}
     for phase in Phase:
         mask = phases == phase

@@ -132,7 +132,7 @@ class HeldOutEvaluation(BaseCallback):
         self._last = 0
 
     def _score(self, policy) -> dict:
-        from eval.evaluate import _aggregate, episode_metrics, run_episode
+        from eval.evaluate import aggregate_metrics, episode_metrics, run_episode
 
         env = gym.make(self.env_id, **self.env_kwargs)
         per_episode = [
@@ -140,7 +140,7 @@ class HeldOutEvaluation(BaseCallback):
             for s in self.seeds
         ]
         env.close()
-        agg = _aggregate(per_episode)
+        agg = aggregate_metrics(per_episode)
         return {
             "return": agg["return"],
             "error_mm": agg["error_3d_mean_mm"],
@@ -162,12 +162,12 @@ class HeldOutEvaluation(BaseCallback):
         return True
 
     def evaluate_now(self, log: bool = True) -> dict:
-        from eval.evaluate import _ModelPolicy
+        from eval.evaluate import ModelPolicy
 
         venv = self.model.get_env()
         obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
         clip = venv.clip_obs if isinstance(venv, VecNormalize) else 10.0
-        score = self._score(_ModelPolicy(self.model, obs_rms, clip))
+        score = self._score(ModelPolicy(self.model, obs_rms, clip))
         score["timesteps"] = int(self.num_timesteps)
         self.history.append(score)
         if log:

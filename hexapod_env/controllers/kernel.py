@@ -153,6 +153,16 @@ def reset_state(state: np.ndarray) -> None:
 
 # --- leg math (scalar forms of hexapod_env.kinematics / dynamics) -------------------------------
 @_jit
+def _foot_position(cfg, q, p):
+    """p = M(q), the foot point in the paper frame (FK without the Jacobian)."""
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    rho = l2 * math.sin(q[1]) + l3 * math.sin(q[1] + q[2])
+    p[0] = math.cos(q[0]) * rho
+    p[1] = math.sin(q[0]) * rho
+    p[2] = l1 + l2 * math.cos(q[1]) + l3 * math.cos(q[1] + q[2])
+
+
+@_jit
 def _fk_jacobian(cfg, q, p, jac):
     l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
     c1, s1 = math.cos(q[0]), math.sin(q[0])
@@ -590,7 +600,6 @@ def simulate(
     tau = np.empty((n_legs, 3))
     work = np.empty(WORK_SIZE)
     p = np.empty(3)
-    jac = np.empty((3, 3))
     dt = cfg[C_DT]
     last_row = ref_table.shape[0] - 1
     for k in range(n_ticks):
@@ -620,7 +629,7 @@ def simulate(
             for j in range(3):
                 ctrl[act_adr[leg, j]] = tau[leg, j]
                 power += tau[leg, j] * qd[leg, j]
-            _fk_jacobian(cfg, q[leg], p, jac)
+            _foot_position(cfg, q[leg], p)
             err2 = 0.0
             for j in range(3):
                 log[k, leg, L_FOOT + j] = p[j]

@@ -116,7 +116,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._tracking_weight = _check_number("tracking_weight", tracking_weight)
         self._energy_weight = _check_number("energy_weight", energy_weight)
         self._switch_weight = _check_number("switch_weight", switch_weight)
-        self._gain_range = _check_number("gain_range", gain_range, 1.0, strict=True)
+        self.gain_range = _check_number("gain_range", gain_range, 1.0, strict=True)
         self._residual_fraction = _check_number("residual_fraction", residual_fraction, 0.0, True)
         self._max_tracking_error = _check_number("max_tracking_error", max_tracking_error, 0, True)
         self.n_legs = len(self._prefixes)
@@ -217,7 +217,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         a = np.clip(action, -1.0, 1.0).reshape(self.n_legs, -1)
         limit = self._torque_limit.reshape(self.n_legs, 3)
         if self.control_mode == "gains":
-            return kernel.MODE_DECIDE, None, None, self._gain_range**a
+            return kernel.MODE_DECIDE, None, None, self.gain_range**a
         if self.control_mode == "residual":
             return kernel.MODE_DECIDE, None, a * self._residual_fraction * limit, None
         if self.control_mode == "switch":
@@ -317,8 +317,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         kernel.leg_observation(
             self.data.qpos,
             self.data.qvel,
-            self.sim._qpos_adr,
-            self.sim._dof_adr,
+            self.sim.qpos_adr,
+            self.sim.dof_adr,
             self._last_log[-1],
             self._last_row(),
             _LEG_LOW,
@@ -383,7 +383,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "decided_law": _per_leg(last[:, kernel.L_LAW].astype(int)),
             "dsmt_masses": _per_leg(last[:, kernel.L_MASSES : kernel.L_MASSES + 4]),
             "phase": _per_leg(row[:, kernel.R_PHASE].astype(int)),
-            "contact": _per_leg(d.sensordata[self.sim._force_adr] > 0.0),
+            "contact": _per_leg(d.sensordata[self.sim.force_adr] > 0.0),
             "switches": _per_leg(self._switches),
             "diverged": self._diverged,
             "time": self.sim.tick * self.sim.dt,
