@@ -290,7 +290,7 @@ def _builtin_controller_us(variant: str, rule: str, n_legs: int) -> float:
 
 
 def evaluate(
-    env_id: str = "HexapodLeg-v0",
+    env_id: str = "HexapodLeg-v1",
     policies: tuple[str, ...] = ("paper",),
     episodes: int = 1,
     seed: int = 0,
@@ -446,7 +446,7 @@ def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bo
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--env", default="HexapodLeg-v0", choices=hexapod_env.ENV_IDS)
+    parser.add_argument("--env", default="HexapodLeg-v1", choices=hexapod_env.ENV_IDS)
     parser.add_argument(
         "--policy", action="append", help="baseline name or SB3 model path (repeatable)"
     )

@@ -74,7 +74,7 @@ def tracking_time_s(weight: float, tolerance: float = 0.002, offset: float = 0.0
 
 
 def _episode_error_mm(weight: float, policy_cls, seed: int, **env_kwargs) -> float:
-    env = gym.make("HexapodLeg-v0", control_mode="switch", **env_kwargs)
+    env = gym.make("HexapodLeg-v1", control_mode="switch", **env_kwargs)
     record = run_episode(env, policy_cls(env), seed)
     env.close()
     return episode_metrics(record, 0.001)["error_3d_mean_mm"]

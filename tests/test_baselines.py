@@ -22,7 +22,7 @@ from baselines import (
 def _episode_errors(mode, policy_name="paper", frame_skip=20, **kwargs):
     steps = 23000 // frame_skip
     env = gym.make(
-        "HexapodLeg-v0",
+        "HexapodLeg-v1",
         control_mode=mode,
         frame_skip=frame_skip,
         max_episode_steps=steps,
@@ -71,7 +71,7 @@ def test_torque_mode_at_50_hz_is_what_the_built_in_loop_is_for():
 
 
 def test_one_law_policies_act_as_named():
-    env = gym.make("HexapodLeg-v0", control_mode="switch")
+    env = gym.make("HexapodLeg-v1", control_mode="switch")
     obs, _ = env.reset(seed=0)
     assert KinematicOnlyPolicy(env).predict(obs)[0] == pytest.approx([-1.0])
     assert DynamicOnlyPolicy(env).predict(obs)[0] == pytest.approx([1.0])
@@ -84,7 +84,7 @@ def test_one_law_policies_act_as_named():
 
 
 def test_policies_that_need_a_law_choice_reject_gains_mode():
-    env = gym.make("HexapodLeg-v0", control_mode="gains")
+    env = gym.make("HexapodLeg-v1", control_mode="gains")
     with pytest.raises(ValueError, match="switch"):
         KinematicOnlyPolicy(env)
     with pytest.raises(ValueError, match="unknown baseline"):
@@ -93,7 +93,7 @@ def test_policies_that_need_a_law_choice_reject_gains_mode():
 
 @pytest.mark.parametrize("name", ["paper", "kinematic", "dynamic", "threshold"])
 def test_policies_reset_their_state_on_episode_start(name):
-    env = gym.make("HexapodLeg-v0", control_mode="torque", frame_skip=5)
+    env = gym.make("HexapodLeg-v1", control_mode="torque", frame_skip=5)
     policy = POLICIES[name](env)
     obs, _ = env.reset(seed=0)
     first, _ = policy.predict(obs, episode_start=[True])
@@ -109,16 +109,16 @@ def test_policies_reset_their_state_on_episode_start(name):
 
 
 def test_policies_work_with_sb3_evaluate_policy_on_vector_envs():
-    venv = DummyVecEnv([lambda: Monitor(gym.make("HexapodLeg-v0", control_mode="switch"))] * 2)
+    venv = DummyVecEnv([lambda: Monitor(gym.make("HexapodLeg-v1", control_mode="switch"))] * 2)
     policy = PaperHybridPolicy(venv)
     mean, _ = evaluate_policy(policy, venv, n_eval_episodes=2)
-    single = gym.make("HexapodLeg-v0", control_mode="switch")
+    single = gym.make("HexapodLeg-v1", control_mode="switch")
     assert mean < 0 and np.isfinite(mean)
     assert PaperHybridPolicy(single).n_envs == 1
 
 
 def test_constant_action_policy():
-    env = gym.make("HexapodLeg-v0", control_mode="gains")
+    env = gym.make("HexapodLeg-v1", control_mode="gains")
     obs, _ = env.reset(seed=0)
     policy = make_policy("constant:0.5", env)
     np.testing.assert_array_equal(policy.predict(obs)[0], np.full(9, 0.5, np.float32))

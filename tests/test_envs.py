@@ -145,7 +145,7 @@ def test_zero_action_is_the_built_in_controller(env_id, mode):
 
 
 def test_info_carries_the_documented_keys():
-    env = gym.make("HexapodLeg-v0")
+    env = gym.make("HexapodLeg-v1")
     _, info = env.reset(seed=0)
     keys = {
         "reward_tracking",
@@ -171,7 +171,7 @@ def test_info_carries_the_documented_keys():
 
 
 def test_episode_is_the_papers_experiment():
-    env = gym.make("HexapodLeg-v0")
+    env = gym.make("HexapodLeg-v1")
     env.reset(seed=0)
     steps, truncated = 0, False
     while not truncated:
@@ -215,7 +215,7 @@ def test_bad_actions_raise_clear_errors(env_id):
 )
 def test_bad_constructor_arguments_raise_clear_errors(kwargs, error, match):
     with pytest.raises(error, match=match):
-        gym.make("HexapodLeg-v0", **kwargs)
+        gym.make("HexapodLeg-v1", **kwargs)
 
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
@@ -232,14 +232,14 @@ def test_divergence_ends_the_episode_cleanly(env_id):
 
 # --- scenarios --------------------------------------------------------------------------------
 def test_terrain_is_drawn_from_the_reset_seed():
-    env = gym.make("HexapodLeg-v0", terrain="rough").unwrapped
+    env = gym.make("HexapodLeg-v1", terrain="rough").unwrapped
     env.reset(seed=1)
     a = env.model.hfield_data.copy()
     env.reset(seed=1)
     np.testing.assert_array_equal(env.model.hfield_data, a)
     env.reset(seed=2)
     assert not np.array_equal(env.model.hfield_data, a)
-    step = gym.make("HexapodLeg-v0", terrain="step").unwrapped
+    step = gym.make("HexapodLeg-v1", terrain="step").unwrapped
     step.reset(seed=1)
     pos = step.model.geom("step").pos.copy()
     step.reset(seed=2)
@@ -247,7 +247,7 @@ def test_terrain_is_drawn_from_the_reset_seed():
 
 
 def test_mass_and_friction_randomisation_follow_the_seed():
-    env = gym.make("HexapodLeg-v0", mass_randomization=0.2, friction_randomization=0.3).unwrapped
+    env = gym.make("HexapodLeg-v1", mass_randomization=0.2, friction_randomization=0.3).unwrapped
     segments = env._segment_bodies
     nominal = env._nominal_mass.copy()
     env.reset(seed=3)
@@ -262,7 +262,7 @@ def test_mass_and_friction_randomisation_follow_the_seed():
 
 def test_rail_mount_carries_the_payload_and_pushes_act():
     env = gym.make(
-        "HexapodLeg-v0",
+        "HexapodLeg-v1",
         mount="rail",
         payload_kg=8.0,
         push_force=80.0,
@@ -286,7 +286,7 @@ def test_rail_mount_carries_the_payload_and_pushes_act():
 def test_every_rule_and_variant_walks_the_loaded_leg(rule, variant):
     """On the rail the foot force shows the load, so every rule sees support and switches."""
     env = gym.make(
-        "HexapodLeg-v0", switching_rule=rule, variant=variant, mount="rail", payload_kg=5.0
+        "HexapodLeg-v1", switching_rule=rule, variant=variant, mount="rail", payload_kg=5.0
     )
     env.reset(seed=0)
     errors, laws = [], []

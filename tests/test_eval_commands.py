@@ -73,6 +73,6 @@ def test_bench_quick_runs_every_section(tmp_path):
     result = bench.main(["--quick", "--json", str(tmp_path / "b.json")])
     assert result["controller"]["kernel_paper_1leg_us_per_leg_tick"] > 0
     assert result["physics"]["leg_loop_paper_ratio_to_bare_mj_step"] > 0
-    assert result["envs"]["HexapodLeg-v0_gains_tick_over_bare_mj_step"] > 0
+    assert result["envs"]["HexapodLeg-v1_gains_tick_over_bare_mj_step"] > 0
     assert "Ant-v5_steps_per_s" in result["envs"]
     assert json.loads((tmp_path / "b.json").read_text())["machine"]["mujoco"]

@@ -28,7 +28,7 @@ def test_rgb_and_depth_arrays(env_id):
 
 
 def test_close_releases_the_renderer():
-    env = gym.make("HexapodLeg-v0", render_mode="rgb_array", width=64, height=48)
+    env = gym.make("HexapodLeg-v1", render_mode="rgb_array", width=64, height=48)
     env.reset(seed=0)
     env.render()
     renderer = env.unwrapped.mujoco_renderer
@@ -40,7 +40,7 @@ def test_close_releases_the_renderer():
 
 
 def test_record_video(tmp_path):
-    env = gym.make("HexapodLeg-v0", render_mode="rgb_array", width=160, height=120)
+    env = gym.make("HexapodLeg-v1", render_mode="rgb_array", width=160, height=120)
     folder = tmp_path / "videos"
     env = RecordVideo(env, str(folder), episode_trigger=lambda e: True, video_length=40)
     env.reset(seed=0)
@@ -52,7 +52,7 @@ def test_record_video(tmp_path):
 
 
 def test_rough_terrain_renders():
-    env = gym.make("HexapodLeg-v0", terrain="rough", render_mode="rgb_array", width=64, height=48)
+    env = gym.make("HexapodLeg-v1", terrain="rough", render_mode="rgb_array", width=64, height=48)
     env.reset(seed=0)
     env.render()
     env.reset(seed=1)  # new heightfield, uploaded to the live context
@@ -64,4 +64,4 @@ def test_human_rendering_without_a_display_is_a_clear_error(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(ValueError, match="display"):
-        gym.make("HexapodLeg-v0", render_mode="human")
+        gym.make("HexapodLeg-v1", render_mode="human")

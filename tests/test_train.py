@@ -99,7 +99,7 @@ def test_zero_init_starts_exactly_at_the_paper_controller(tmp_path):
 
 @pytest.mark.parametrize("algo", ["sac", "td3"])
 def test_zero_init_off_policy_actors(algo):
-    env = gym.make("HexapodLeg-v0", control_mode="residual")
+    env = gym.make("HexapodLeg-v1", control_mode="residual")
     model = ALGORITHMS[algo]("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, device="cpu")
     T.zero_last_layer(model)
     obs = np.random.default_rng(1).normal(size=(20, 21)).astype(np.float32)
@@ -108,7 +108,7 @@ def test_zero_init_off_policy_actors(algo):
 
 def test_saved_model_loads_with_equal_predictions(tmp_path):
     _, out = _run(tmp_path, "ppo", "residual", 200)
-    env = gym.make("HexapodLeg-v0", control_mode="residual")
+    env = gym.make("HexapodLeg-v1", control_mode="residual")
     policy_a = load_policy(str(out / "final" / "model.zip"), env)
     policy_b = load_policy(str(out / "final" / "model.zip"), env)
     obs, _ = env.reset(seed=0)

@@ -30,7 +30,7 @@ def gain_schedule(model_path: str, seeds: list[int]) -> dict:
     kwargs = dict(meta.get("env_kwargs", {}))
     if kwargs.get("control_mode") != "gains":
         raise ValueError(f"{model_path} was not trained in 'gains' mode (run.json: {kwargs})")
-    env = gym.make(meta.get("env_id", "HexapodLeg-v0"), **kwargs)
+    env = gym.make(meta.get("env_id", "HexapodLeg-v1"), **kwargs)
     policy = load_policy(model_path, env)
     actions, phases = [], []
     for seed in seeds:

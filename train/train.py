@@ -463,7 +463,7 @@ def _learning_curve(out: Path) -> None:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--env", default="HexapodLeg-v0", choices=hexapod_env.ENV_IDS)
+    parser.add_argument("--env", default="HexapodLeg-v1", choices=hexapod_env.ENV_IDS)
     parser.add_argument("--control-mode", default="gains", choices=CONTROL_MODES)
     parser.add_argument("--algo", default="ppo", choices=sorted(ALGORITHMS))
     parser.add_argument("--timesteps", type=int, default=500_000)

@@ -67,7 +67,7 @@ def _check_number(name: str, value, minimum: float = 0.0, strict: bool = False) 
 
 
 class HybridControlEnv(MujocoEnv, utils.EzPickle):
-    """Base class; see :class:`hexapod_env.envs.leg_v0.HexapodLegEnv` for the documented env.
+    """Base class; see :class:`hexapod_env.envs.leg_v1.HexapodLegEnv` for the documented env.
 
     Subclasses implement :meth:`_build_model` (returning the compiled model), set
     ``self._prefixes`` before calling ``__init__``, and implement :meth:`_episode_setup` (the

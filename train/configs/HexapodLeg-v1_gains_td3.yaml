@@ -1,4 +1,4 @@
-# TD3 on HexapodLeg-v0 in "residual" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# TD3 on HexapodLeg-v1 in "gains" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
 # zero_init: the actor starts at the paper's controller (action 0 is the built-in controller).
 n_envs: 1
 policy: MlpPolicy

@@ -1,5 +1,5 @@
-# SAC on HexapodLeg-v0 in "residual" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
-# zero_init: the deterministic policy starts at the paper's controller (action 0 is the built-in controller).
+# SAC on HexapodLeg-v1 in "torque" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# zero_init: the deterministic policy starts at the paper's controller (no: action 0 is not the paper's controller in this mode).
 n_envs: 1
 policy: MlpPolicy
 learning_rate: 0.0003
@@ -13,9 +13,9 @@ gradient_steps: 1
 ent_coef: auto
 policy_kwargs:
   net_arch: [128, 128]
-  log_std_init: -1.5
+  log_std_init: -2.0
 normalize: true
-zero_init: true
+zero_init: false
 eval_freq: 50000
 eval_episodes: 3
 checkpoint_freq: 25000

@@ -1,5 +1,5 @@
-# PPO on HexapodLeg-v0 in "torque" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
-# zero_init: start at the paper's controller (no: action 0 is not the paper's controller in this mode); normalize: VecNormalize obs and reward.
+# PPO on HexapodLeg-v1 in "residual" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# zero_init: start at the paper's controller (action 0 is the built-in controller); normalize: VecNormalize obs and reward.
 n_envs: 1
 policy: MlpPolicy
 n_steps: 2048
@@ -14,9 +14,9 @@ max_grad_norm: 0.5
 policy_kwargs:
   net_arch: [64, 64]
   activation_fn: Tanh
-  log_std_init: -1.0
+  log_std_init: -1.5
 normalize: true
-zero_init: false
+zero_init: true
 eval_freq: 50000
 eval_episodes: 3
 checkpoint_freq: 25000

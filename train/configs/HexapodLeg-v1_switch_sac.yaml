@@ -1,4 +1,4 @@
-# SAC on HexapodLeg-v0 in "torque" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# SAC on HexapodLeg-v1 in "switch" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
 # zero_init: the deterministic policy starts at the paper's controller (no: action 0 is not the paper's controller in this mode).
 n_envs: 1
 policy: MlpPolicy

@@ -1,4 +1,4 @@
-"""HexapodLeg-v0: one leg of the paper's hexapod under its hybrid controller, as a Gymnasium env."""
+"""HexapodLeg-v1: one leg of the paper's hexapod under its hybrid controller, as a Gymnasium env."""
 
 from __future__ import annotations
 
@@ -130,6 +130,7 @@ class HexapodLegEnv(HybridControlEnv):
     | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv` (default camera `"side"`) |
 
     ## Version History
+    * v1: this round's behaviour changes (listed as they land).
     * v0: first version.
     """
 

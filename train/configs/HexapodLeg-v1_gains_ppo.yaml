@@ -1,4 +1,4 @@
-# PPO on HexapodLeg-v0 in "gains" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# PPO on HexapodLeg-v1 in "gains" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
 # zero_init: start at the paper's controller (action 0 is the built-in controller); normalize: VecNormalize obs and reward.
 n_envs: 1
 policy: MlpPolicy

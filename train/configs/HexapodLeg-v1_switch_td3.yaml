@@ -1,4 +1,4 @@
-# TD3 on HexapodLeg-v0 in "switch" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# TD3 on HexapodLeg-v1 in "switch" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
 # zero_init: the actor starts at the paper's controller (no: action 0 is not the paper's controller in this mode).
 n_envs: 1
 policy: MlpPolicy

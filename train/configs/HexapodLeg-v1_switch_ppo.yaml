@@ -1,4 +1,4 @@
-# PPO on HexapodLeg-v0 in "switch" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
+# PPO on HexapodLeg-v1 in "switch" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
 # zero_init: start at the paper's controller (no: action 0 is not the paper's controller in this mode); normalize: VecNormalize obs and reward.
 n_envs: 1
 policy: MlpPolicy
