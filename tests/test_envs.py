@@ -50,8 +50,8 @@ def test_reward_is_the_sum_of_its_terms(env_id, mode):
     env = gym.make(env_id, control_mode=mode)
     for _, reward, info in _rollout(env, 3, 60)[1:]:
         terms = [info[k] for k in info if k.startswith("reward_")]
-        assert len(terms) == 3
-        assert reward == pytest.approx(sum(terms), abs=1e-12)
+        assert len(terms) == 4
+        assert reward == pytest.approx(sum(terms), abs=1e-9)
         assert all(t <= 0 for t in terms)
 
 
@@ -151,6 +151,7 @@ def test_info_carries_the_documented_keys():
         "reward_tracking",
         "reward_energy",
         "reward_switch",
+        "reward_termination",
         "foot_error",
         "foot_error_x",
         "foot_error_y",
@@ -224,8 +225,9 @@ def test_divergence_ends_the_episode_cleanly(env_id):
     env.reset(seed=0)
     env.unwrapped.data.qvel[:] = 1e200  # a state MuJoCo cannot integrate
     obs, reward, terminated, truncated, info = env.step(np.zeros(3, np.float32))
-    assert truncated and not terminated and info["diverged"]
+    assert terminated and not truncated and info["diverged"]
     assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    assert info["reward_tracking"] == -env.unwrapped.step_tracking_penalty
     obs, info = env.reset(seed=1)  # and the env is usable again
     assert not info["diverged"] and np.all(np.isfinite(env.step(np.zeros(3, np.float32))[0]))
 

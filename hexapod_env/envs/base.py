@@ -44,6 +44,8 @@ LEG_OBSERVATION = (
     ("applied_law", 1, 0.0, 1.0),
 )
 LEG_OBSERVATION_SIZE = sum(entry[1] for entry in LEG_OBSERVATION)
+# joint speed bound of the reward's energy worst case: the observation's speed range (rad/s)
+MAX_JOINT_SPEED = LEG_OBSERVATION[1][3]
 _LEG_LOW = np.concatenate([np.full(n, lo) for _, n, lo, _ in LEG_OBSERVATION]).astype(np.float32)
 _LEG_HIGH = np.concatenate([np.full(n, hi) for _, n, _, hi in LEG_OBSERVATION]).astype(np.float32)
 
@@ -163,6 +165,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._switches = np.zeros(self.n_legs, dtype=int)
         self._last_log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
         self._diverged = False
+        self._elapsed_steps = 0
 
     # --- hooks for subclasses ------------------------------------------------------------------
     def _build_model(self) -> mujoco.MjModel:  # pragma: no cover - abstract
@@ -232,6 +235,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._last_step_ticks = 0
         self._switches[:] = 0
         self._diverged = False
+        self._elapsed_steps = 0
         self._last_log = self._initial_log()
         return self._get_obs()
 
@@ -249,7 +253,12 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return log
 
     def _get_reset_info(self) -> dict:
-        return self._info(reward_terms=(0.0, 0.0, 0.0))
+        return self._info(reward_terms=(0.0, 0.0, 0.0, 0.0))
+
+    @property
+    def episode_steps(self) -> int:
+        """Agent steps from reset to the end of the reference (where the env truncates)."""
+        return -(-(self.sim.n_ticks - 1) // self.frame_skip)
 
     def step(self, action):
         mode, blend, command, gain_scale = self._decode_action(action)
@@ -260,36 +269,57 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             self.frame_skip, noise, mode, blend, command, gain_scale
         )
         self._episode_ticks += ticks
+        self._elapsed_steps += 1
         self._diverged = status != "ok"
         self._last_step_ticks = ticks
         if ticks:
             self._last_log = log
         new_switches = self.controller.state[:, kernel.S_SWITCHES] - switches_before
         self._switches += new_switches.astype(int)
-        reward_terms = self._reward_terms(ticks, new_switches)
-        reward = reward_terms[0] + reward_terms[1] + reward_terms[2]
         obs = self._get_obs()  # finite even after a divergence (NaN -> 0, clipped)
-        terminated = (not self._diverged) and not self._is_healthy(obs)
-        truncated = self._diverged or self.sim.tick >= self.sim.n_ticks - 1
+        terminated = self._diverged or not self._is_healthy(obs)
+        truncated = not self._diverged and self.sim.tick >= self.sim.n_ticks - 1
+        reward_terms = self._reward_terms(ticks, new_switches, terminated)
+        reward = reward_terms[0] + reward_terms[1] + reward_terms[2] + reward_terms[3]
         info = self._info(reward_terms)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, info
 
     # --- reward --------------------------------------------------------------------------------
-    def _reward_terms(self, ticks: int, new_switches: np.ndarray) -> tuple[float, float, float]:
-        """(tracking, energy, switch) reward terms of the last step, all <= 0."""
-        if ticks == 0:
-            return 0.0, 0.0, 0.0
-        acc = self.sim.accumulated
-        mean_error = float(acc[:, kernel.A_ERROR].sum()) / (ticks * self.n_legs)
-        work = float(acc[:, kernel.A_WORK].sum())
-        if not (math.isfinite(mean_error) and math.isfinite(work)):
-            mean_error, work = self._max_tracking_error, 0.0  # diverged: a bounded penalty
-        tracking = -self._tracking_weight * mean_error / 0.01  # per cm of mean error
-        energy = -self._energy_weight * work
+    @property
+    def step_tracking_penalty(self) -> float:
+        """The tracking penalty of one step with the foot at ``max_tracking_error`` (> 0)."""
+        return self._tracking_weight * self._max_tracking_error / 0.01
+
+    def step_energy_bound(self, ticks: int | None = None) -> float:
+        """Worst-case energy penalty of a step of ``ticks`` ticks (default ``frame_skip``): every
+        joint at its torque limit and at :data:`MAX_JOINT_SPEED` (> 0 unless weight 0)."""
+        ticks = self.frame_skip if ticks is None else ticks
+        power = float(self._torque_limit.sum()) * MAX_JOINT_SPEED
+        return self._energy_weight * power * self.model.opt.timestep * ticks
+
+    def _reward_terms(
+        self, ticks: int, new_switches: np.ndarray, terminated: bool = False
+    ) -> tuple[float, float, float, float]:
+        """(tracking, energy, switch, termination) reward terms of the last step, all <= 0."""
+        tracking = energy = 0.0
+        if ticks:
+            acc = self.sim.accumulated
+            mean_error = float(acc[:, kernel.A_ERROR].sum()) / (ticks * self.n_legs)
+            work = float(acc[:, kernel.A_WORK].sum())
+            # after a divergence the state is meaningless: the step costs its worst case
+            if self._diverged or not math.isfinite(mean_error):
+                mean_error = self._max_tracking_error
+            tracking = -self._tracking_weight * mean_error / 0.01  # per cm of mean error
+            bound = self.step_energy_bound(ticks)
+            energy = -min(self._energy_weight * work, bound) if math.isfinite(work) else -bound
         switch = -self._switch_weight * float(new_switches.sum())
-        return tracking, energy, switch
+        # ending early must never beat tracking badly: the steps left cost what staying at the
+        # termination threshold would have cost
+        remaining = max(self.episode_steps - self._elapsed_steps, 0)
+        termination = -remaining * self.step_tracking_penalty if terminated else 0.0
+        return tracking, energy, switch, termination
 
     def _is_healthy(self, obs: np.ndarray) -> bool:
         """Every foot within ``max_tracking_error`` of its reference (obs holds the errors)."""
@@ -373,6 +403,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "reward_tracking": reward_terms[0],
             "reward_energy": reward_terms[1],
             "reward_switch": reward_terms[2],
+            "reward_termination": reward_terms[3],
             "foot_error": _per_leg(err),
             "foot_error_x": float(mean_err[0]),
             "foot_error_y": float(mean_err[1]),

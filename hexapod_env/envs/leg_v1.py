@@ -71,11 +71,25 @@ class HexapodLegEnv(HybridControlEnv):
     1 ms tick, as MuJoCo computes sensors inside the step.
 
     ## Rewards
-    ``reward = reward_tracking + reward_energy + reward_switch``, each in ``info``:
+    ``reward = reward_tracking + reward_energy + reward_switch + reward_termination``, each in
+    ``info`` and each <= 0:
 
     - *reward_tracking* = -`tracking_weight` x mean over the step's ticks of |reference - foot| / 1 cm;
-    - *reward_energy* = -`energy_weight` x sum over ticks of |tau . q'| dt (J of motor work);
-    - *reward_switch* = -`switch_weight` x number of law switches in the step (chattering).
+    - *reward_energy* = -`energy_weight` x sum over ticks of |tau . q'| dt (J of motor work),
+      clipped at its worst case: every joint at its torque limit and at 100 rad/s (the
+      observation's speed range), i.e. -`energy_weight` x 360 N m x 100 rad/s x 1 ms per tick
+      (-7.2 per step at the defaults; ``env.unwrapped.step_energy_bound()``);
+    - *reward_switch* = -`switch_weight` x number of law switches in the step (chattering);
+    - *reward_termination*: 0, except on the step that terminates (see Episode End), where it
+      is -(agent steps left until the end of the reference) x `tracking_weight` x
+      `max_tracking_error` / 1 cm (``env.unwrapped.step_tracking_penalty`` per step, 50 at the
+      defaults): the cost of staying at the termination threshold for the rest of the episode,
+      so ending the episode early never scores better than tracking badly until the end.
+
+    On a step where the simulation diverges the foot position is meaningless: reward_tracking
+    is that of the foot at `max_tracking_error` and reward_energy its worst case, so every step
+    reward is bounded (by -(50 + 7.2 + 0.1 x switches) before the termination term, at the
+    defaults).
 
     ## Starting State
     Joint angles that put the foot 10 cm above the ground below the hip, plus
@@ -84,14 +98,18 @@ class HexapodLegEnv(HybridControlEnv):
     drawn from the reset seed.
 
     ## Episode End
-    - Truncation: at the end of the reference (homing 2 s + `n_steps` x 7 s: 1150 steps at the
-      default 50 Hz), or when the simulation diverges (non-finite state or a MuJoCo warning):
-      then ``truncated=True``, ``info["diverged"] = True`` and the observation is finite. The
-      registration's ``max_episode_steps=1150`` matches the defaults; with another
-      ``frame_skip`` or ``n_steps`` pass ``max_episode_steps=round((2 + 7 n_steps) / dt)`` to
-      ``gym.make`` (dt = 0.001 x ``frame_skip``): the env truncates itself at the end of the
-      reference anyway, but Gymnasium's TimeLimit would cut a longer episode short.
-    - Termination: the foot is farther than `max_tracking_error` from its reference.
+    - Truncation: at the end of the reference, i.e. where the experiment ends: homing 2 s +
+      `n_steps` x 7 s (23 s by default), after ``ceil(23 s / dt)`` agent steps
+      (``env.unwrapped.episode_steps``; 1150 at the default 50 Hz, dt = 1 ms x `frame_skip`).
+      The env truncates itself for any `frame_skip`, `n_steps` or gait kwargs: the registration
+      has no ``max_episode_steps`` (no TimeLimit wrapper), and a ``max_episode_steps`` passed to
+      ``gym.make`` still applies (Gymnasium's TimeLimit then cuts the episode there).
+    - Termination (with the terminal penalty of Rewards):
+      - the foot is farther than `max_tracking_error` from its reference;
+      - the simulation diverges (a non-finite state or a MuJoCo warning):
+        ``info["diverged"] = True``, the observation stays finite (NaN -> 0, clipped), and the
+        env must be reset. A divergence is a termination and not a truncation: the state after
+        it has no value worth bootstrapping.
 
     ## Arguments
     | Parameter | Type | Default | Description |
@@ -130,7 +148,13 @@ class HexapodLegEnv(HybridControlEnv):
     | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv` (default camera `"side"`) |
 
     ## Version History
-    * v1: this round's behaviour changes (listed as they land).
+    * v1: ending an episode early is penalised (``reward_termination``: the steps left at the
+      tracking penalty of `max_tracking_error`); a divergence terminates (was: truncates) with
+      that penalty and a bounded step reward (tracking at `max_tracking_error`, energy clipped
+      at its worst case); no ``max_episode_steps`` in the registration: the env truncates
+      itself at the end of the experiment for any `frame_skip` / `n_steps` (v0: TimeLimit 1150
+      steps whatever the kwargs). Zero-action trajectories and the returns of episodes that do
+      not terminate are unchanged.
     * v0: first version.
     """
 

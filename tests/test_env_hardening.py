@@ -1,0 +1,136 @@
+"""Hardening of HexapodLeg-v1 (issue 12): rewards that cannot be gamed, bounded divergence,
+arguments checked at construction, and envs that refuse misuse (issue 13: episode length)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import hexapod_env  # noqa: F401  (registers the envs)
+from baselines import PaperHybridPolicy
+from hexapod_env.envs import CONTROL_MODES
+
+
+def _episode(env, policy=None, action=None, seed=0):
+    """(return, steps, terminated, last info) of one episode."""
+    obs, _ = env.reset(seed=seed)
+    total, steps = 0.0, 0
+    while True:
+        a = policy.predict(obs)[0] if policy is not None else action
+        obs, reward, terminated, truncated, info = env.step(a)
+        total += reward
+        steps += 1
+        if terminated or truncated:
+            return total, steps, terminated, info
+
+
+# --- issue 12 item 1: ending early pays ---------------------------------------------------------
+# in gains / residual / switch the built-in controller tracks within a few cm, so a 5 cm
+# threshold makes the constant actions fall off the reference; in torque mode the default one
+# does (the issue's case: +1 ended in 3 steps at -68 while the paper's controller scored ~-560)
+_THRESHOLD = {"gains": 0.05, "residual": 0.05, "switch": 0.05, "torque": 0.5}
+
+
+@pytest.mark.parametrize("mode", CONTROL_MODES)
+def test_ending_early_scores_below_the_built_in_controller(mode):
+    env = gym.make("HexapodLeg-v1", control_mode=mode, max_tracking_error=_THRESHOLD[mode])
+    n = env.action_space.shape[0]
+    baseline, _, _, _ = _episode(env, policy=PaperHybridPolicy(env))
+    constants = [np.full(n, v) for v in (1.0, -1.0, 0.5, -0.5)]
+    constants.append(np.where(np.arange(n) % 2 == 0, 1.0, -1.0))
+    terminating = 0
+    for action in constants:
+        total, steps, terminated, info = _episode(env, action=action.astype(np.float32))
+        if not terminated:
+            continue
+        terminating += 1
+        assert total < baseline, (action, steps, total, baseline)
+        # the terminal step carries the steps left at the threshold's per-step penalty
+        left = env.unwrapped.episode_steps - steps
+        penalty = env.unwrapped.step_tracking_penalty
+        assert info["reward_termination"] == pytest.approx(-left * penalty)
+    assert terminating >= 2  # the property was exercised
+
+
+def test_termination_penalty_is_zero_on_ordinary_steps_and_the_sum_holds():
+    env = gym.make("HexapodLeg-v1", control_mode="torque")
+    _, info = env.reset(seed=0)
+    assert info["reward_termination"] == 0.0
+    while True:
+        _, reward, terminated, truncated, info = env.step(np.ones(3, np.float32))
+        terms = {k: v for k, v in info.items() if k.startswith("reward_")}
+        assert set(terms) == {
+            "reward_tracking",
+            "reward_energy",
+            "reward_switch",
+            "reward_termination",
+        }
+        assert reward == pytest.approx(sum(terms.values()), abs=1e-9)
+        if terminated or truncated:
+            break
+        assert info["reward_termination"] == 0.0
+    assert terminated and info["reward_termination"] < -1000
+
+
+# --- issue 12 item 3: divergence ----------------------------------------------------------------
+def _assert_bounded_divergence(env, info, reward, terminated, truncated):
+    unwrapped = env.unwrapped
+    assert terminated and not truncated and info["diverged"]
+    assert np.isfinite(reward)
+    assert info["reward_tracking"] == pytest.approx(-unwrapped.step_tracking_penalty)
+    assert -unwrapped.step_energy_bound() <= info["reward_energy"] <= 0.0
+    assert info["reward_termination"] < 0.0
+    step_reward = reward - info["reward_termination"]
+    worst = unwrapped.step_tracking_penalty + unwrapped.step_energy_bound()
+    assert step_reward >= -worst + info["reward_switch"] - 1e-9
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"ground_stiffness": 1e12}, {"push_force": 1e6}], ids=["stiff", "push"]
+)
+def test_divergence_terminates_with_a_bounded_reward(kwargs):
+    env = gym.make("HexapodLeg-v1", **kwargs)
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    worst = env.unwrapped.step_tracking_penalty + env.unwrapped.step_energy_bound()
+    for _ in range(env.unwrapped.episode_steps):
+        obs, reward, terminated, truncated, info = env.step(zero)
+        assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+        # no step costs more than its worst case before the termination term (switches: 0.1)
+        assert reward - info["reward_termination"] >= -worst - 0.1 * 20
+        if terminated or truncated:
+            break
+    _assert_bounded_divergence(env, info, reward, terminated, truncated)
+
+
+# --- issue 13 item 4: episode length --------------------------------------------------------------
+def test_registration_is_idempotent_and_adds_no_time_limit():
+    from hexapod_env.registration import register_envs
+
+    spec = gym.spec("HexapodLeg-v1")
+    register_envs()
+    assert gym.spec("HexapodLeg-v1") is spec and spec.max_episode_steps is None
+    env = gym.make("HexapodLeg-v1", max_episode_steps=7)  # the user's limit still applies
+    env.reset(seed=0)
+    steps = [env.step(env.action_space.sample())[3] for _ in range(7)]
+    assert steps == [False] * 6 + [True]
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"frame_skip": 5}, {"frame_skip": 7}, {"n_steps": 1, "frame_skip": 40}],
+    ids=["skip5", "skip7", "one_step"],
+)
+def test_episode_runs_to_the_end_of_the_experiment(kwargs):
+    env = gym.make("HexapodLeg-v1", **kwargs)
+    env.reset(seed=0)
+    duration = 2.0 + 7.0 * kwargs.get("n_steps", 3)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(zero)
+        steps += 1
+        assert not terminated
+    assert steps == env.unwrapped.episode_steps == int(np.ceil(duration / env.unwrapped.dt))
+    assert duration <= info["time"] < duration + env.unwrapped.dt
