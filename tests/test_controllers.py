@@ -276,3 +276,85 @@ def test_bad_tick_inputs_are_rejected():
         c.tick(np.zeros(4), np.zeros(3), [0.0], [0.0], _ref(1))
     with pytest.raises(ValueError, match="gain_scale"):
         c.tick(HOME, np.zeros(3), [0.0], [0.0], _ref(1), gain_scale=np.zeros((1, 9)))
+
+
+# --- forced law -------------------------------------------------------------------------------
+@pytest.mark.parametrize("variant", ["paper", "improved"])
+@pytest.mark.parametrize("law", ["kinematic", "dynamic"])
+def test_forced_law_compiled_equals_reference_and_reports_the_decision(variant, law, rng):
+    n = 3
+    fast = HybridController(variant=variant, law=law, n_legs=n, backend="numba")
+    slow = HybridController(variant=variant, law=law, n_legs=n, backend="numpy")
+    decided = set()
+    for k in range(300):
+        q, qd, force, gap, ref = _random_inputs(rng, n, k)
+        kwargs = {"gain_scale": rng.uniform(0.5, 2.0, size=(n, 9))} if k % 50 > 35 else {}
+        if k % 50 > 45:
+            kwargs["residual"] = rng.normal(size=(n, 3))
+        a = fast.tick(q, qd, force, gap, ref, **kwargs)
+        b = slow.tick(q, qd, force, gap, ref, **kwargs)
+        assert np.abs(a - b).max() < 1e-10
+        np.testing.assert_allclose(fast.state, slow.state, atol=1e-9, equal_nan=True)
+        decided.update(fast.law.tolist())
+        # the applied law is the forced one at every tick, homing included
+        assert np.all(fast.diagnostics["blend"] == float(law == "dynamic"))
+    assert decided == {Law.KINEMATIC, Law.DYNAMIC}  # the decision kept running and switching
+    assert fast.diagnostics["switches"].sum() == 0
+
+
+def test_law_decide_is_the_default_hybrid_bit_for_bit(rng):
+    default = HybridController(variant="improved")
+    decide = HybridController(variant="improved", law="decide")
+    for k in range(300):
+        inputs = _random_inputs(rng, 1, k)
+        np.testing.assert_array_equal(default.tick(*inputs), decide.tick(*inputs))
+    np.testing.assert_array_equal(default.state, decide.state)
+    assert default.diagnostics["switches"][0] > 0
+
+
+@pytest.mark.parametrize("variant", ["paper", "improved"])
+def test_forced_law_equals_the_hybrid_when_the_decision_agrees(variant):
+    """In the air the decision is kinematic throughout: the forced kinematic law is then the
+    hybrid itself, bit for bit (same initialisation, same anti-windup)."""
+    hybrid = HybridController(variant=variant)
+    forced = HybridController(variant=variant, law="kinematic")
+    for k in range(500):
+        phase = Phase.HOMING if k < 100 else Phase.SWING
+        ref = _ref(1, p=(0.05, 0.0, 1.05), phase=phase)
+        q = HOME + 0.01 * np.sin(0.01 * k)
+        a = hybrid.tick(q, np.zeros(3), [AIR[0]], [AIR[1]], ref)
+        b = forced.tick(q, np.zeros(3), [AIR[0]], [AIR[1]], ref)
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(hybrid.state, forced.state)
+
+
+def test_forced_law_keeps_its_integrators_where_the_paper_hybrid_resets_them():
+    """Paper variant, contact -> air -> contact: the hybrid's dynamic law restarts from a zero
+    integral at the second touchdown; the forced dynamic law never does."""
+    hybrid = HybridController(variant="paper")
+    forced = HybridController(variant="paper", law="dynamic")
+    q = HOME + 0.03
+    for k in range(600):
+        sensors = AIR if 200 <= k < 400 else CONTACT
+        hybrid.tick(q, np.zeros(3), [sensors[0]], [sensors[1]], _ref(1))
+        forced.tick(q, np.zeros(3), [sensors[0]], [sensors[1]], _ref(1))
+        if k == 400:  # first tick of the second contact
+            h_int = hybrid.state[0, kernel.S_SMC_INT : kernel.S_SMC_INT + 3]
+            f_int = forced.state[0, kernel.S_SMC_INT : kernel.S_SMC_INT + 3]
+            e = (HOME - q) * hybrid.dt
+            np.testing.assert_allclose(h_int, e)  # restarted: one tick of integral
+            np.testing.assert_allclose(f_int, e * 401)  # integrated since tick 0
+    assert hybrid.diagnostics["switches"][0] == 2 and forced.diagnostics["switches"][0] == 0
+
+
+def test_blend_and_torque_commands_override_a_forced_law():
+    c = HybridController(law="dynamic")
+    c.tick(HOME, np.zeros(3), [AIR[0]], [AIR[1]], _ref(1), blend=[0.25])
+    assert c.diagnostics["blend"][0] == 0.25
+    tau = c.tick(HOME, np.zeros(3), [AIR[0]], [AIR[1]], _ref(1), torque=np.ones((1, 3)))
+    np.testing.assert_array_equal(tau, np.ones((1, 3)))
+
+
+def test_bad_law_is_rejected():
+    with pytest.raises(ValueError, match=r"law must be one of \('decide', 'kinematic'"):
+        HybridController(law="sliding")

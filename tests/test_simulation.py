@@ -14,10 +14,10 @@ from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 from hexapod_env.simulation import LegSimulation, RailSupport, load_share
 
 
-def _sim(backend, variant="paper", mount="fixed", payload=0.0, noise=True):
+def _sim(backend, variant="paper", mount="fixed", payload=0.0, noise=True, **controller_kwargs):
     model = load_leg(mount=mount, payload_kg=payload)
     controller = HybridController(
-        variant=variant, backend="numba" if backend == "numba" else "numpy"
+        variant=variant, backend="numba" if backend == "numba" else "numpy", **controller_kwargs
     )
     sim = LegSimulation(
         model,
@@ -93,3 +93,26 @@ def test_load_share_ramps_in_and_out():
 def test_controller_and_model_rates_must_match():
     with pytest.raises(ValueError, match="every step"):
         LegSimulation(load_leg(), [""], HybridController(dt=0.002))
+
+
+@pytest.mark.parametrize("law", ["kinematic", "dynamic"])
+def test_a_forced_law_is_applied_throughout_and_the_log_reports_the_decision(law):
+    noise = np.random.default_rng(2).standard_normal((3000, 1, 2))
+    logs = []
+    for backend in ("numba", "python"):
+        sim = _sim(backend, "improved", "rail", payload=8.0, law=law)
+        ticks, status, log = sim.advance(3000, noise)
+        assert (ticks, status) == (3000, "ok")
+        logs.append(log)
+    np.testing.assert_allclose(logs[0], logs[1], atol=1e-9)
+    log = logs[0]
+    assert np.all(log[:, 0, kernel.L_BLEND] == float(law == "dynamic"))  # applied: the forced law
+    decided = log[:, 0, kernel.L_LAW]
+    assert set(np.unique(decided)) == {0.0, 1.0}  # decided: support reads dynamic, swing not
+
+
+def test_law_decide_leaves_the_trajectory_bit_for_bit():
+    noise = np.random.default_rng(3).standard_normal((2500, 1, 2))
+    _, _, default = _sim("numba", "improved", "rail", payload=8.0).advance(2500, noise)
+    _, _, decide = _sim("numba", "improved", "rail", payload=8.0, law="decide").advance(2500, noise)
+    np.testing.assert_array_equal(default, decide)

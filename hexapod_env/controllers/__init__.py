@@ -6,10 +6,11 @@ from hexapod_env.controllers.gains import (
     KinematicGains,
     SlidingModeGains,
 )
-from hexapod_env.controllers.hybrid import VARIANTS, HybridController, JointReference
+from hexapod_env.controllers.hybrid import LAWS, VARIANTS, HybridController, JointReference
 
 __all__ = [
     "GAIN_NAMES",
+    "LAWS",
     "VARIANTS",
     "ControllerGains",
     "HybridController",

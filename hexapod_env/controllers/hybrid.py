@@ -29,6 +29,14 @@ Variants:
   reference lands the foot slowly, would otherwise flip the decision back and forth). The
   smooth reference shape is chosen by the caller (:class:`hexapod_env.reference.GaitParams`).
 
+Forced law: ``law="kinematic"`` or ``"dynamic"`` runs that law at every tick instead of the
+decided one (for comparing the laws alone; ``"decide"``, the default, is the hybrid). The
+decision still runs and is reported (:attr:`HybridController.law`, ``state[:, S_LAW]``); the
+applied law is ``state[:, S_BLEND]``. A forced law gets the ``improved`` variant's integrator
+handling whatever ``variant`` says (see docs/controller.md, "Forced law"); its feed-forwards
+follow ``variant``. ``blend`` and ``torque`` commands override it, ``gain_scale`` and
+``residual`` act on top.
+
 Commands (what the env's action modes use): a continuous ``blend`` w in [0, 1] replaces the
 decision (tau = (1 - w) tau_kin + w tau_dyn), ``residual`` adds torque, ``gain_scale``
 multiplies the gains, ``torque`` bypasses both laws (the decision still runs, for
@@ -64,9 +72,17 @@ from hexapod_env.decision.neutrosophic import (
 from hexapod_env.reference import Phase
 from hexapod_env.robot import LegParams
 
-__all__ = ["BACKENDS", "VARIANTS", "HybridController", "JointReference", "extenics_law_map"]
+__all__ = [
+    "BACKENDS",
+    "LAWS",
+    "VARIANTS",
+    "HybridController",
+    "JointReference",
+    "extenics_law_map",
+]
 
 VARIANTS = ("paper", "improved")
+LAWS = kernel.LAWS  # ("decide", "kinematic", "dynamic"): the ``law`` option
 BACKENDS = ("numba", "numpy")
 DEFAULT_TORQUE_LIMIT = (60.0, 150.0, 150.0)  # N m, the motors of assets/leg/leg.xml
 
@@ -143,6 +159,9 @@ class HybridController:
             sensor hovers at its threshold); default 0.1 s for ``improved``, 0 for ``paper``.
         law_map: (law for support, law for swing); default from :func:`extenics_law_map`.
         backend: ``"numba"`` (compiled) or ``"numpy"`` (reference).
+        law: ``"decide"`` (the decision picks the law, the hybrid), ``"kinematic"`` or
+            ``"dynamic"`` (that law at every tick, the decision only reported); stored as
+            :attr:`forced_law` (the :attr:`law` property is the decided law).
 
     State lives in :attr:`state`, an array (n_legs, kernel.STATE_SIZE) whose columns are named
     by the ``kernel.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
@@ -165,7 +184,10 @@ class HybridController:
         min_dwell: float | None = None,
         law_map: tuple[Law, Law] | None = None,
         backend: str = "numba",
+        law: str = "decide",
     ):
+        if law not in LAWS:
+            raise ValueError(f"law must be one of {LAWS}, got {law!r}")
         if variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         if rule not in RULES:
@@ -202,6 +224,8 @@ class HybridController:
         self.min_dwell = float(min_dwell)
         self.law_map = law_map if law_map is not None else extenics_law_map()
         self.backend = backend
+        self.forced_law = law
+        self._forced = LAWS.index(law) - 1  # -1 decide, 0 kinematic, 1 dynamic
         self.config = kernel.make_config(
             params=params,
             torque_limit=self.torque_limit,
@@ -216,6 +240,7 @@ class HybridController:
             force_profile=force_profile,
             proximity_profile=proximity_profile,
             min_dwell=self.min_dwell,
+            forced_law=self._forced,
         )
         self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
         self._nominal_per_leg = np.ascontiguousarray(
@@ -236,7 +261,8 @@ class HybridController:
 
     @property
     def law(self) -> np.ndarray:
-        """Law decided at the last tick for each leg (:class:`Law` values), (n_legs,)."""
+        """Law decided at the last tick for each leg (:class:`Law` values), (n_legs,); with a
+        forced law it is what the decision would pick, not the applied law (``blend``)."""
         return self.state[:, kernel.S_LAW].astype(int)
 
     @property
@@ -375,15 +401,21 @@ class HybridController:
             s[:, kernel.S_BLEND] = np.nan
             s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] = out
             return
-        w = blend if mode == kernel.MODE_BLEND else (s[:, kernel.S_LAW] == Law.DYNAMIC) * 1.0
+        if mode == kernel.MODE_BLEND:
+            w = blend
+        elif self._forced >= 0:
+            w = np.full(self.n_legs, float(self._forced))
+        else:
+            w = (s[:, kernel.S_LAW] == Law.DYNAMIC) * 1.0
         w_prev = s[:, kernel.S_BLEND]
         had_prev = ~np.isnan(w_prev)
         kin_on, dyn_on = w < 1.0, w > 0.0
         kin_new = kin_on & ~(had_prev & (w_prev < 1.0))
         dyn_new = dyn_on & ~(had_prev & (w_prev > 0.0))
         improved = self.variant == "improved"
+        bumpless = improved or self._forced >= 0  # a forced law: improved integrator handling
         self._sync_laws_from_state()
-        if not improved:  # paper: a law that takes over starts from scratch
+        if not bumpless:  # paper: a law that takes over starts from scratch
             self._kinematic.reset(kin_new)
             self._sliding.reset(dyn_new)
         scale = gains / self.nominal_gains[None]
@@ -393,7 +425,7 @@ class HybridController:
         qdd_ref = ref[:, kernel.R_QDD : kernel.R_QDD + 3]
         # improved: a kinematic law taking over matches the torque being applied (its speed
         # integrator holds what the other law was giving, e.g. gravity); see the kernel
-        track = (kin_new & had_prev & (w == 0.0)) if improved else None
+        track = (kin_new & had_prev & (w == 0.0)) if bumpless else None
         tau_kin = self._kinematic.step(
             q,
             qd,
@@ -420,7 +452,7 @@ class HybridController:
             :, None
         ] * np.where(dyn_on[:, None], tau_dyn, 0.0)
         offset = s[:, kernel.S_OFFSET : kernel.S_OFFSET + 3]
-        if improved:
+        if bumpless:
             takeover = (kin_new | dyn_new) & had_prev
             offset[takeover] = (
                 s[takeover, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] - tau_law[takeover]

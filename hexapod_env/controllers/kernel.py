@@ -27,7 +27,7 @@ import numpy as np
 
 from hexapod_env.robot import GRAVITY
 
-__all__ = ["controller_tick", "make_config", "mj_step_function", "reset_state", "simulate"]
+__all__ = ["LAWS", "controller_tick", "make_config", "mj_step_function", "reset_state", "simulate"]
 
 # --- state columns ------------------------------------------------------------------------------
 S_KIN_POS = 0  # 3: kinematic law, integral of the IK error (rad s)
@@ -73,7 +73,10 @@ C_PROX = 30  # 6
 C_MIN_DWELL = 36  # s: the selected law is held at least this long (improved; 0 = off)
 C_DECAY = 37  # per-tick decay factor of the bumpless offset, exp(-dt / blend_time)
 C_INERTIA = 38  # 7: bar moments I_ax1, I_ax2, I_hinge2, I_out2, I_ax3, I_hinge3, I_out3
-CONFIG_SIZE = 45
+C_FORCED_LAW = 45  # -1: the decision picks the law; 0 / 1: kinematic / dynamic throughout
+CONFIG_SIZE = 46
+
+LAWS = ("decide", "kinematic", "dynamic")  # the ``law`` option; index - 1 is C_FORCED_LAW
 
 MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
 # scratch slots of the ``work`` vector (so a tick allocates nothing)
@@ -108,8 +111,13 @@ def make_config(
     force_profile,
     proximity_profile,
     min_dwell=0.0,
+    forced_law=-1,
 ) -> np.ndarray:
-    """Pack the controller's constants into the ``config`` vector of the kernel."""
+    """Pack the controller's constants into the ``config`` vector of the kernel.
+
+    ``forced_law``: -1 lets the decision pick the law, 0 / 1 runs the kinematic / dynamic law at
+    every tick in ``MODE_DECIDE`` (see ``HybridController(law=...)``).
+    """
     c = np.zeros(CONFIG_SIZE)
     c[C_L1 : C_G + 1] = [
         params.l1,
@@ -140,6 +148,9 @@ def make_config(
         (m[2], m[1], m[0]) for m in (params.inertia(1), params.inertia(2), params.inertia(3))
     )
     c[C_INERTIA : C_INERTIA + 7] = [iax1, iax2, ih2, io2, iax3, ih3, io3]
+    if forced_law not in (-1, 0, 1):
+        raise ValueError(f"forced_law must be -1, 0 or 1, got {forced_law!r}")
+    c[C_FORCED_LAW] = forced_law
     for col, prof in ((C_FORCE, force_profile), (C_PROX, proximity_profile)):
         c[col : col + 6] = [prof.threshold, prof.band, float(prof.contact_above), *prof.masses]
     return c
@@ -441,7 +452,13 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
             st[S_TAU_PREV + i] = tau[i]
         st[S_BLEND] = np.nan
         return
-    w = blend if mode == MODE_BLEND else (1.0 if st[S_LAW] == 1.0 else 0.0)
+    forced = cfg[C_FORCED_LAW]
+    if mode == MODE_BLEND:
+        w = blend
+    elif forced >= 0.0:
+        w = forced  # the decision above still runs: S_LAW reports what it would pick
+    else:
+        w = 1.0 if st[S_LAW] == 1.0 else 0.0
     w_prev = st[S_BLEND]
     had_prev = not math.isnan(w_prev)
     kin_on = w < 1.0
@@ -449,7 +466,11 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     kin_new = kin_on and not (had_prev and w_prev < 1.0)
     dyn_new = dyn_on and not (had_prev and w_prev > 0.0)
     improved = cfg[C_IMPROVED] > 0.5
-    if not improved:
+    # integrator handling of the improved variant (no reset at switch-in, back-calculation,
+    # decaying offset); a forced law gets it whatever the variant, so a law run alone is never
+    # restarted from zero integrators
+    bumpless = improved or forced >= 0.0
+    if not bumpless:
         if kin_new:
             for i in range(6):
                 st[S_KIN_POS + i] = 0.0
@@ -461,12 +482,12 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     tau_kin[:] = 0.0
     tau_dyn[:] = 0.0
     if kin_on:
-        track = improved and kin_new and had_prev and w == 0.0
+        track = bumpless and kin_new and had_prev and w == 0.0
         _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin, work)
     if dyn_on:
         foot_force = force if improved else 0.0
         _sliding_mode_law(cfg, gains, st, q, qd, ref, True, foot_force, tau_dyn, work)
-    takeover = improved and had_prev and (kin_new or dyn_new)
+    takeover = bumpless and had_prev and (kin_new or dyn_new)
     decay = cfg[C_DECAY]
     for i in range(3):
         t_law = (1.0 - w) * tau_kin[i] + w * tau_dyn[i]
