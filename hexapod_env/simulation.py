@@ -8,6 +8,9 @@ loop compiled (:func:`hexapod_env.controllers.kernel.simulate`, calling MuJoCo's
 
 Sensors lag the joints by one tick: MuJoCo computes ``sensordata`` inside ``mj_step`` from the
 state at the start of that step, as a real sampled sensor would.
+:meth:`LegSimulation.set_signal_chain` adds what an ideal loop lacks (encoder quantisation,
+sensor latency, actuator dead time and lag; :mod:`hexapod_env.realism` draws and applies
+them), all off by default.
 """
 
 from __future__ import annotations
@@ -135,7 +138,10 @@ class LegSimulation:
         model: compiled model (``hexapod_env.assets.load_leg`` / ``load_hexapod``).
         prefixes: leg name prefixes, one per controller leg (``[""]`` for the single leg).
         controller: the controller, ``n_legs == len(prefixes)``.
-        params: leg parameters of the references' IK (the nominal ones).
+        params: the plant's leg parameters (what ``model`` was built from): the logged foot
+            position uses them. The references' IK uses the controller's model
+            (``controller.params``), as a real controller would; the two are the same unless
+            the controller's model is given an error (:mod:`hexapod_env.realism`).
         proximity, force: sensor models.
         rail: rest-of-robot support for a rail mount, or None.
         backend: ``"numba"`` or ``"python"``.
@@ -225,6 +231,57 @@ class LegSimulation:
         self._zero_blend = np.zeros(self.n_legs)
         self._zero_command = np.zeros((self.n_legs, 3))
         self.tick = 0
+        self.set_signal_chain()
+
+    def set_signal_chain(
+        self,
+        actuator_lag: float = 0.0,
+        actuator_delay_ticks: int = 0,
+        sensor_latency_ticks: int = 0,
+        encoder_resolution: float = 0.0,
+    ) -> None:
+        """Set the non-ideal parts of the loop (all 0: the ideal loop, the default).
+
+        Args:
+            actuator_lag: time constant T of a first-order lag on the commanded torque, s
+                (exact discretisation: the applied torque reaches 1 - 1/e of a step after T).
+            actuator_delay_ticks: dead time on the commanded torque, ticks (zero torque until
+                the first command arrives).
+            sensor_latency_ticks: the controller sees the joint, force and proximity readings of
+                that many ticks ago (the first reading until one is that old).
+            encoder_resolution: joint angles are measured rounded to this step, rad (speeds
+                are not quantised).
+
+        Takes effect at the next :meth:`reset`, which clears the delay lines and the lag.
+        """
+        for name, value, upper in (
+            ("actuator_lag", actuator_lag, 1.0),
+            ("encoder_resolution", encoder_resolution, 0.1),
+        ):
+            if not (math.isfinite(value) and 0.0 <= value <= upper):
+                raise ValueError(f"{name} must be in [0, {upper}], got {value!r}")
+        for name, value in (
+            ("actuator_delay_ticks", actuator_delay_ticks),
+            ("sensor_latency_ticks", sensor_latency_ticks),
+        ):
+            if not (isinstance(value, (int, np.integer)) and 0 <= value <= 1000):
+                raise ValueError(f"{name} must be an int in [0, 1000], got {value!r}")
+        chain = np.zeros(kernel.REALISM_SIZE)
+        chain[kernel.X_LAG_ALPHA] = -math.expm1(-self.dt / actuator_lag) if actuator_lag else 0.0
+        chain[kernel.X_DEAD_TICKS] = actuator_delay_ticks
+        chain[kernel.X_SENSOR_TICKS] = sensor_latency_ticks
+        chain[kernel.X_RESOLUTION] = encoder_resolution
+        chain[kernel.X_PLANT : kernel.X_PLANT + 3] = self.params.lengths
+        self._chain = chain
+        self.signal_chain = {
+            "actuator_lag": float(actuator_lag),
+            "actuator_delay_ticks": int(actuator_delay_ticks),
+            "sensor_latency_ticks": int(sensor_latency_ticks),
+            "encoder_resolution": float(encoder_resolution),
+        }
+        self._sensor_buffer = np.zeros((int(sensor_latency_ticks) + 1, self.n_legs, 8))
+        self._torque_buffer = np.zeros((int(actuator_delay_ticks) + 1, self.n_legs, 3))
+        self._actuator = np.zeros((self.n_legs, 3))
 
     # --- episode ---------------------------------------------------------------------------------
     def reset(self, qpos: np.ndarray, qvel: np.ndarray, references: list[FootReference]) -> None:
@@ -233,7 +290,7 @@ class LegSimulation:
         self.data.qpos[:] = qpos
         self.data.qvel[:] = qvel
         mujoco.mj_forward(self.model, self.data)
-        self.table = reference_table(references, self.params, self.dt)
+        self.table = reference_table(references, self.controller.params, self.dt)
         phase = self.table[:, 0, kernel.R_PHASE]
         self.rail_schedule = np.zeros((len(phase), 3))
         if self.rail is not None:
@@ -246,6 +303,9 @@ class LegSimulation:
             self.rail_schedule[:, 1] = body_x * self.dt
             self.rail_schedule[:, 2] = body_speed
         self.controller.reset()
+        self._sensor_buffer[:] = 0.0
+        self._torque_buffer[:] = 0.0
+        self._actuator[:] = 0.0
         self.tick = 0
 
     @property
@@ -317,6 +377,10 @@ class LegSimulation:
                 self.rail_schedule,
                 log,
                 self.accumulated,
+                self._chain,
+                self._sensor_buffer,
+                self._torque_buffer,
+                self._actuator,
             )
         else:
             ticks, status = self._advance_python(
@@ -329,11 +393,21 @@ class LegSimulation:
         """The same loop as kernel.simulate, in Python with the controller's numpy backend."""
         m, d = self.model, self.data
         ctl = self.controller
+        chain = self._chain
+        lag_alpha = chain[kernel.X_LAG_ALPHA]
+        dead = int(chain[kernel.X_DEAD_TICKS])
+        latency = int(chain[kernel.X_SENSOR_TICKS])
+        resolution = chain[kernel.X_RESOLUTION]
+        plant = self.params
         for k in range(n_ticks):
-            row = self.reference_row(self.tick + k)
-            t = (self.tick + k) * self.dt
-            q = np.array([leg.joint_angles(d) for leg in self.legs])
-            qd = np.array([leg.joint_velocities(d) for leg in self.legs])
+            tick = self.tick + k
+            row = self.reference_row(tick)
+            t = tick * self.dt
+            q_true = np.array([leg.joint_angles(d) for leg in self.legs])
+            qd_true = np.array([leg.joint_velocities(d) for leg in self.legs])
+            q, qd = q_true.copy(), qd_true.copy()
+            if resolution > 0.0:
+                q = resolution * np.floor(q / resolution + 0.5)
             force = np.array(
                 [
                     self.force.measure(leg.foot_force(d), noise[k, i, 0])
@@ -348,6 +422,12 @@ class LegSimulation:
                     for i, leg in enumerate(self.legs)
                 ]
             )
+            if latency > 0:
+                ring = self._sensor_buffer
+                ring[tick % len(ring)] = np.column_stack([q, qd, force, gap])
+                old = ring[max(tick - latency, 0) % len(ring)]
+                q, qd = old[:, 0:3].copy(), old[:, 3:6].copy()
+                force, gap = old[:, 6].copy(), old[:, 7].copy()
             ref = JointReference.from_rows(row)
             kwargs = {"gain_scale": gain_scale}
             if mode == kernel.MODE_TORQUE:
@@ -357,9 +437,16 @@ class LegSimulation:
                 if mode == kernel.MODE_BLEND:
                     kwargs["blend"] = blend
             tau = ctl.tick(q, qd, force, gap, ref, **kwargs)
+            if dead > 0:
+                ring = self._torque_buffer
+                ring[tick % len(ring)] = tau
+                tau = ring[(tick - dead) % len(ring)].copy() if tick >= dead else np.zeros_like(tau)
+            if lag_alpha > 0.0:
+                self._actuator += lag_alpha * (tau - self._actuator)
+                tau = self._actuator.copy()
             for i, leg in enumerate(self.legs):
                 d.ctrl[leg.actuator_ids] = tau[i]
-            log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3] = forward_kinematics(q, self.params)
+            log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3] = forward_kinematics(q_true, plant)
             log[k, :, kernel.L_TAU : kernel.L_TAU + 3] = tau
             log[k, :, kernel.L_FORCE] = force
             log[k, :, kernel.L_GAP] = gap
@@ -368,7 +455,8 @@ class LegSimulation:
             log[k, :, kernel.L_MASSES : kernel.L_MASSES + 4] = ctl.state[
                 :, kernel.S_MASSES : kernel.S_MASSES + 4
             ]
-            log[k, :, kernel.L_POWER] = np.sum(tau * qd, axis=1)
+            log[k, :, kernel.L_POWER] = np.sum(tau * qd_true, axis=1)
+            log[k, :, kernel.L_Q : kernel.L_Q + 3] = q
             err = (
                 row[:, kernel.R_POS : kernel.R_POS + 3]
                 - log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3]

@@ -226,8 +226,7 @@ class HybridController:
         self.backend = backend
         self.forced_law = law
         self._forced = LAWS.index(law) - 1  # -1 decide, 0 kinematic, 1 dynamic
-        self.config = kernel.make_config(
-            params=params,
+        self._config_kwargs = dict(
             torque_limit=self.torque_limit,
             dt=self.dt,
             speed_limit=gains.kinematic.speed_limit,
@@ -242,6 +241,7 @@ class HybridController:
             min_dwell=self.min_dwell,
             forced_law=self._forced,
         )
+        self.config = kernel.make_config(params=params, **self._config_kwargs)
         self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
         self._nominal_per_leg = np.ascontiguousarray(
             np.broadcast_to(self.nominal_gains, (self.n_legs, *self.nominal_gains.shape))
@@ -251,6 +251,20 @@ class HybridController:
         self._kinematic = KinematicLaw(params, gains.kinematic, self.torque_limit, self.n_legs)
         self._sliding = SlidingModeLaw(params, gains.sliding, self.torque_limit, self.n_legs)
         self.reset()
+
+    def set_params(self, params: LegParams) -> None:
+        """Replace the leg model the controller uses (f_hat, the Jacobian, FK), in place.
+
+        For per-episode model error (:mod:`hexapod_env.realism`): the compiled kernel reads the
+        model from :attr:`config`, which is rewritten, so nothing recompiles. The state is kept;
+        call :meth:`reset` (the simulation's reset does) to start an episode.
+        """
+        if not isinstance(params, LegParams):
+            raise TypeError(f"params must be a LegParams, got {type(params).__name__}")
+        self.config[:] = kernel.make_config(params=params, **self._config_kwargs)
+        self.params = params
+        self._kinematic.params = params
+        self._sliding.params = params
 
     # --- state ---------------------------------------------------------------------------------
     def reset(self) -> None:

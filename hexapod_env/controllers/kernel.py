@@ -164,9 +164,8 @@ def reset_state(state: np.ndarray) -> None:
 
 # --- leg math (scalar forms of hexapod_env.kinematics / dynamics) -------------------------------
 @_jit
-def _foot_position(cfg, q, p):
+def _foot_position(l1, l2, l3, q, p):
     """p = M(q), the foot point in the paper frame (FK without the Jacobian)."""
-    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
     rho = l2 * math.sin(q[1]) + l3 * math.sin(q[1] + q[2])
     p[0] = math.cos(q[0]) * rho
     p[1] = math.sin(q[0]) * rho
@@ -553,15 +552,23 @@ SENSOR_SIZE = 8
 # (n_ticks, 3) gives per tick the leg's load share, the carriage position and its speed
 RAIL_SIZE = 12
 # per-tick log columns (per leg)
-L_FOOT = 0  # 3: foot position from the measured joints, paper frame (m)
-L_TAU = 3  # 3: applied torque (N m)
-L_FORCE = 6  # measured foot force (N)
-L_GAP = 7  # measured foot-ground gap (m)
+L_FOOT = 0  # 3: foot position (true joints, the plant's lengths), paper frame (m)
+L_TAU = 3  # 3: applied torque, after the actuator's dead time and lag (N m)
+L_FORCE = 6  # measured foot force the controller saw (N)
+L_GAP = 7  # measured foot-ground gap the controller saw (m)
 L_LAW = 8  # law selected by the decision
 L_BLEND = 9  # dynamic-law weight applied
 L_MASSES = 10  # 4: fused (D, C, D u C, D n C)
 L_POWER = 14  # mechanical power sum(tau * q') (W)
-LOG_SIZE = 15
+L_Q = 15  # 3: joint angles the controller saw (after quantisation and latency), rad
+LOG_SIZE = 18
+# signal-chain vector (hexapod_env.realism, packed by LegSimulation.set_signal_chain); zeros: off
+X_LAG_ALPHA = 0  # per-tick factor 1 - exp(-dt / T) of the first-order actuator lag (0: none)
+X_DEAD_TICKS = 1  # dead time of the commanded torque, ticks
+X_SENSOR_TICKS = 2  # latency of the joint, force and proximity readings, ticks
+X_RESOLUTION = 3  # encoder resolution of the joint angles, rad (0: exact)
+X_PLANT = 4  # 3: the plant's link lengths l1, l2, l3 (the logged foot position), m
+REALISM_SIZE = 7
 # per-call accumulators (per leg), for the env's reward
 A_ERROR = 0  # sum over ticks of |foot reference - foot| (m)
 A_WORK = 1  # sum over ticks of |power| dt (J)
@@ -602,6 +609,10 @@ def simulate(
     rail_schedule,
     log,
     acc,
+    chain,
+    sensor_buffer,
+    torque_buffer,
+    actuator,
 ):
     """Run ``n_ticks`` physics steps with the controller in the loop; returns (ticks, status).
 
@@ -612,6 +623,15 @@ def simulate(
     commands (and, on a rail mount, the rest-of-robot support and carriage forces), call
     ``mj_step``, log, and stop with a status if the state becomes non-finite or MuJoCo raises a
     warning.
+
+    Signal chain (``chain``, columns ``X_*``; all zero is the ideal chain and skips every step
+    below): the joint angles are quantised to the encoder resolution; the readings the
+    controller sees are those of ``X_SENSOR_TICKS`` ticks ago (ring ``sensor_buffer``
+    (latency + 1, n_legs, 8), indexed by the episode tick; before the first reading is that old,
+    the first one); the commanded torque goes through a dead time (ring ``torque_buffer``
+    (dead + 1, n_legs, 3); zero torque before the first command arrives) and a first-order lag
+    (state ``actuator`` (n_legs, 3)). The log holds the applied torque, the power from the true
+    joint speeds and the true foot position (true joints, the plant's lengths ``X_PLANT``).
     """
     n_legs = state.shape[0]
     q = np.empty((n_legs, 3))
@@ -621,8 +641,14 @@ def simulate(
     tau = np.empty((n_legs, 3))
     work = np.empty(WORK_SIZE)
     p = np.empty(3)
+    q_true = np.empty(3)
     dt = cfg[C_DT]
     last_row = ref_table.shape[0] - 1
+    lag_alpha = chain[X_LAG_ALPHA]
+    dead = int(chain[X_DEAD_TICKS])
+    latency = int(chain[X_SENSOR_TICKS])
+    resolution = chain[X_RESOLUTION]
+    pl1, pl2, pl3 = chain[X_PLANT], chain[X_PLANT + 1], chain[X_PLANT + 2]
     for k in range(n_ticks):
         row = min(tick0 + k, last_row)
         t = (tick0 + k) * dt
@@ -630,6 +656,8 @@ def simulate(
             for j in range(3):
                 q[leg, j] = qpos[qpos_adr[leg, j]]
                 qd[leg, j] = qvel[dof_adr[leg, j]]
+                if resolution > 0.0:
+                    q[leg, j] = resolution * math.floor(q[leg, j] / resolution + 0.5)
             f = sensordata[force_adr[leg]] + sensor_cfg[K_FORCE_NOISE] * noise[k, leg, 0]
             force[leg] = min(max(f, -sensor_cfg[K_FORCE_MAX]), sensor_cfg[K_FORCE_MAX])
             raw = sensordata[range_adr[leg]]
@@ -642,15 +670,45 @@ def simulate(
                 2.0 * math.pi * sensor_cfg[K_PROX_FREQUENCY] * t + sensor_cfg[K_PROX_PHASE]
             )
             gap[leg] = g + sensor_cfg[K_PROX_NOISE] * noise[k, leg, 1]
+        if latency > 0:
+            tick = tick0 + k
+            slot = tick % sensor_buffer.shape[0]
+            old = max(tick - latency, 0) % sensor_buffer.shape[0]
+            for leg in range(n_legs):
+                b = sensor_buffer[slot, leg]
+                for j in range(3):
+                    b[j] = q[leg, j]
+                    b[3 + j] = qd[leg, j]
+                b[6] = force[leg]
+                b[7] = gap[leg]
+                b = sensor_buffer[old, leg]
+                for j in range(3):
+                    q[leg, j] = b[j]
+                    qd[leg, j] = b[3 + j]
+                force[leg] = b[6]
+                gap[leg] = b[7]
         controller_tick(
             cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau, work
         )
         for leg in range(n_legs):
             power = 0.0
             for j in range(3):
-                ctrl[act_adr[leg, j]] = tau[leg, j]
-                power += tau[leg, j] * qd[leg, j]
-            _foot_position(cfg, q[leg], p)
+                u = tau[leg, j]
+                if dead > 0:
+                    tick = tick0 + k
+                    torque_buffer[tick % torque_buffer.shape[0], leg, j] = u
+                    if tick >= dead:
+                        u = torque_buffer[(tick - dead) % torque_buffer.shape[0], leg, j]
+                    else:
+                        u = 0.0
+                if lag_alpha > 0.0:
+                    actuator[leg, j] += lag_alpha * (u - actuator[leg, j])
+                    u = actuator[leg, j]
+                tau[leg, j] = u
+                ctrl[act_adr[leg, j]] = u
+                power += u * qvel[dof_adr[leg, j]]
+                q_true[j] = qpos[qpos_adr[leg, j]]
+            _foot_position(pl1, pl2, pl3, q_true, p)
             err2 = 0.0
             for j in range(3):
                 log[k, leg, L_FOOT + j] = p[j]
@@ -666,6 +724,8 @@ def simulate(
             for m in range(4):
                 log[k, leg, L_MASSES + m] = state[leg, S_MASSES + m]
             log[k, leg, L_POWER] = power
+            for j in range(3):
+                log[k, leg, L_Q + j] = q[leg, j]
         if rail[0] > 0.5:
             z = qpos[int(rail[1])]
             zd = qvel[int(rail[2])]
