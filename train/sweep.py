@@ -119,21 +119,7 @@ TRAIN_SPACE = (
     "hyperparameters",
 )
 GAINS_SPACE = ("env_id", "env_kwargs", "gain_factors")
-# keys of train/configs/*.yaml that train.train reads itself (the rest go to the SB3 algorithm)
-TRAIN_CONFIG_KEYS = (
-    "normalize",
-    "normalize_kwargs",
-    "env_kwargs",
-    "eval_freq",
-    "eval_episodes",
-    "checkpoint_freq",
-    "n_envs",
-    "policy",
-    "policy_kwargs",
-    "zero_init",
-    "action_noise_std",
-)
-AGGREGATE_KEYS = ("episodes", "seed", "model", "tuned")
+AGGREGATE_KEYS = ("episodes", "seed", "model", "tuned", "reps", "task_bootstrap")
 DEFAULT_ENV = "HexapodLeg-v1"
 DEFAULT_GAIN_RANGE = 4.0  # the envs' default gain_range
 EXPERIMENT = "tune"  # Ray Tune's experiment folder inside --out
@@ -452,9 +438,9 @@ def _check_scheduler(scheduler, trainable: str) -> dict | None:
 
 
 def _check_train_space(sweep: Sweep) -> None:
+    from baselines.models import ALGORITHMS, NON_ALGORITHM_KEYS
     from hexapod_env.envs import CONTROL_MODES
-    from train.algorithms import ALGORITHMS
-    from train.train import TrainingError, load_config
+    from train.train import TRAIN_KEYS, TrainingError, load_config
 
     space = sweep.space
     unknown = sorted(set(space) - set(TRAIN_SPACE))
@@ -490,7 +476,7 @@ def _check_train_space(sweep: Sweep) -> None:
             "env",
             "policy_kwargs",
         }
-        accepted |= set(TRAIN_CONFIG_KEYS)
+        accepted |= set(NON_ALGORITHM_KEYS) | set(TRAIN_KEYS)
         bad = sorted(set(hyper) - accepted)
         if bad:
             raise SweepError(
@@ -812,6 +798,8 @@ def run_sweep(
             seed=int(agg.get("seed", 20_000)),
             model=agg.get("model", "best"),
             tuned=agg.get("tuned"),
+            reps=int(agg.get("reps", 2000)),
+            task_bootstrap=bool(agg.get("task_bootstrap", False)),
         )
     return results
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["gains_trial", "train_argv", "train_trial", "trial_folder"]
+__all__ = ["gains_trial", "hyperparameter_file", "train_argv", "train_trial", "trial_folder"]
 
 RUN = "run"  # the train.train run folder inside a trial's folder
 
@@ -84,42 +84,29 @@ def train_argv(config: dict, run_dir: Path, hyper_file: Path) -> list[str]:
         if config.get(key) is not None:
             argv += [flag, str(int(config[key]))]
     for key, value in (config.get("env_kwargs") or {}).items():
-        argv += ["--env-kwarg", f"{key}={yaml.safe_dump(value, default_flow_style=True).strip()}"]
+        argv += ["--env-kwarg", f"{key}={json.dumps(value)}"]  # JSON is YAML: types survive
     return argv
 
 
-def _hyperparameters(config: dict) -> dict:
-    """The shipped config of (env, mode, algo) with the trial's hyperparameters merged over it
-    (``policy_kwargs`` merged key by key)."""
-    from train.train import load_config
+def hyperparameter_file(config: dict) -> dict:
+    """The rl-zoo3 hyperparameter file of a trial: the shipped file of (env, mode, algo) with
+    the trial's ``hyperparameters`` over it. Keys of ``train.train.TRAIN_KEYS``
+    (``eval_freq``, ``eval_episodes``, ``checkpoint_freq``) go to its ``hexapod_train`` entry,
+    the rest to the env's entry (a given ``policy_kwargs`` replaces the file's whole)."""
+    from train import train as T
 
-    base = load_config(config["env_id"], config["control_mode"], config["algo"])
-    hyper = dict(config.get("hyperparameters") or {})
-    if "policy_kwargs" in hyper:
-        hyper["policy_kwargs"] = {**(base.get("policy_kwargs") or {}), **hyper["policy_kwargs"]}
-    return {**base, **hyper}
+    base = T.load_config(config["env_id"], config["control_mode"], config["algo"])
+    hyper, train_keys = dict(base["hyperparams"]), dict(base["train"])
+    for key, value in (config.get("hyperparameters") or {}).items():
+        if key in T.TRAIN_KEYS:
+            train_keys[key] = value
+        else:
+            hyper[key] = value
+    return {config["env_id"]: hyper, T.TRAIN_SECTION: train_keys}
 
 
-def _restore(checkpoint_dir: Path, run_dir: Path) -> int:
-    """Make ``run_dir`` the run folder of the Tune checkpoint; returns its timestep count.
-
-    The checkpoint is a copy of the run folder's ``checkpoints/`` at the report (see
-    :func:`train.train.train`); anything the run wrote after it is dropped, so the run
-    continues exactly from the checkpoint Tune recorded.
-    """
-    from train.train import find_checkpoint
-
-    source = Path(checkpoint_dir)
-    if (source / "run.json").exists():  # the checkpoint is a whole run folder
-        if run_dir.exists():
-            shutil.rmtree(run_dir)
-        shutil.copytree(source, run_dir)
-    else:  # the checkpoint is the run folder's checkpoints/ directory
-        target = run_dir / "checkpoints"
-        if target.exists():
-            shutil.rmtree(target)
-        shutil.copytree(source, target)
-    return int(find_checkpoint(run_dir)["timesteps"])
+def _checkpoint_timesteps(folder: Path) -> int:
+    return int(json.loads((Path(folder) / "state.json").read_text())["timesteps"])
 
 
 def train_trial(config: dict, out: str) -> None:
@@ -127,8 +114,9 @@ def train_trial(config: dict, out: str) -> None:
 
     Reports ``train.train``'s metrics (the flattened keys of :mod:`eval.evaluate`'s
     ``metrics.json``, ``timesteps``, ``baseline/<key>``) at every held-out evaluation with the
-    complete checkpoint of that timestep; restarted by Tune (a failed worker, ``--resume``) it
-    rebuilds its run folder from ``tune.get_checkpoint()`` and continues with ``--resume``.
+    complete checkpoint of that timestep (a ``checkpoints/step_<N>`` folder); restarted by Tune
+    (a failed worker, ``--resume``) it continues from ``tune.get_checkpoint()`` with
+    ``--resume-from``.
 
     Args:
         config: the trial's resolved space (``env_id``, ``control_mode``, ``algo``, ``seed``,
@@ -144,17 +132,11 @@ def train_trial(config: dict, out: str) -> None:
     checkpoint = tune.get_checkpoint()
     trial = trial_folder(out, tune.get_context().get_trial_id())
     run_dir = trial / RUN
-    restored = 0
-    if checkpoint is not None:
-        with checkpoint.as_directory() as path:
-            restored = _restore(Path(path), run_dir)
-    elif run_dir.exists():  # a restart before the first checkpoint: nothing to keep
-        shutil.rmtree(run_dir)
-    trial = _start(out, config, restored)
+    if checkpoint is None and run_dir.exists():
+        shutil.rmtree(run_dir)  # a restart before the first checkpoint: nothing to keep
     hyper_file = trial / "hyperparameters.yaml"
-    hyper_file.write_text(yaml.safe_dump(_hyperparameters(config), sort_keys=False))
-    args = T.parse_args(train_argv(config, run_dir, hyper_file))
-    args.resume = checkpoint is not None
+    hyper_file.write_text(yaml.safe_dump(hyperparameter_file(config), sort_keys=False))
+    argv = train_argv(config, run_dir, hyper_file)
 
     def report(metrics: dict, checkpoint_dir: Path) -> None:
         tune.report(
@@ -162,9 +144,17 @@ def train_trial(config: dict, out: str) -> None:
             checkpoint=tune.Checkpoint.from_directory(str(checkpoint_dir)),
         )
 
-    T.train(args, report=report)
-    manifest = T.find_checkpoint(run_dir)
-    (trial / "done.json").write_text(json.dumps({"timesteps": manifest["timesteps"]}))
+    if checkpoint is None:
+        _start(out, config, 0)
+        T.train(T.parse_args(argv), report=report)
+    else:
+        # a self-contained checkpoints/step_<N> folder of the run: train.train rolls the run
+        # folder back to it (evaluations, best model) and continues from there
+        with checkpoint.as_directory() as path:
+            _start(out, config, _checkpoint_timesteps(Path(path)))
+            T.train(T.parse_args([*argv, "--resume-from", str(path)]), report=report)
+    steps = _checkpoint_timesteps(T.find_checkpoint(run_dir))
+    (trial / "done.json").write_text(json.dumps({"timesteps": steps}))
 
 
 def gains_trial(config: dict, out: str, train_seeds: list[int]) -> None:
