@@ -104,7 +104,7 @@ def test_divergence_terminates_with_a_bounded_reward(kwargs):
     _assert_bounded_divergence(env, info, reward, terminated, truncated)
 
 
-# --- issue 13 item 4: episode length --------------------------------------------------------------
+# --- issue 13 item 4: episode length --------------------------------------------------------
 def test_registration_is_idempotent_and_adds_no_time_limit():
     from hexapod_env.registration import register_envs
 
@@ -134,3 +134,118 @@ def test_episode_runs_to_the_end_of_the_experiment(kwargs):
         assert not terminated
     assert steps == env.unwrapped.episode_steps == int(np.ceil(duration / env.unwrapped.dt))
     assert duration <= info["time"] < duration + env.unwrapped.dt
+
+
+# --- issue 12 item 10: arguments checked at construction ------------------------------------
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"step_length": 1.5}, r"step_length must be in \(0, 1\.3\d\d\] m"),
+        ({"lift_height": 0.9}, r"lift_height must be in \(0, 0\.\d+\] m"),
+        ({"reset_noise_scale": 2.0}, r"reset_noise_scale must be in \[0, 0\.\d+\] rad"),
+        ({"terrain": "rough", "roughness": 10.0}, r"roughness must be in \(0, 0\.09\d\) m"),
+        ({"terrain": "step", "step_height": 5.0}, r"step_height must be in \(0, 0\.09\d\) m"),
+        ({"n_steps": 300}, r"n_steps must be an int in \[1, 50\]"),
+        ({"frame_skip": 10**9}, r"frame_skip must be an int in \[1, 23000\]"),
+        ({"frame_skip": True}, "frame_skip must be an int"),
+        ({"push_force": True}, "push_force must be a number"),
+        ({"step_length": "1.5"}, "step_length must be a number"),
+        ({"width": 0}, r"width must be an int in \[1, 8192\]"),
+        ({"height": 0}, r"height must be an int in \[1, 8192\]"),
+        ({"camera_name": "top"}, r"cameras \['side', 'perspective'\]"),
+    ],
+    ids=lambda v: ",".join(f"{k}={v[k]}" for k in v) if isinstance(v, dict) else "error",
+)
+def test_bad_arguments_are_refused_with_the_allowed_range(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("HexapodLeg-v1", **kwargs)
+
+
+def test_the_bounds_the_errors_print_are_accepted():
+    """Each limit an error message names builds, resets and steps (10 seeds)."""
+    import re
+
+    cases = [
+        ({"step_length": 1.5}, "step_length", r"step_length must be in \(0, ([\d.]+)\]"),
+        ({"lift_height": 0.9}, "lift_height", r"lift_height must be in \(0, ([\d.]+)\]"),
+        ({"reset_noise_scale": 2.0}, "reset_noise_scale", r"\[0, ([\d.]+)\] rad"),
+    ]
+    for bad, name, pattern in cases:
+        with pytest.raises(ValueError) as caught:
+            gym.make("HexapodLeg-v1", **bad)
+        limit = float(re.search(pattern, str(caught.value)).group(1))
+        # a gait at its limit leaves no room for start noise
+        kwargs = (
+            {name: limit}
+            if name == "reset_noise_scale"
+            else {name: limit, "reset_noise_scale": 0.0}
+        )
+        env = gym.make("HexapodLeg-v1", **kwargs)
+        for seed in range(10):
+            env.reset(seed=seed)
+            obs = env.step(np.zeros(9, np.float32))[0]
+            assert np.all(np.isfinite(obs))
+
+
+def test_largest_reset_noise_starts_every_seed_above_the_ground():
+    """The crash of issue 12 (reset_noise_scale=2 failed on ~12 % of seeds) cannot happen at
+    an accepted noise: every start lies above the ground with the homing in reach."""
+    env = gym.make("HexapodLeg-v1", reset_noise_scale=0.28)
+    for seed in range(60):
+        _, info = env.reset(seed=seed)
+        assert info["foot_position"][2] < env.unwrapped.gait.ground_z  # z down: above ground
+
+
+def test_numbers_of_every_numeric_type_are_accepted():
+    env = gym.make(
+        "HexapodLeg-v1", push_force=50, frame_skip=np.int64(10), step_length=np.float32(0.25)
+    )
+    assert env.unwrapped.frame_skip == 10 and env.unwrapped.gait.step_length == 0.25
+
+
+def test_reset_refuses_options():
+    env = gym.make("HexapodLeg-v1")
+    with pytest.raises(ValueError, match="options must be None"):
+        env.reset(seed=0, options={"terrain": "rough"})
+    env.reset(seed=0, options={})  # empty options carry nothing and are accepted
+    env.reset(seed=0, options=None)
+
+
+# --- issue 12 item 11: misuse of the raw class ---------------------------------------------
+def test_stepping_before_reset_is_a_clear_error():
+    from gymnasium.error import ResetNeeded
+
+    from hexapod_env.envs import HexapodLegEnv
+
+    env = HexapodLegEnv()
+    with pytest.raises(ResetNeeded, match="reset"):
+        env.step(np.zeros(9, np.float32))
+    env.reset(seed=0)
+    assert np.isfinite(env.step(np.zeros(9, np.float32))[1])
+
+
+@pytest.mark.parametrize("wrapped", [False, True], ids=["raw", "gym.make"])
+def test_deepcopy_mid_episode_steps_exactly_like_the_original(wrapped):
+    import copy
+
+    env = gym.make("HexapodLeg-v1", terrain="rough", force_noise_std=0.5, push_force=20.0)
+    env = env if wrapped else env.unwrapped
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(120):
+        env.step(rng.uniform(-1, 1, 9).astype(np.float32))
+    clone = copy.deepcopy(env)
+    assert clone.unwrapped.data is not env.unwrapped.data
+    actions = rng.uniform(-1, 1, (150, 9)).astype(np.float32)
+    original = [env.step(a) for a in actions]
+    copied = [clone.step(a) for a in actions]
+    for (o1, r1, te1, tr1, i1), (o2, r2, te2, tr2, i2) in zip(original, copied, strict=True):
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, te1, tr1) == (r2, te2, tr2)
+        np.testing.assert_array_equal(i1["foot_position"], i2["foot_position"])
+    # independent: stepping the copy further leaves the original where it was
+    state = env.unwrapped.data.qpos.copy()
+    clone.step(actions[0])
+    np.testing.assert_array_equal(env.unwrapped.data.qpos, state)
+    clone.reset(seed=4)
+    assert env.unwrapped.sim.tick == 270 * 20

@@ -65,3 +65,12 @@ def test_human_rendering_without_a_display_is_a_clear_error(monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(ValueError, match="display"):
         gym.make("HexapodLeg-v1", render_mode="human")
+
+
+def test_check_env_headless_says_to_skip_the_render_check(monkeypatch):
+    from gymnasium.utils.env_checker import check_env
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(ValueError, match="skip_render_check=True"):
+        check_env(gym.make("HexapodLeg-v1").unwrapped)

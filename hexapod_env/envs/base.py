@@ -11,7 +11,9 @@ keys, kwargs) is documented on each env class.
 
 from __future__ import annotations
 
+import copy
 import math
+import numbers
 import os
 from typing import ClassVar
 
@@ -19,6 +21,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
+from gymnasium.error import ResetNeeded
 
 from hexapod_env.controllers import GAIN_NAMES, HybridController, kernel
 from hexapod_env.decision.dsmt import RULES
@@ -55,17 +58,38 @@ def _check_choice(name: str, value, allowed) -> None:
         raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
 
 
-def _check_number(name: str, value, minimum: float = 0.0, strict: bool = False) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    ok = math.isfinite(value) and (value > minimum if strict else value >= minimum)
-    if not ok:
-        raise ValueError(
-            f"{name} must be finite and {'>' if strict else '>='} {minimum}, got {value}"
-        )
+def _check_number(
+    name: str,
+    value,
+    minimum: float = 0.0,
+    strict: bool = False,
+    maximum: float = math.inf,
+    strict_max: bool = False,
+) -> float:
+    """``value`` as a float if it is a real number (not a bool or a string) in the range."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number (int or float), got {value!r}")
+    value = float(value)
+    low_ok = value > minimum if strict else value >= minimum
+    high_ok = value < maximum if strict_max else value <= maximum
+    if not (math.isfinite(value) and low_ok and high_ok):
+        low = f"{'(' if strict else '['}{minimum:g}"
+        high = f"{maximum:g}{')' if strict_max or maximum == math.inf else ']'}"
+        raise ValueError(f"{name} must be finite and in {low}, {high}, got {value!r}")
     return value
+
+
+def _check_int(name: str, value, minimum: int, maximum: int | None = None) -> int:
+    """``value`` as an int if it is an integer (not a bool, float or string) in the range."""
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not (ok and minimum <= value and (maximum is None or value <= maximum)):
+        allowed = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise ValueError(f"{name} must be an int {allowed}, got {value!r}")
+    return int(value)
+
+
+# render sizes: a frame of MAX_RENDER_SIZE^2 pixels is 200 MB of RGB
+MAX_RENDER_SIZE = 8192
 
 
 class HybridControlEnv(MujocoEnv, utils.EzPickle):
@@ -102,15 +126,18 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         _check_choice("variant", variant, ("paper", "improved"))
         _check_choice("switching_rule", switching_rule, RULES)
         _check_choice("backend", backend, SIM_BACKENDS)
-        if not (isinstance(frame_skip, (int, np.integer)) and frame_skip >= 1):
-            raise ValueError(f"frame_skip must be an int >= 1, got {frame_skip!r}")
+        frame_skip = _check_int("frame_skip", frame_skip, 1)  # the upper bound is checked below
+        for size in ("width", "height"):
+            if size in kwargs:
+                kwargs[size] = _check_int(size, kwargs[size], 1, MAX_RENDER_SIZE)
         if kwargs.get("render_mode") == "human" and not (
             os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
         ):
             # GLFW would abort the process when it opens the window; say so instead
             raise ValueError(
                 "render_mode='human' opens a window and needs a display (DISPLAY is not set); "
-                "headless, use render_mode='rgb_array' (with MUJOCO_GL=egl)"
+                "headless, use render_mode='rgb_array' (with MUJOCO_GL=egl); Gymnasium's "
+                "check_env builds the env in every render mode: pass skip_render_check=True"
             )
         self.control_mode = control_mode
         self.variant = variant
@@ -131,6 +158,11 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             camera_name=camera_name,
             **kwargs,
         )
+        # one agent step lasts at most the whole episode (the reference's ticks)
+        _check_int(
+            "frame_skip", frame_skip, 1, round(self._episode_duration() / self.model.opt.timestep)
+        )
+        self._check_camera(camera_name, kwargs.get("camera_id"))
         self.metadata = {
             "render_modes": ["human", "rgb_array", "depth_array"],
             "render_fps": int(np.round(1.0 / self.dt)),
@@ -166,6 +198,17 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._last_log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
         self._diverged = False
         self._elapsed_steps = 0
+        self._needs_reset = True
+
+    def _check_camera(self, camera_name, camera_id) -> None:
+        cameras = [self.model.camera(i).name for i in range(self.model.ncam)]
+        if camera_name is not None and camera_name not in cameras:
+            raise ValueError(
+                f"camera_name must be one of the model's cameras {cameras} (or None: the free "
+                f"camera), got {camera_name!r}"
+            )
+        if camera_id is not None:
+            _check_int("camera_id", camera_id, -1, len(cameras) - 1)
 
     # --- hooks for subclasses ------------------------------------------------------------------
     def _build_model(self) -> mujoco.MjModel:  # pragma: no cover - abstract
@@ -177,11 +220,32 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _rail_support(self):
         return None
 
+    def _episode_duration(self) -> float:
+        """Duration of the episode's reference, s."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
     def _before_step(self) -> None:
         """Called before the physics of each agent step (pushes, etc.)."""
 
     def _extra_info(self) -> dict:
         return {}
+
+    def __deepcopy__(self, memo):
+        """An independent copy in the same state, whose steps equal the original's (pickling,
+        by contrast, rebuilds the env from its constructor arguments: it must be reset)."""
+        new = object.__new__(type(self))
+        memo[id(self)] = new
+        renderer = self.mujoco_renderer
+        # MuJoCo's mj_step entry point is stateless and a ctypes pointer cannot be copied;
+        # render contexts are not copied either: the copy opens its own
+        memo[id(self.sim._step_fn)] = self.sim._step_fn
+        memo[id(renderer)] = None
+        for key, value in self.__dict__.items():
+            new.__dict__[key] = copy.deepcopy(value, memo)
+        fresh = copy.copy(renderer)
+        fresh.model, fresh.data, fresh._viewers, fresh.viewer = new.model, new.data, {}, None
+        new.mujoco_renderer = fresh
+        return new
 
     # --- MujocoEnv plumbing --------------------------------------------------------------------
     def _initialize_simulation(self):
@@ -228,6 +292,16 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return kernel.MODE_TORQUE, None, a * limit, None
 
     # --- episode -------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Gymnasium's reset. The scenario is set by the constructor's kwargs: ``options``
+        must be None or empty (a non-empty dict raises, it would be ignored otherwise)."""
+        if options is not None and not (isinstance(options, dict) and not options):
+            raise ValueError(
+                f"{type(self).__name__}.reset takes no options (set the scenario with the "
+                f"constructor's kwargs); options must be None or {{}}, got {options!r}"
+            )
+        return super().reset(seed=seed)
+
     def reset_model(self) -> np.ndarray:
         qpos, qvel, references = self._episode_setup()
         self.sim.reset(qpos, qvel, references)
@@ -236,6 +310,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._switches[:] = 0
         self._diverged = False
         self._elapsed_steps = 0
+        self._needs_reset = False
         self._last_log = self._initial_log()
         return self._get_obs()
 
@@ -261,6 +336,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return -(-(self.sim.n_ticks - 1) // self.frame_skip)
 
     def step(self, action):
+        if self._needs_reset:
+            raise ResetNeeded(f"call reset() before step() on {type(self).__name__}")
         mode, blend, command, gain_scale = self._decode_action(action)
         self._before_step()
         noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, 2))

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
+import math
+
 import mujoco
 import numpy as np
 from gymnasium import utils
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
-from hexapod_env.envs.base import HybridControlEnv, _check_choice, _check_number
-from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
+from hexapod_env.envs.base import HybridControlEnv, _check_choice, _check_int, _check_number
+from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
 from hexapod_env.robot import ContactParams, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
@@ -24,6 +28,14 @@ DEFAULT_CAMERA_CONFIG = {
     "lookat": np.array([0.0, 0.0, 0.6]),
 }
 PUSH_TARGETS = ("foot", "platform")
+# the per-tick reference table grows with the episode (14 floats per 1 ms tick): 50 steps are
+# 352 s, a 39 MB table, where 300 steps needed 1.1 GB at reset
+MAX_N_STEPS = 50
+# where the reset's joint noise is checked: a 5 x 5 x 5 grid of its box (corners included) for
+# the joint ranges and the foot's height, its 27 corners, edge and face centres for the homing
+_NOISE_GRID = np.array(list(itertools.product(np.linspace(-1.0, 1.0, 5), repeat=3)))
+_HOMING_GRID = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=3)))
+_REFERENCE_DT = 0.002  # s, sampling of the reference when its workspace is checked
 
 
 class HexapodLegEnv(HybridControlEnv):
@@ -118,12 +130,12 @@ class HexapodLegEnv(HybridControlEnv):
     | `variant` | str | `"paper"` | built-in controller: `"paper"` (hard switch) or `"improved"` (bumpless) |
     | `reference_shape` | str or None | None | `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
     | `switching_rule` | str | `"dsm_classic"` | DSmT rule: `"dsm_classic"`, `"pcr5"`, `"dempster"` |
-    | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step |
+    | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step, at most the episode's ticks (23000 at the defaults) |
     | `mount` | str | `"fixed"` | `"fixed"` (the paper's simulation) or `"rail"` (platform with a payload on a vertical rail, carried by the leg in support) |
     | `payload_kg` | float or None | None | platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`) |
     | `terrain` | str | `"flat"` | `"flat"`, `"rough"` (heightfield) or `"step"` (an obstacle) |
-    | `roughness` | float | 0.015 | m, height range of the rough terrain (+-) |
-    | `step_height` | float | 0.03 | m, largest step height |
+    | `roughness` | float | 0.015 | m, height range of the rough terrain (+-); below the foot's lowest start (< 0.096 m at the defaults) |
+    | `step_height` | float | 0.03 | m, largest step height; below the foot's lowest start, as `roughness` |
     | `ground_stiffness`, `ground_damping` | float | 5000, 141 | contact spring-damper (Eq. 12), see `ContactParams` |
     | `ground_friction` | float | 1.0 | foot-ground friction coefficient |
     | `force_noise_std` | float | 0.0 | N, white noise on the force sensor |
@@ -135,9 +147,9 @@ class HexapodLegEnv(HybridControlEnv):
     | `push_target` | str | `"foot"` | `"foot"` (the tibia) or `"platform"` (rail mount) |
     | `mass_randomization` | float | 0.0 | segment masses (and inertias) x U(1 - r, 1 + r) per reset; the controller keeps the nominal model |
     | `friction_randomization` | float | 0.0 | friction x U(1 - r, 1 + r) per reset |
-    | `reset_noise_scale` | float | 0.01 | rad, initial joint noise |
-    | `step_length`, `lift_height` | float | 0.3, 0.1 | m, stroke and lift of the steps |
-    | `n_steps` | int | 3 | steps after homing (the paper's 3) |
+    | `reset_noise_scale` | float | 0.01 | rad, initial joint noise; every start it can draw must have the joints in range, the foot above the ground and the homing in reach (<= 0.282 rad at the defaults) |
+    | `step_length`, `lift_height` | float | 0.3, 0.1 | m, stroke and lift of the steps; the whole reference must lie in the leg's workspace (reach and joint ranges): step_length <= 1.326 m at lift_height 0.1, lift_height <= 0.696 m at step_length 0.3 |
+    | `n_steps` | int | 3 | steps after homing (the paper's 3), 1 to 50 (the per-tick reference table grows with it) |
     | `tracking_weight`, `energy_weight`, `switch_weight` | float | 1.0, 0.01, 0.1 | reward weights |
     | `gain_range` | float | 4.0 | `"gains"`: a = +-1 scales a gain by 4 or 1/4 |
     | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
@@ -145,7 +157,24 @@ class HexapodLegEnv(HybridControlEnv):
     | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
     | `backend` | str | `"numba"` | `"numba"` (compiled loop) or `"python"` (reference) |
     | `render_mode` | str or None | None | `"human"` (needs a display), `"rgb_array"` or `"depth_array"` (headless with `MUJOCO_GL=egl`) |
-    | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv` (default camera `"side"`) |
+    | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv`: width and height ints in [1, 8192], `camera_name` one of the model's cameras (`"side"`, the default, `"perspective"`) or None (the free camera) |
+
+    Arguments are checked at construction and a bad one raises ``ValueError`` naming the
+    allowed range (for the workspace bounds, computed for the other arguments given). Numeric
+    arguments take ints and floats (numpy's too), never bools or strings (``True`` or ``"1.5"``
+    are refused, not converted). ``reset(options=...)`` takes no options (the scenario is set
+    here): ``None`` or ``{}``, anything else raises.
+
+    ## Usage notes
+    - Stepping before the first ``reset()`` raises ``gymnasium.error.ResetNeeded``.
+    - ``copy.deepcopy(env)`` mid-episode gives an independent env in the same state whose next
+      steps equal the original's bitwise (it opens its own render contexts). Pickling, as
+      Gymnasium's ``EzPickle`` does, rebuilds the env from its constructor arguments instead:
+      the unpickled env must be reset.
+    - Gymnasium's ``check_env`` builds the env once per declared render mode, and ``"human"``
+      (declared, as in Gymnasium's own envs) needs a display: on a headless machine run
+      ``check_env(env.unwrapped, skip_render_check=True)`` (without it the check stops at the
+      clear "needs a display" error).
 
     ## Version History
     * v1: ending an episode early is penalised (``reward_termination``: the steps left at the
@@ -153,7 +182,10 @@ class HexapodLegEnv(HybridControlEnv):
       that penalty and a bounded step reward (tracking at `max_tracking_error`, energy clipped
       at its worst case); no ``max_episode_steps`` in the registration: the env truncates
       itself at the end of the experiment for any `frame_skip` / `n_steps` (v0: TimeLimit 1150
-      steps whatever the kwargs). Zero-action trajectories and the returns of episodes that do
+      steps whatever the kwargs); arguments checked against the leg's workspace and sane bounds
+      at construction (bools and strings refused as numbers, a bogus `camera_name` refused, no
+      reset options); stepping before reset raises; ``deepcopy`` copies the episode's state
+      (v0: a fresh, un-reset env). Zero-action trajectories and the returns of episodes that do
       not terminate are unchanged.
     * v0: first version.
     """
@@ -285,12 +317,12 @@ class HexapodLegEnv(HybridControlEnv):
         if self._mass_randomization >= 1 or self._friction_randomization >= 1:
             raise ValueError("mass_randomization and friction_randomization must be < 1")
         self._reset_noise_scale = _check_number("reset_noise_scale", reset_noise_scale)
-        if not (isinstance(n_steps, (int, np.integer)) and n_steps >= 1):
-            raise ValueError(f"n_steps must be an int >= 1, got {n_steps!r}")
         self.gait = GaitParams(
             step_length=_check_number("step_length", step_length, 0, True),
-            lift_height=_check_number("lift_height", lift_height, 0, True),
-            n_steps=int(n_steps),
+            lift_height=_check_number(
+                "lift_height", lift_height, 0, True, maximum=GaitParams.ground_z, strict_max=True
+            ),
+            n_steps=_check_int("n_steps", n_steps, 1, MAX_N_STEPS),
             shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
         )
         self._prefixes = ("",)
@@ -324,12 +356,97 @@ class HexapodLegEnv(HybridControlEnv):
         self._push_body = self.model.body("tibia" if push_target == "foot" else "mount").id
         self._push_left = 0
         self._push = np.zeros(6)
+        self._check_workspace()
+
+    # --- argument checks against the leg's workspace ---------------------------------------------
+    def _joint_ranges(self) -> np.ndarray:
+        return np.array([self.model.joint(n).range for n in ("coxa", "femur", "tibia")])
+
+    def _in_workspace(self, positions: np.ndarray) -> bool:
+        """Whether every foot position (..., 3) has an IK solution inside the joint ranges."""
+        try:
+            q = inverse_kinematics(positions, self.leg_params)
+        except UnreachableTargetError:
+            return False
+        ranges = self._joint_ranges()
+        return bool(np.all((q >= ranges[:, 0]) & (q <= ranges[:, 1])))
+
+    def _gait_reachable(self, **changes) -> bool:
+        """Whether the stepping reference (one period: every step is the same) and the homing
+        from the nominal start lie inside the workspace, for the gait with ``changes``."""
+        try:
+            gait = dataclasses.replace(self.gait, **changes)
+        except ValueError:
+            return False
+        t = np.arange(0.0, gait.homing_time + gait.period + _REFERENCE_DT, _REFERENCE_DT)
+        positions = FootReference(gait).sample(t).position
+        return self._in_workspace(np.vstack([positions, gait.rear_point, gait.front_point]))
+
+    def _start_postures(self, noise: float, grid: np.ndarray = _NOISE_GRID) -> np.ndarray:
+        """Joint angles on a grid of the box the reset draws from (nominal start +- noise)."""
+        start = np.array([0.0, 0.0, self.gait.ground_z - self.gait.lift_height])
+        return inverse_kinematics(start, self.leg_params) + noise * grid
+
+    def _start_clearance(self, noise: float) -> float:
+        """Lowest height of the foot above the nominal ground over the reset's starts, m."""
+        feet = forward_kinematics(self._start_postures(noise), self.leg_params)
+        return float(self.gait.ground_z - feet[:, 2].max())
+
+    def _starts_valid(self, noise: float) -> bool:
+        """Every start of the reset's box: joints in range, foot above the nominal ground, and
+        a homing reference (from that foot position) inside the workspace."""
+        q = self._start_postures(noise)
+        ranges = self._joint_ranges()
+        if not np.all((q >= ranges[:, 0]) & (q <= ranges[:, 1])):
+            return False
+        if self._start_clearance(noise) <= 0.0:
+            return False
+        t = np.arange(0.0, self.gait.homing_time, 0.05)
+        feet = forward_kinematics(self._start_postures(noise, _HOMING_GRID), self.leg_params)
+        homing = [FootReference(self.gait, start=foot).sample(t).position for foot in feet]
+        return self._in_workspace(np.concatenate(homing))
+
+    def _check_workspace(self) -> None:
+        """Reject gait, noise and terrain arguments the leg cannot start or follow."""
+        gait = self.gait
+        if not self._gait_reachable():
+            longest = _largest(lambda v: self._gait_reachable(step_length=v), 2.5)
+            highest = _largest(lambda v: self._gait_reachable(lift_height=v), gait.ground_z)
+            raise ValueError(
+                f"step_length={gait.step_length:g} and lift_height={gait.lift_height:g} put the "
+                "foot reference outside the leg's workspace (its reach and joint ranges): "
+                + _allowed("step_length", longest, f"lift_height={gait.lift_height:g}")
+                + "; "
+                + _allowed("lift_height", highest, f"step_length={gait.step_length:g}")
+            )
+        noise = self._reset_noise_scale
+        if not self._starts_valid(noise):
+            largest = _largest(self._starts_valid, 2.0)
+            raise ValueError(
+                f"reset_noise_scale must be in [0, {largest:.3f}] rad (with "
+                f"lift_height={gait.lift_height:g}), got {noise:g}: a larger joint noise can start "
+                "the leg outside its joint ranges, with the foot in the ground, or where the "
+                "homing reference leaves the workspace"
+            )
+        if self.terrain != "flat":
+            name = "roughness" if self.terrain == "rough" else "step_height"
+            top = getattr(self.terrain_params, name)
+            clearance = math.floor(self._start_clearance(noise) * 1000) / 1000
+            if top >= clearance:
+                raise ValueError(
+                    f"{name} must be in (0, {clearance:.3f}) m with lift_height="
+                    f"{gait.lift_height:g} and reset_noise_scale={noise:g}, got {top:g}: the "
+                    "terrain would reach the foot where the episode starts"
+                )
 
     # --- model and episode ---------------------------------------------------------------------
     def _build_model(self) -> mujoco.MjModel:
         spec = leg_spec(self.leg_params, self.contact, self.mount, self.payload_kg)
         add_terrain(spec, self.terrain, self.terrain_params)
         return spec.compile()
+
+    def _episode_duration(self) -> float:
+        return self.gait.duration
 
     def _rail_support(self):
         if self.mount != "rail":
@@ -391,3 +508,18 @@ class HexapodLegEnv(HybridControlEnv):
         if self.mount == "rail":
             info["platform_height"] = float(self.data.qpos[self.model.joint("rail").qposadr[0]])
         return info
+
+
+def _allowed(name: str, largest: float, given: str) -> str:
+    if largest <= 0.0:
+        return f"no {name} works with {given}"
+    return f"with {given}, {name} must be in (0, {largest:.3f}] m"
+
+
+def _largest(ok, upper: float, iterations: int = 30) -> float:
+    """The largest v in [0, upper] with ok(v), by bisection (ok: true below a threshold)."""
+    lo, hi = 0.0, upper
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return math.floor(lo * 1000) / 1000  # the bound an error message prints is allowed
