@@ -3,20 +3,28 @@
     python -m eval.evaluate --policy paper --policy dynamic --episodes 3 --out runs/eval
 
 ``--policy`` (repeatable) is a baseline (``paper``, ``kinematic``, ``dynamic``, ``threshold``,
-``constant:a1,a2,...``, see :mod:`baselines`) or the path of a Stable-Baselines3 model saved by
-:mod:`train.train` (its
-``run.json`` and ``vecnormalize.pkl`` beside it are used when present). Every policy runs the
+``constant:a1,a2,...`` with values in [-1, 1], see :mod:`baselines`), ``builtin`` (the built-in
+controller: ``gains`` mode, zero action), ``tuned:<file>`` (a tuned fixed-gain baseline, see
+:mod:`baselines.tuned`), or the path of a Stable-Baselines3 model saved by :mod:`train.train`
+(the ``run.json`` beside it describes its network and ``vecnormalize.json`` its observation
+statistics; only the model's tensors are read, nothing is unpickled). Every policy runs the
 same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` + 1, ... of ``--env`` with the
 given env kwargs. Each policy acts in ``--control-mode`` if given; otherwise in the mode it needs
 (``paper``: the env's default, where zero action is the built-in controller; ``kinematic``,
-``dynamic``, ``threshold``: ``switch``; a trained model: the mode it was trained in). All modes
-share the physics and the seeds.
+``dynamic``, ``threshold``: ``switch``; ``builtin`` and ``tuned:``: ``gains``; a trained model:
+the mode it was trained in). All modes share the physics and the seeds.
+
+A ``tuned:`` file brings its env kwargs (variant, forced law, gain range, scenario): the command
+line's scenario kwargs win over the file's (to test the same controller on another scenario),
+but a command line that changes what the controller *is* (``control_mode``, ``variant``,
+``law``, ``gain_range``) is refused.
 
 It prints a comparison table (foot error per axis and per phase in mm, computed at the 1 kHz
 physics rate; switches, motor energy, return, timing) and writes into ``--out``:
-``metrics.json``, ``steps.csv`` (one row per agent step and leg) and PNG figures (reference vs
+``metrics.json`` (strict JSON: an unvisited phase's error is ``null``), ``steps.csv`` (one row
+per agent step and leg) and PNG figures (reference vs
 foot per axis with the dynamic law shaded, error per axis, 3-D foot trace, DSmT masses, error per
-phase).
+phase). Outputs of an earlier evaluation in ``--out`` are removed first.
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ import argparse
 import csv
 import functools
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,9 +43,11 @@ import numpy as np
 
 import hexapod_env
 from baselines import POLICIES, make_policy
-from eval.metrics import tracking_metrics
+from baselines.models import ModelError, ModelPolicy, load_trained_policy, run_metadata
+from eval.metrics import jsonable, tracking_metrics
 
 __all__ = [
+    "BUILTIN",
     "EpisodeRecord",
     "ModelPolicy",
     "aggregate_metrics",
@@ -68,7 +79,18 @@ ENV_FLAGS = {
     "--reset-noise-scale": ("reset_noise_scale", float),
     "--n-steps": ("n_steps", int),
 }
-BASELINE_MODE = {"kinematic": "switch", "dynamic": "switch", "threshold": "switch"}
+BUILTIN = "builtin"  # the built-in controller: gains mode, zero action
+BASELINE_MODE = {
+    "kinematic": "switch",
+    "dynamic": "switch",
+    "threshold": "switch",
+    BUILTIN: "gains",
+}
+# env kwargs that define a tuned controller: the command line may not change them
+TUNED_CONTROLLER_KWARGS = ("control_mode", "variant", "law", "gain_range")
+# the files an evaluation writes into --out (cleared before a new one writes)
+OUTPUT_PATTERNS = ("metrics.json", "steps.csv", "*_axes.png", "*_errors.png", "*_trace3d.png")
+OUTPUT_PATTERNS += ("*_dsmt.png", "phase_errors.png")
 
 
 @dataclass
@@ -83,78 +105,110 @@ class EpisodeRecord:
     env_seconds: float = 0.0
     policy_seconds: float = 0.0
     diverged: bool = False
+    reward_terms: dict[str, float] = field(default_factory=dict)
 
 
-class ModelPolicy:
-    """An SB3 model (with its VecNormalize statistics) behind the predict protocol."""
+def _is_baseline(spec: str) -> bool:
+    return spec in POLICIES or spec == BUILTIN or spec.startswith("constant:")
 
-    def __init__(self, model, obs_rms=None, clip_obs=10.0, epsilon=1e-8):
-        self.model = model
-        self.obs_rms = obs_rms
-        self.clip_obs = clip_obs
-        self.epsilon = epsilon
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.obs_rms is not None:
-            obs = np.clip(
-                (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
-                -self.clip_obs,
-                self.clip_obs,
-            ).astype(np.float32)
-        return self.model.predict(obs, state, episode_start, deterministic=deterministic)
+def load_tuned_spec(spec: str):
+    """The :class:`baselines.tuned.TunedBaseline` of a ``tuned:<file>`` spec."""
+    from baselines.tuned import load_tuned
+
+    path = spec.split(":", 1)[1]
+    if not path:
+        raise ValueError("--policy tuned:<file> needs the file of a tuned baseline")
+    return load_tuned(path)
 
 
 def load_policy(spec: str, env) -> object:
-    """A baseline by name, or a trained SB3 model by path, acting in ``env``."""
-    if spec in POLICIES or spec.startswith("constant:"):
+    """A baseline by name, ``builtin``, ``tuned:<file>``, or a model saved by
+    :mod:`train.train` by path, acting in ``env`` (a model is loaded without unpickling)."""
+    if spec == BUILTIN:
+        if env.unwrapped.control_mode not in ("gains", "residual"):
+            raise ValueError(
+                "builtin is the zero action of 'gains' / 'residual' mode, the env is in "
+                f"{env.unwrapped.control_mode!r}"
+            )
+        return make_policy("paper", env)
+    if spec.startswith("constant:"):
+        _check_constant(spec, env)
         return make_policy(spec, env)
+    if spec in POLICIES:
+        return make_policy(spec, env)
+    if spec.startswith("tuned:"):
+        return load_tuned_spec(spec).policy(env)
     path = Path(spec)
     if not path.exists() and path.with_suffix(".zip").exists():
         path = path.with_suffix(".zip")
-    if not path.exists():
+    if not path.is_file():
         raise ValueError(
-            f"--policy {spec!r} is neither a baseline ({', '.join(POLICIES)}) nor a model file"
+            f"--policy {spec!r} is neither a baseline ({', '.join([*POLICIES, BUILTIN])}, "
+            "constant:..., tuned:<file>) nor a model file"
         )
-    meta = run_metadata(path)
-    from train.algorithms import ALGORITHMS
-
-    algo = meta.get("algo")
-    if algo not in ALGORITHMS:
-        raise ValueError(f"cannot tell the algorithm of {path}: no run.json with 'algo' beside it")
-    model = ALGORITHMS[algo].load(str(path), device="cpu")
-    obs_rms = None
-    stats = path.parent / "vecnormalize.pkl"
-    if stats.exists():
-        import pickle
-
-        with open(stats, "rb") as fh:
-            vecnorm = pickle.load(fh)
-        obs_rms = vecnorm.obs_rms
-        return ModelPolicy(model, obs_rms, vecnorm.clip_obs, vecnorm.epsilon)
-    return ModelPolicy(model, obs_rms)
+    return load_trained_policy(path, env)
 
 
-def run_metadata(model_path: Path) -> dict:
-    for folder in (model_path.parent, model_path.parent.parent):
-        meta = folder / "run.json"
-        if meta.exists():
-            return json.loads(meta.read_text())
-    return {}
+def _check_constant(spec: str, env) -> None:
+    try:
+        values = np.array([float(v) for v in spec.split(":", 1)[1].split(",")])
+    except ValueError:
+        raise ValueError(f"constant policy needs numbers, got {spec!r}") from None
+    low, high = env.action_space.low, env.action_space.high
+    if values.size not in (1, low.size):
+        raise ValueError(f"{spec!r}: give 1 or {low.size} values (the action has {low.size})")
+    if not np.all(np.isfinite(values)) or np.any(values < low) or np.any(values > high):
+        raise ValueError(
+            f"{spec!r}: every value must lie in the action space's [{low.min():g}, "
+            f"{high.max():g}] (values outside would be clipped)"
+        )
 
 
 def policy_mode(spec: str, explicit: str | None) -> str | None:
     """The control mode a policy acts in (None: the env's default)."""
+    if spec == BUILTIN or spec.startswith("tuned:"):
+        if explicit not in (None, "gains"):
+            raise ValueError(f"--policy {spec} acts in 'gains' mode, --control-mode {explicit}")
+        return "gains"
     if explicit is not None:
         return explicit
-    if spec in POLICIES or spec.startswith("constant:"):
+    if _is_baseline(spec):
         return BASELINE_MODE.get(spec)
-    return run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
+    mode = run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
+    if mode is not None and not isinstance(mode, str):
+        raise ModelError(f"the run.json of {spec}: control_mode must be a string, got {mode!r}")
+    return mode
+
+
+def _policy_env_kwargs(spec: str, env_id: str, env_kwargs: dict, mode: str | None) -> dict:
+    """The env kwargs a policy runs with: ``env_kwargs`` and its mode; a tuned baseline's file
+    kwargs under them (see the module docstring for which wins)."""
+    kwargs = dict(env_kwargs)
+    if spec.startswith("tuned:"):
+        tuned = load_tuned_spec(spec)
+        if tuned.env_id != env_id:
+            raise ValueError(f"{spec} was tuned on {tuned.env_id}, this evaluation runs {env_id}")
+        file_kwargs = tuned.make_env_kwargs()
+        for key in TUNED_CONTROLLER_KWARGS:
+            if key in kwargs and key in file_kwargs and kwargs[key] != file_kwargs[key]:
+                raise ValueError(
+                    f"{spec} defines {key}={file_kwargs[key]!r}; the command line asks for "
+                    f"{kwargs[key]!r}: a tuned controller runs with its own {key}"
+                )
+        kwargs = {**file_kwargs, **kwargs}
+    return kwargs | ({"control_mode": mode} if mode else {})
 
 
 def run_episode(env, policy, seed: int, max_steps: int | None = None) -> EpisodeRecord:
     """Run one seeded episode; collect the 1 kHz ticks and one row per agent step and leg."""
     u = env.unwrapped
+    built_on = getattr(policy, "_envs", None)
+    if built_on and not any(e is u for e in built_on):
+        raise ValueError(
+            f"{type(policy).__name__} was built on another env and reads that env's internals; "
+            "build the policy on the env it runs in"
+        )
     obs, info = env.reset(seed=seed)
     ticks: dict[str, list] = {}
     record = EpisodeRecord(seed=seed, ticks={})
@@ -172,6 +226,9 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
         record.steps += 1
         for key, value in u.last_step_ticks().items():
             ticks.setdefault(key, []).append(value)
+        for key, value in info.items():
+            if key.startswith("reward_"):
+                record.reward_terms[key] = record.reward_terms.get(key, 0.0) + float(value)
         record.rows.extend(_rows(u, info, reward, record.steps))
         record.diverged = record.diverged or bool(info.get("diverged", False))
         if terminated or truncated or (max_steps is not None and record.steps >= max_steps):
@@ -216,9 +273,7 @@ def _rows(env, info: dict, reward: float, step: int) -> list[dict]:
                 "contact": int(pick("contact")),
                 "switches": int(pick("switches")),
                 "reward": reward,
-                "reward_tracking": info["reward_tracking"],
-                "reward_energy": info["reward_energy"],
-                "reward_switch": info["reward_switch"],
+                **{k: v for k, v in info.items() if k.startswith("reward_")},
             }
         )
     return out
@@ -248,6 +303,7 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
     pooled["switches"] = int(sum(m["switches"] for m in per_leg))
     pooled["energy_J"] = float(sum(m["energy_J"] for m in per_leg))
     pooled["return"] = record.episode_return
+    pooled.update(record.reward_terms)  # each reward_* term summed over the episode
     pooled["steps"] = record.steps
     pooled["diverged"] = record.diverged
     return pooled
@@ -272,7 +328,10 @@ def aggregate_metrics(per_episode: list[dict]) -> dict:
                 "mean_mm": float(np.mean([means[k] for k in seen])) if seen else float("nan"),
                 "max_mm": float(np.max([maxes[k] for k in seen])) if seen else float("nan"),
             }
-    for key in ("error_3d_mean_mm", "switches", "energy_J", "return", "steps", "time_dynamic_s"):
+    means = ("error_3d_mean_mm", "switches", "energy_J", "return", "steps", "time_dynamic_s")
+    means += ("time_kinematic_s", "time_dynamic_fraction", "time_kinematic_fraction")
+    means += tuple(sorted(k for k in per_episode[0] if k.startswith("reward_")))
+    for key in means:
         out[key] = float(np.mean([m[key] for m in per_episode]))
     out["error_3d_max_mm"] = float(np.max([m["error_3d_max_mm"] for m in per_episode]))
     out["return_std"] = float(np.std([m["return"] for m in per_episode]))
@@ -300,13 +359,34 @@ def evaluate(
     progress: bool = True,
     plots: bool = True,
     labels: tuple[str, ...] | None = None,
+    clear_out: bool = True,
 ) -> dict:
     """Run every policy on the same seeded episodes; returns (and writes) the metrics.
 
-    ``labels`` names the policies in the table and files (default: the baseline's name, or a
-    model's file name, with its folder when the file is called ``model``)."""
+    Args:
+        env_id: the env to run.
+        policies: policy specs (see the module docstring).
+        episodes: episodes per policy, seeds ``seed``, ``seed + 1``, ...
+        seed: the first episode's seed.
+        env_kwargs: env kwargs of every policy (``control_mode`` forces one mode for all).
+        out: folder for ``metrics.json``, ``steps.csv`` and figures (None: write nothing).
+        max_steps: cut episodes after this many agent steps (>= 1).
+        progress: show a progress bar.
+        plots: write the figures.
+        labels: names of the policies in the table and files (default: the baseline's name,
+            or a model's file name, with its folder when the file is called ``model``).
+        clear_out: remove the outputs of an earlier evaluation in ``out`` first.
+
+    Every policy and its env are built, and ``out`` checked, before the first episode runs, so
+    bad input fails fast (ValueError)."""
     env_kwargs = dict(env_kwargs or {})
     explicit_mode = env_kwargs.pop("control_mode", None)
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if max_steps is not None and max_steps < 1:
+        raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+    if labels is not None and len(labels) != len(policies):
+        raise ValueError("labels must name every policy")
     seeds = [seed + k for k in range(episodes)]
     result: dict = {
         "env": env_id,
@@ -314,55 +394,86 @@ def evaluate(
         "seeds": seeds,
         "policies": {},
     }
-    records: dict[str, EpisodeRecord] = {}
-    bar = _progress(len(policies) * episodes, progress)
-    if labels is not None and len(labels) != len(policies):
-        raise ValueError("labels must name every policy")
-    for index, spec in enumerate(policies):
-        mode = policy_mode(spec, explicit_mode)
-        kwargs = env_kwargs | ({"control_mode": mode} if mode else {})
-        env = gym.make(env_id, **kwargs)
-        policy = load_policy(spec, env)
-        env.reset(seed=seeds[0])  # warm up (compiles the kernels on a fresh install) untimed
-        env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))
-        label = labels[index] if labels is not None else _label(spec)
-        if label in result["policies"]:
-            label = f"{label}-{index}"
-        per_episode, env_s, pol_s, ticks = [], 0.0, 0.0, 0
-        for k, s in enumerate(seeds):
-            record = run_episode(env, policy, s, max_steps)
-            per_episode.append(episode_metrics(record, env.unwrapped.model.opt.timestep))
-            env_s += record.env_seconds
-            pol_s += record.policy_seconds
-            ticks += len(record.ticks["time"])
-            if k == 0:
-                records[label] = record
-            bar.update(1)
-        summary = aggregate_metrics(per_episode)
-        summary["control_mode"] = env.unwrapped.control_mode
-        summary["env_us_per_tick"] = env_s / max(ticks, 1) * 1e6
-        summary["policy_us_per_step"] = pol_s / max(sum(m["steps"] for m in per_episode), 1) * 1e6
-        u = env.unwrapped
-        summary["builtin_controller_us_per_leg_tick"] = _builtin_controller_us(
-            u.variant, u.switching_rule, u.n_legs
-        )
-        summary["per_episode"] = per_episode
-        result["policies"][label] = summary
-        env.close()
-    bar.close()
+    if out is not None:
+        _prepare_out(Path(out), clear_out)
+    prepared, used = [], set()
+    try:
+        for index, spec in enumerate(policies):
+            mode = policy_mode(spec, explicit_mode)
+            kwargs = _policy_env_kwargs(spec, env_id, env_kwargs, mode)
+            try:
+                env = gym.make(env_id, **kwargs)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"--policy {spec}: the env rejects {kwargs}: {exc}") from exc
+            prepared.append((spec, env, kwargs))
+            policy = load_policy(spec, env)
+            label = labels[index] if labels is not None else _label(spec)
+            if label in used:
+                label = f"{label}-{index}"
+            used.add(label)
+            prepared[-1] = (spec, env, policy, label, kwargs)
+        records: dict[str, EpisodeRecord] = {}
+        bar = _progress(len(policies) * episodes, progress)
+        for _spec, env, policy, label, kwargs in prepared:
+            env.reset(seed=seeds[0])  # warm up (compiles the kernels on a fresh install) untimed
+            env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))
+            per_episode, env_s, pol_s, ticks = [], 0.0, 0.0, 0
+            for k, s in enumerate(seeds):
+                record = run_episode(env, policy, s, max_steps)
+                per_episode.append(episode_metrics(record, env.unwrapped.model.opt.timestep))
+                env_s += record.env_seconds
+                pol_s += record.policy_seconds
+                ticks += len(record.ticks["time"])
+                if k == 0:
+                    records[label] = record
+                bar.update(1)
+            summary = aggregate_metrics(per_episode)
+            summary["control_mode"] = env.unwrapped.control_mode
+            if kwargs != result["env_kwargs"] | {"control_mode": env.unwrapped.control_mode}:
+                summary["env_kwargs"] = kwargs
+            summary["env_us_per_tick"] = env_s / max(ticks, 1) * 1e6
+            steps = max(sum(m["steps"] for m in per_episode), 1)
+            summary["policy_us_per_step"] = pol_s / steps * 1e6
+            u = env.unwrapped
+            summary["builtin_controller_us_per_leg_tick"] = _builtin_controller_us(
+                u.variant, u.switching_rule, u.n_legs
+            )
+            summary["per_episode"] = per_episode
+            result["policies"][label] = summary
+        bar.close()
+    finally:
+        for entry in prepared:
+            entry[1].close()
     print(format_table(result))
     if out is not None:
-        _write(out, result, records, plots)
+        _write(Path(out), result, records, plots)
     return result
+
+
+def _prepare_out(out: Path, clear: bool) -> None:
+    """Make ``out`` (or fail now, before any episode runs) and remove an earlier evaluation's
+    outputs from it."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"--out {out} cannot be created: {exc}") from None
+    if not out.is_dir() or not os.access(out, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {out} is not a writable folder")
+    if clear:
+        for pattern in OUTPUT_PATTERNS:
+            for stale in out.glob(pattern):
+                stale.unlink()
 
 
 def _label(spec: str) -> str:
     """A baseline's name; for a model, its file name, or ``<run>-<folder>`` for the
     ``<run>/best/model.zip`` layout of :mod:`train.train`."""
-    if spec in POLICIES:
+    if spec in POLICIES or spec == BUILTIN:
         return spec
     if spec.startswith("constant:"):
         return "constant"
+    if spec.startswith("tuned:"):
+        return Path(spec.split(":", 1)[1]).stem
     path = Path(spec)
     if path.stem == "model":
         return f"{path.resolve().parent.parent.name}-{path.resolve().parent.name}"
@@ -412,7 +523,7 @@ def format_table(result: dict) -> str:
 
 def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(result, indent=2))
+    (out / "metrics.json").write_text(json.dumps(jsonable(result), indent=2, allow_nan=False))
     with open(out / "steps.csv", "w", newline="") as fh:
         writer = None
         for label, record in records.items():
@@ -463,30 +574,45 @@ def main(argv: list[str] | None = None) -> dict:
     )
     args = parser.parse_args(argv)
     if args.episodes < 1:
-        parser.error("--episodes must be >= 1")
+        parser.error(f"--episodes must be >= 1, got {args.episodes}")
+    if args.max_steps is not None and args.max_steps < 1:
+        parser.error(f"--max-steps must be >= 1, got {args.max_steps}")
     env_kwargs = {
         kwarg: getattr(args, flag[2:].replace("-", "_"))
         for flag, (kwarg, _) in ENV_FLAGS.items()
         if getattr(args, flag[2:].replace("-", "_")) is not None
     }
+    flag_of = {kwarg: flag for flag, (kwarg, _) in ENV_FLAGS.items()}
     import yaml
 
     for item in args.env_kwarg:
         key, sep, value = item.partition("=")
-        if not sep:
+        if not sep or not key:
             parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
-        env_kwargs[key] = yaml.safe_load(value)
-    return evaluate(
-        args.env,
-        tuple(args.policy or ["paper"]),
-        args.episodes,
-        args.seed,
-        env_kwargs,
-        args.out,
-        args.max_steps,
-        progress=not args.no_progress,
-        plots=not args.no_plots,
-    )
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            parser.error(f"--env-kwarg {item!r}: the value is not a YAML scalar")
+        if key in env_kwargs and env_kwargs[key] != parsed:
+            parser.error(
+                f"{flag_of.get(key, key)} {env_kwargs[key]} conflicts with --env-kwarg "
+                f"{key}={value}: give one of them"
+            )
+        env_kwargs[key] = parsed
+    try:
+        return evaluate(
+            args.env,
+            tuple(args.policy or ["paper"]),
+            args.episodes,
+            args.seed,
+            env_kwargs,
+            args.out,
+            args.max_steps,
+            progress=not args.no_progress,
+            plots=not args.no_plots,
+        )
+    except ValueError as exc:  # bad input (policy, file, env kwargs, --out): found up front
+        parser.error(str(exc))
 
 
 if __name__ == "__main__":

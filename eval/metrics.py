@@ -10,7 +10,19 @@ import numpy as np
 
 from hexapod_env.reference import Phase
 
-__all__ = ["AXES", "PHASE_NAMES", "tracking_metrics"]
+__all__ = ["AXES", "PHASE_NAMES", "flatten_metrics", "jsonable", "tracking_metrics"]
+
+# summary entries that are not metrics (text, per-episode lists, timing of this machine)
+_NOT_METRICS = frozenset(
+    {
+        "control_mode",
+        "env_kwargs",
+        "per_episode",
+        "env_us_per_tick",
+        "policy_us_per_step",
+        "builtin_controller_us_per_leg_tick",
+    }
+)
 
 AXES = ("x", "y", "z")
 PHASE_NAMES = {Phase.HOMING: "homing", Phase.SWING: "swing", Phase.SUPPORT: "support"}
@@ -48,7 +60,8 @@ def tracking_metrics(
     Returns a dict with per-axis ``{"mean_mm", "max_mm"}`` under "x", "y", "z" (mean and max of
     |reference - foot| over the run), the same per phase under "phases", the 3-D error
     ("error_3d_mean_mm", "error_3d_max_mm"), "switches" (changes of the applied law),
-    "time_kinematic_s", "time_dynamic_s", and "energy_J" (integral of |power|) and
+    "time_kinematic_s", "time_dynamic_s", their shares of the run ("time_dynamic_fraction",
+    "time_kinematic_fraction"), and "energy_J" (integral of |power|) and
     "torque_rms_Nm" when given.
     """
     err = np.asarray(reference, float) - np.asarray(foot, float)
@@ -65,8 +78,55 @@ def tracking_metrics(
     out["switches"] = int(np.sum(dynamic[1:] != dynamic[:-1]))
     out["time_dynamic_s"] = float(dynamic.sum() * dt)
     out["time_kinematic_s"] = float((~dynamic).sum() * dt)
+    out["time_dynamic_fraction"] = float(dynamic.mean()) if len(dynamic) else float("nan")
+    out["time_kinematic_fraction"] = 1.0 - out["time_dynamic_fraction"]
     if power is not None:
         out["energy_J"] = float(np.sum(np.abs(power)) * dt)
     if torque is not None:
         out["torque_rms_Nm"] = float(np.sqrt(np.mean(np.square(torque)))) if len(torque) else 0.0
     return out
+
+
+def flatten_metrics(summary: dict) -> dict[str, float]:
+    """The metrics of one policy's summary (an entry of ``metrics.json``'s ``"policies"``, or of
+    :func:`eval.evaluate.aggregate_metrics`) as flat ``"/"``-joined names -> floats:
+    ``x/mean_mm``, ``phases/swing/z/max_mm``, ``switches``, ``energy_J``, ``return``,
+    ``reward_tracking``, ``time_dynamic_fraction``, ...
+
+    The one naming of metrics for TensorBoard (``eval/<name>``, ``baseline/<name>``), the Ray
+    Tune reports and the aggregate tables. Text, per-episode lists and this machine's timings are
+    left out; an unvisited phase (NaN, or null once read back from JSON) is NaN."""
+    out: dict[str, float] = {}
+
+    def walk(prefix: str, node) -> None:
+        for key, value in node.items():
+            if prefix == "" and key in _NOT_METRICS:
+                continue
+            name = f"{prefix}{key}"
+            if isinstance(value, dict):
+                walk(f"{name}/", value)
+            elif value is None:
+                out[name] = float("nan")
+            elif isinstance(value, (bool, int, float, np.integer, np.floating, np.bool_)):
+                out[name] = float(value)
+
+    walk("", summary)
+    return out
+
+
+def jsonable(value):
+    """``value`` with every non-finite float replaced by None, so ``json.dumps(...,
+    allow_nan=False)`` writes strict JSON (``null`` where a metric is undefined)."""
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, (np.bool_,)):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if np.isfinite(value) else None
+    return value

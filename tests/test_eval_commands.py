@@ -52,9 +52,10 @@ def test_evaluate_writes_table_json_csv_and_plots(tmp_path, capsys):
     assert {"paper_axes.png", "paper_trace3d.png", "dynamic_dsmt.png", "phase_errors.png"} <= pngs
 
 
-def test_evaluate_rejects_unknown_policies():
-    with pytest.raises(ValueError, match="neither a baseline"):
+def test_evaluate_rejects_unknown_policies(capsys):
+    with pytest.raises(SystemExit) as exc:
         evaluate.main(["--policy", "does/not/exist.zip", "--max-steps", "5", "--no-progress"])
+    assert exc.value.code == 2 and "neither a baseline" in capsys.readouterr().err
 
 
 def test_extenics_rebuilds_the_matter_elements_from_runs(tmp_path):

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 import yaml
 
 import hexapod_env  # noqa: F401
@@ -15,27 +17,32 @@ from train import train as T
 from train.algorithms import ALGORITHMS
 
 TINY = {
-    "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}},
+    "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[16])"},
     "sac": {
         "learning_starts": 50,
         "buffer_size": 2000,
         "batch_size": 32,
-        "policy_kwargs": {"net_arch": [16]},
+        "policy_kwargs": "dict(net_arch=[16])",
     },
     "td3": {
         "learning_starts": 50,
         "buffer_size": 2000,
         "batch_size": 32,
-        "action_noise_std": 0.1,
-        "policy_kwargs": {"net_arch": [16]},
+        "noise_type": "normal",
+        "noise_std": 0.1,
+        "policy_kwargs": "dict(net_arch=[16])",
     },
 }
 
 
-def _config(tmp_path, algo, **extra):
-    config = {**TINY[algo], "eval_freq": 150, "eval_episodes": 1, "checkpoint_freq": 100, **extra}
+def _config(tmp_path, algo, zero=True, train=None, **extra):
+    """A tiny rl-zoo3 hyperparameter file (the format of train/configs)."""
+    entry = {"n_timesteps": 1000, "normalize": True, **TINY[algo], **extra}
+    if zero:
+        entry["callback"] = "train.callbacks.ZeroInitCallback"
+    section = {"eval_freq": 150, "eval_episodes": 1, "checkpoint_freq": 100, **(train or {})}
     path = tmp_path / f"{algo}.yaml"
-    path.write_text(yaml.safe_dump(config))
+    path.write_text(yaml.safe_dump({"HexapodLeg-v1": entry, T.TRAIN_SECTION: section}))
     return path
 
 
@@ -66,18 +73,22 @@ def _run(tmp_path, algo, mode, steps, name="run", resume=False, **extra):
 )
 def test_training_smoke_run_writes_everything(tmp_path, algo, mode):
     metrics, out = _run(tmp_path, algo, mode, 300)
-    assert set(metrics["policies"]) == {"agent", "paper"}
+    assert set(metrics["policies"]) == {"agent", "builtin"}
     assert metrics["policies"]["agent"]["control_mode"] == mode
+    assert metrics["policies"]["builtin"]["control_mode"] == "gains"
     saved = json.loads((out / "final_eval" / "metrics.json").read_text())
-    assert saved["seeds"] == [T.HELD_OUT_SEED]
+    assert saved["seeds"] == [T.TEST_SEED]  # test seeds, not the validation seeds
     assert (out / "best" / "model.zip").exists() and (out / "final" / "model.zip").exists()
     assert (out / "learning_curve.png").exists() and any((out / "tb").rglob("events.*"))
     manifest = json.loads((out / "checkpoints" / "latest.json").read_text())
     assert manifest["timesteps"] >= 300
+    state = json.loads((out / "checkpoints" / manifest["checkpoint"] / "state.json").read_text())
+    assert state["timesteps"] == manifest["timesteps"]
     if algo in ("sac", "td3"):
-        assert "replay_buffer" in manifest["files"]
+        assert state["files"]["replay_buffer"] == "replay_buffer.npz"
     run = json.loads((out / "run.json").read_text())
     assert run["algo"] == algo and run["env_kwargs"]["control_mode"] == mode
+    assert not list(out.rglob("*.pkl"))  # nothing the project writes is a pickle
 
 
 def test_zero_init_starts_exactly_at_the_paper_controller(tmp_path):
@@ -91,7 +102,7 @@ def test_zero_init_starts_exactly_at_the_paper_controller(tmp_path):
     obs = np.random.default_rng(0).normal(size=(50, model.observation_space.shape[0]))
     actions, _ = model.predict(obs.astype(np.float32), deterministic=True)
     np.testing.assert_array_equal(actions, 0.0)
-    agent, paper = metrics["policies"]["agent"], metrics["policies"]["paper"]
+    agent, paper = metrics["policies"]["agent"], metrics["policies"]["builtin"]
     for axis in "xyz":
         assert agent[axis] == paper[axis]
     assert agent["return"] == paper["return"]
@@ -142,7 +153,7 @@ def test_resume_refuses_corrupt_and_incompatible_checkpoints(tmp_path, capsys):
         _run(tmp_path, "ppo", "switch", 300, resume=True)  # other control mode
     assert "control_mode" in capsys.readouterr().err
     manifest = json.loads((out / "checkpoints" / "latest.json").read_text())
-    (out / "checkpoints" / manifest["files"]["model"]).write_bytes(b"not a zip file")
+    (out / "checkpoints" / manifest["checkpoint"] / "model.zip").write_bytes(b"not a zip file")
     with pytest.raises(SystemExit):
         _run(tmp_path, "ppo", "gains", 300, resume=True)
     assert "cannot be loaded" in capsys.readouterr().err
@@ -155,9 +166,72 @@ def test_resume_refuses_corrupt_and_incompatible_checkpoints(tmp_path, capsys):
 
 
 def test_every_shipped_config_builds_its_model():
+    from baselines.models import build_model
+
     for path in sorted(T.CONFIG_DIR.glob("*.yaml")):
         env_id, mode, algo = path.stem.rsplit("_", 2)
         config = T.load_config(env_id, mode, algo)
-        assert config["zero_init"] == (mode in ("gains", "residual"))
+        hyper = config["hyperparams"]
+        zero = hyper.get("callback") == "train.callbacks.ZeroInitCallback"
+        assert zero == (mode in ("gains", "residual"))
+        assert hyper["env_kwargs"]["control_mode"] == mode
         assert algo in ALGORITHMS and mode in ("gains", "residual", "switch", "torque")
+        env = gym.make(env_id, control_mode=mode)
+        model = build_model(algo, env, hyper, inference=True)
+        if "activation_fn" in hyper["policy_kwargs"]:
+            assert model.policy.activation_fn is torch.nn.Tanh
     assert len(list(T.CONFIG_DIR.glob("*.yaml"))) == 12
+
+
+def _argv(tmp_path, algo, mode, steps, out, **extra):
+    return [
+        "--algo",
+        algo,
+        "--control-mode",
+        mode,
+        "--timesteps",
+        str(steps),
+        "--out",
+        str(out),
+        "--config",
+        str(_config(tmp_path, algo, **extra)),
+        "--no-progress",
+        "--env-kwarg",
+        "n_steps=1",
+    ]
+
+
+def test_report_gets_flat_metrics_and_a_resumable_checkpoint(tmp_path):
+    """The Ray Tune contract: report(metrics, checkpoint_dir) after each evaluation, and a run
+    folder restored from that checkpoint continues from it."""
+    from baselines.models import ModelPolicy  # noqa: F401  (the re-export target exists)
+
+    calls = []
+
+    def report(metrics, checkpoint_dir):
+        state = json.loads((checkpoint_dir / "state.json").read_text())
+        calls.append((dict(metrics), checkpoint_dir, state["timesteps"]))
+        shutil.copytree(checkpoint_dir, tmp_path / f"tune_{len(calls)}")  # what Tune keeps
+
+    args = T.parse_args(_argv(tmp_path, "ppo", "gains", 300, tmp_path / "run"))
+    T.train(args, report=report)
+    assert len(calls) >= 2
+    metrics, folder, steps = calls[0]
+    assert folder.name == f"step_{steps}"
+    assert metrics["timesteps"] == steps == 150  # eval_freq
+    for key in ("x/mean_mm", "phases/swing/z/max_mm", "switches", "energy_J", "return"):
+        assert isinstance(metrics[key], float) and isinstance(metrics[f"baseline/{key}"], float)
+    assert "reward_tracking" in metrics and "time_dynamic_fraction" in metrics
+    assert all(isinstance(v, float) for v in metrics.values())
+    # a new folder restored from the first reported checkpoint resumes at its step
+    restored = T.restore_run(tmp_path / "tune_1", tmp_path / "trial")
+    history = json.loads((restored / "evaluations.json").read_text())["history"]
+    assert [h["timesteps"] for h in history] == [150]
+    args = T.parse_args([*_argv(tmp_path, "ppo", "gains", 400, restored), "--resume"])
+    T.train(args)
+    model = ALGORITHMS["ppo"].load(str(restored / "final" / "model.zip"))
+    assert 400 <= model.num_timesteps < 400 + 64
+    steps = [
+        h["timesteps"] for h in json.loads((restored / "evaluations.json").read_text())["history"]
+    ]
+    assert steps[0] == 150 and steps == sorted(set(steps)) and steps[-1] == model.num_timesteps

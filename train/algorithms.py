@@ -1,8 +1,9 @@
-"""The Stable-Baselines3 algorithms the training runs use, by their CLI names."""
+"""The Stable-Baselines3 algorithms the training runs use, by their CLI names.
 
-from stable_baselines3 import PPO, SAC, TD3
+Kept for existing imports: the definitions live in :mod:`baselines.models`, below both
+:mod:`train` and :mod:`eval`.
+"""
+
+from baselines.models import ALGORITHMS, OFF_POLICY
 
 __all__ = ["ALGORITHMS", "OFF_POLICY"]
-
-ALGORITHMS = {"ppo": PPO, "sac": SAC, "td3": TD3}
-OFF_POLICY = ("sac", "td3")  # algorithms with a replay buffer

@@ -2,26 +2,45 @@
 
     python -m train.train --control-mode gains --algo ppo --timesteps 500000 --out runs/ppo_gains
 
-Each run folder (``--out``) holds ``run.json`` (what was asked), ``tb/`` (TensorBoard),
-``checkpoints/`` (model, VecNormalize statistics and, for SAC/TD3, the replay buffer, with a
-``latest.json`` manifest written last, so a run killed mid-write resumes from the previous
-complete checkpoint), ``best/`` (the best model on the held-out seeds and its statistics),
-``final/`` and, at the end, ``final_eval/metrics.json`` in :mod:`eval.evaluate`'s format for the
-agent and the paper's controller on the same held-out seeds, and ``learning_curve.png``.
+Hyperparameters come from ``train/configs/<env>_<mode>_<algo>.yaml``, rl-zoo3 hyperparameter
+files (``--config`` picks another): the entry under the env id is what rl-zoo3 reads
+(``n_timesteps``, ``env_kwargs`` with the control mode, ``policy_kwargs``, ``normalize``,
+``callback: train.callbacks.ZeroInitCallback`` for the zero start, SB3 arguments); the top-level
+``hexapod_train`` entry, which rl-zoo3 never reads, holds this script's ``eval_freq``,
+``eval_episodes`` and ``checkpoint_freq``. In ``gains`` and ``residual`` modes the zero start
+makes the untrained (deterministic) agent *be* the built-in controller, so training can only be
+judged by what it adds.
 
-Hyperparameters come from ``train/configs/<env>_<mode>_<algo>.yaml`` (rl-zoo3 style; ``--config``
-picks another file). In ``gains`` and ``residual`` modes the policy's last layer starts at zero,
-so the untrained (deterministic) agent *is* the paper's controller and training can only be
-judged by what it adds. ``--resume`` continues the latest checkpoint of ``--out`` and its
-timestep count; a missing, corrupt or incompatible checkpoint is an error, never a restart.
+Each run folder (``--out``) holds ``run.json`` (the run record, written once the first
+checkpoint exists), ``tb/`` (TensorBoard), ``checkpoints/step_<N>/`` (self-contained: model,
+VecNormalize statistics as JSON, replay buffer as npz, step count and RNG state, the evaluations
+and ``best/`` as of that step) with ``checkpoints/latest.json`` naming the newest,
+``evaluations.json``, ``best/`` (the best model on the validation seeds), ``final/``,
+``learning_curve.png`` and ``final_eval/metrics.json`` (the best model and the built-in
+controller on the *test* seeds, never used for selection). The project's files are JSON / npz:
+nothing this script reads back is unpickled.
+
+Seeds: training envs use ``--seed`` + rank; model selection the validation seeds
+``HELD_OUT_SEED`` (10000) + k; ``final_eval`` the test seeds ``--test-seed`` (``TEST_SEED``,
+20000) + k. ``--resume`` continues the newest intact checkpoint; every setting of the run must be
+the same (the error names the field) except ``--timesteps``, ``--test-seed``,
+``--test-episodes`` and ``--no-progress``. A lock (``train.lock``, an OS lock released when the
+process dies) keeps a second process out of a folder being trained into.
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
+import math
 import os
+import random
+import re
+import shutil
+import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
@@ -33,13 +52,59 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 import hexapod_env
+from baselines.models import (
+    ALGORITHMS,
+    NORMALIZATION_FILE,
+    ModelError,
+    ModelPolicy,
+    atomic_write,
+    build_model,
+    load_normalization,
+    load_weights,
+    make_vecnormalize,
+    normalize_kwargs,
+    save_normalization,
+)
+from eval.metrics import flatten_metrics, jsonable
 from hexapod_env.envs import CONTROL_MODES
-from train.algorithms import ALGORITHMS, OFF_POLICY
+from train import callbacks as project_callbacks
+from train.callbacks import zero_last_layer
 
-__all__ = ["CONFIG_DIR", "TrainingError", "load_config", "main", "train", "zero_last_layer"]
+__all__ = [
+    "CONFIG_DIR",
+    "HELD_OUT_SEED",
+    "TEST_SEED",
+    "TrainingError",
+    "find_checkpoint",
+    "load_config",
+    "main",
+    "parse_args",
+    "restore_run",
+    "train",
+    "zero_last_layer",
+]
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-HELD_OUT_SEED = 10_000  # evaluation seeds start here; training seeds are far below
+HELD_OUT_SEED = 10_000  # validation seeds (model selection) start here
+TEST_SEED = 20_000  # test seeds (final_eval) start here; training seeds are far below both
+TRAIN_SECTION = "hexapod_train"  # the config's top-level entry for this script (rl-zoo3 skips it)
+TRAIN_KEYS = {"eval_freq": 50_000, "eval_episodes": 3, "checkpoint_freq": 25_000}
+LOCK_FILE = "train.lock"
+CHECKPOINT_FORMAT = "hexapod_env/checkpoint/1"
+RUN_FORMAT = "hexapod_env/run/1"
+# run-record fields a resumed run may change (everything else must match)
+RESUMABLE_CHANGES = ("timesteps", "test_seed", "test_episodes", "config_file", "hexapod_env")
+# what a run folder holds; a folder without run.json holds no run and these are cleared
+RUN_OUTPUTS = (
+    "tb",
+    "checkpoints",
+    "best",
+    "final",
+    "final_eval",
+    "evaluations.json",
+    "learning_curve.png",
+)
+_STEP_DIR = re.compile(r"^step_(\d+)$")
 
 
 class TrainingError(RuntimeError):
@@ -47,23 +112,77 @@ class TrainingError(RuntimeError):
 
 
 # --- configuration --------------------------------------------------------------------------------
-def load_config(env_id: str, mode: str, algo: str, path: str | Path | None = None) -> dict:
-    """Hyperparameters of a run: the YAML of (env, mode, algo), or ``path``."""
-    path = Path(path) if path else CONFIG_DIR / f"{env_id}_{mode}_{algo}.yaml"
-    if not path.exists():
+def load_config(env_id: str, mode: str | None, algo: str, path: str | Path | None = None) -> dict:
+    """A run's hyperparameter file (rl-zoo3 format): ``{"hyperparams": <the env-id entry>,
+    "train": <eval_freq, eval_episodes, checkpoint_freq>, "path": <file>}``.
+
+    Args:
+        env_id: the env id (the file's top-level key).
+        mode: control mode (picks the shipped file; checked against the file's env_kwargs).
+        algo: algorithm (picks the shipped file).
+        path: another file instead of ``train/configs/<env>_<mode>_<algo>.yaml``.
+    """
+    path = Path(path) if path else CONFIG_DIR / f"{env_id}_{mode or 'gains'}_{algo}.yaml"
+    if not path.is_file():
         known = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
         raise TrainingError(f"no config {path}; the shipped ones are {known}")
-    config = yaml.safe_load(path.read_text()) or {}
-    if not isinstance(config, dict):
-        raise TrainingError(f"{path} must hold a mapping of hyperparameters")
-    return config
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise TrainingError(f"{path} is not valid YAML ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get(env_id), dict):
+        raise TrainingError(
+            f"{path} must be an rl-zoo3 hyperparameter file: a mapping with a top-level "
+            f"{env_id!r} entry (found {sorted(data) if isinstance(data, dict) else data!r})"
+        )
+    hyper = dict(data[env_id])
+    extra = data.get(TRAIN_SECTION) or {}
+    if not isinstance(extra, dict) or set(extra) - set(TRAIN_KEYS):
+        raise TrainingError(
+            f"{path}: {TRAIN_SECTION} takes only {sorted(TRAIN_KEYS)}, got {extra!r}"
+        )
+    for key in ("eval_freq", "eval_episodes", "checkpoint_freq", "zero_init", "activation_fn"):
+        if key in hyper:
+            raise TrainingError(
+                f"{path}: {key!r} under {env_id!r} would reach the algorithm; project keys go "
+                f"under {TRAIN_SECTION!r}, the zero start is 'callback: "
+                "train.callbacks.ZeroInitCallback', activation_fn goes in policy_kwargs"
+            )
+    if "n_timesteps" not in hyper:
+        raise TrainingError(f"{path}: the {env_id!r} entry needs n_timesteps (rl-zoo3 requires it)")
+    env_kwargs = hyper.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict):
+        raise TrainingError(f"{path}: env_kwargs must be a mapping")
+    file_mode = env_kwargs.get("control_mode")
+    if mode is not None and file_mode is not None and file_mode != mode:
+        raise TrainingError(
+            f"{path} is for control_mode={file_mode!r}, the run asks for {mode!r}: pick the "
+            "matching file or drop one of the two"
+        )
+    try:
+        normalize_kwargs(hyper)
+    except ModelError as exc:
+        raise TrainingError(f"{path}: {exc}") from None
+    return {"hyperparams": hyper, "train": {**TRAIN_KEYS, **extra}, "path": str(path)}
 
 
-def _policy_kwargs(config: dict) -> dict:
-    kwargs = dict(config.get("policy_kwargs", {}) or {})
-    if "activation_fn" in kwargs:
-        kwargs["activation_fn"] = getattr(torch.nn, kwargs["activation_fn"])
-    return kwargs
+def _callbacks(hyper: dict) -> list[BaseCallback]:
+    """The ``callback`` entries of a config, restricted to :mod:`train.callbacks`."""
+    raw = hyper.get("callback")
+    names = [] if raw is None else raw if isinstance(raw, list) else [raw]
+    out = []
+    for entry in names:
+        kwargs = {}
+        if isinstance(entry, dict) and len(entry) == 1:
+            entry, kwargs = next(iter(entry.items()))
+        module, _, cls = str(entry).rpartition(".")
+        if module != "train.callbacks" or cls not in project_callbacks.__all__:
+            raise TrainingError(
+                f"callback {entry!r}: train.train runs only train.callbacks."
+                f"{{{', '.join(n for n in project_callbacks.__all__ if n[0].isupper())}}}"
+            )
+        out.append(getattr(project_callbacks, cls)(**(kwargs or {})))
+    return out
 
 
 # --- envs -----------------------------------------------------------------------------------------
@@ -84,347 +203,626 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict):
     return venv
 
 
-# --- zero-initialised policies --------------------------------------------------------------------
-def zero_last_layer(model) -> None:
-    """Zero the layer that outputs the action, so the deterministic action is 0 (PPO: the
-    Gaussian's mean; SAC: mu before tanh; TD3: the actor's last linear before tanh)."""
-    policy = model.policy
-    if hasattr(policy, "action_net"):  # PPO / A2C
-        layers = [policy.action_net]
-    elif hasattr(policy, "actor") and hasattr(policy.actor, "mu"):
-        mu = policy.actor.mu
-        layers = [m for m in mu.modules() if isinstance(m, torch.nn.Linear)][-1:]
-        if hasattr(policy, "actor_target"):
-            layers += [
-                m for m in policy.actor_target.mu.modules() if isinstance(m, torch.nn.Linear)
-            ][-1:]
-    else:  # pragma: no cover - other algorithms
-        raise TrainingError(f"do not know how to zero the output layer of {type(policy).__name__}")
-    with torch.no_grad():
-        for layer in layers:
-            layer.weight.zero_()
-            layer.bias.zero_()
-
-
 # --- evaluation on held-out seeds -----------------------------------------------------------------
-class HeldOutEvaluation(BaseCallback):
-    """Every ``eval_freq`` steps: the agent on fixed held-out seeds (deterministic), beside the
-    paper's controller on the same seeds; logs to TensorBoard, keeps the best model."""
+def builtin_env_kwargs(env_kwargs: dict) -> dict:
+    """The env of the built-in controller for a run in any mode: ``gains`` mode, zero action
+    (what ``switch`` and ``torque`` agents replace; in ``residual`` mode zero action is the same
+    controller)."""
+    return {**env_kwargs, "control_mode": "gains"}
 
-    def __init__(
-        self,
-        env_id: str,
-        env_kwargs: dict,
-        out: Path,
-        eval_freq: int,
-        episodes: int,
-        history: list | None = None,
-    ):
-        super().__init__()
-        self.env_id = env_id
-        self.env_kwargs = env_kwargs
-        self.out = out
-        self.eval_freq = max(int(eval_freq), 1)
-        self.seeds = [HELD_OUT_SEED + k for k in range(episodes)]
-        self.history = history if history is not None else []
-        self.best = max((h["return"] for h in self.history), default=-np.inf)
-        self.baseline: dict | None = None
-        self._last = 0
 
-    def _score(self, policy) -> dict:
-        from eval.evaluate import aggregate_metrics, episode_metrics, run_episode
+def score_policy(
+    env_id: str, env_kwargs: dict, seeds: list[int], make_policy: Callable
+) -> tuple[dict, dict]:
+    """(summary, flat metrics) of a policy on ``seeds``: ``make_policy(env)`` is called with the
+    env it is scored on, so a policy that reads its env's internals reads the right one."""
+    from eval.evaluate import aggregate_metrics, episode_metrics, run_episode
 
-        env = gym.make(self.env_id, **self.env_kwargs)
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        policy = make_policy(env)
         per_episode = [
             episode_metrics(run_episode(env, policy, s), env.unwrapped.model.opt.timestep)
-            for s in self.seeds
+            for s in seeds
         ]
+    finally:
         env.close()
-        agg = aggregate_metrics(per_episode)
-        return {
-            "return": agg["return"],
-            "error_mm": agg["error_3d_mean_mm"],
-            "energy_J": agg["energy_J"],
-        }
-
-    def _on_training_start(self) -> None:
-        from baselines import PaperHybridPolicy
-
-        env = gym.make(self.env_id, **self.env_kwargs)
-        self.baseline = self._score(PaperHybridPolicy(env))
-        env.close()
-        self._last = self.num_timesteps
-
-    def _on_step(self) -> bool:
-        if self.num_timesteps - self._last >= self.eval_freq:
-            self._last = self.num_timesteps
-            self.evaluate_now()
-        return True
-
-    def evaluate_now(self, log: bool = True) -> dict:
-        from eval.evaluate import ModelPolicy
-
-        venv = self.model.get_env()
-        obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
-        clip = venv.clip_obs if isinstance(venv, VecNormalize) else 10.0
-        score = self._score(ModelPolicy(self.model, obs_rms, clip))
-        score["timesteps"] = int(self.num_timesteps)
-        self.history.append(score)
-        if log:
-            for key in ("return", "error_mm", "energy_J"):
-                self.logger.record(f"eval/{key}", score[key])
-                self.logger.record(f"baseline/{key}", self.baseline[key])
-            self.logger.dump(self.num_timesteps)
-        if score["return"] > self.best:
-            self.best = score["return"]
-            _save_model(self.model, self.out / "best")
-        (self.out / "evaluations.json").write_text(
-            json.dumps({"baseline": self.baseline, "seeds": self.seeds, "history": self.history})
-        )
-        return score
+    summary = aggregate_metrics(per_episode)
+    return summary, flatten_metrics(summary)
 
 
-# --- checkpoints ----------------------------------------------------------------------------------
-def _save_model(model, folder: Path, tag: str = "", with_buffer: bool = False) -> dict:
-    """Model (+ VecNormalize, + the replay buffer if asked) into ``folder``; returns the file
-    names. Untagged saves use the names :mod:`eval.evaluate` looks for (model.zip,
-    vecnormalize.pkl)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    prefix = f"{tag}_" if tag else ""
-    files = {"model": f"{prefix}model.zip"}
-    _atomic(folder / files["model"], lambda p: model.save(p))
-    venv = model.get_env()
-    if isinstance(venv, VecNormalize):
-        files["vecnormalize"] = f"{prefix}vecnormalize.pkl"
-        _atomic(folder / files["vecnormalize"], venv.save)
-    if with_buffer and getattr(model, "replay_buffer", None) is not None:
-        files["replay_buffer"] = f"{prefix}replay_buffer.pkl"
-        _atomic(folder / files["replay_buffer"], model.save_replay_buffer)
-    return files
+def _curve_point(summary: dict, flat: dict) -> dict:
+    return {
+        "return": summary["return"],
+        "error_mm": summary["error_3d_mean_mm"],
+        "energy_J": summary["energy_J"],
+        "metrics": flat,
+    }
 
 
-def _atomic(path: Path, write) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    write(str(tmp))
-    written = tmp if tmp.exists() else Path(str(tmp) + ".zip")  # SB3 may append .zip
-    os.replace(written, path)
+class RunCallback(BaseCallback):
+    """Held-out evaluations and checkpoints at fixed multiples of ``eval_freq`` /
+    ``checkpoint_freq`` timesteps (the same steps whether or not the run was resumed).
 
+    An evaluation scores the agent (deterministic) and logs it with the built-in controller's
+    score on the same validation seeds to TensorBoard (``eval/<metric>``, ``baseline/<metric>``,
+    names of :func:`eval.metrics.flatten_metrics`, plus SB3's ``eval/mean_reward`` and
+    ``eval/mean_ep_length``), keeps the best model in ``best/``, saves a checkpoint and then calls
+    ``report(metrics, checkpoint_dir)``."""
 
-class Checkpoint(BaseCallback):
-    """Every ``freq`` steps: a complete checkpoint, then ``latest.json`` pointing at it."""
-
-    def __init__(self, folder: Path, freq: int, keep: int = 2):
+    def __init__(self, run: _Run, report: Callable | None):
         super().__init__()
-        self.folder = folder
-        self.freq = max(int(freq), 1)
-        self.keep = keep
-        self._last = 0
-
-    def _on_training_start(self) -> None:
-        self._last = self.num_timesteps
+        self.run = run
+        self.report = report
 
     def _on_step(self) -> bool:
-        if self.num_timesteps - self._last >= self.freq:
-            self._last = self.num_timesteps
-            self.save()
+        steps, r = int(self.num_timesteps), self.run
+        due_eval = steps // r.eval_freq > r.last_eval // r.eval_freq
+        due_ckpt = steps // r.checkpoint_freq > r.last_checkpoint // r.checkpoint_freq
+        if due_eval:
+            r.evaluate(self.model, steps, self.logger)
+        if due_eval or due_ckpt:
+            folder = r.save_checkpoint(self.model, steps)
+            if due_eval and self.report is not None:
+                self.report(r.report_metrics(), folder)
         return True
 
-    def save(self) -> None:
-        steps = int(self.num_timesteps)
-        files = _save_model(self.model, self.folder, tag=f"step_{steps}", with_buffer=True)
-        manifest = {"timesteps": steps, "files": files, "time": time.time()}
-        _atomic(self.folder / "latest.json", lambda p: Path(p).write_text(json.dumps(manifest)))
-        old = sorted(self.folder.glob("step_*_model.zip"), key=lambda p: int(p.name.split("_")[1]))
-        for stale in old[: -self.keep]:
-            tag = "_".join(stale.name.split("_")[:2])
-            for f in self.folder.glob(f"{tag}_*"):
-                f.unlink()
 
-
-def find_checkpoint(out: Path) -> dict:
-    """The manifest of the latest complete checkpoint in ``out``; TrainingError if none."""
-    manifest = out / "checkpoints" / "latest.json"
-    if not manifest.exists():
+# --- the run folder -------------------------------------------------------------------------------
+def _inside(folder: Path, name) -> Path:
+    """``folder / name`` for a plain file name; a name that leaves the folder is refused."""
+    if (
+        not isinstance(name, str)
+        or name in ("", ".", "..")
+        or Path(name).name != name
+        or "\\" in name
+    ):
         raise TrainingError(
-            f"--resume: no checkpoint in {out / 'checkpoints'} (none was completed before the "
-            "run stopped); start a new run with another --out"
+            f"{folder}: the name {name!r} in a manifest is not a file name inside the run "
+            "folder; refusing to follow it"
         )
+    return folder / name
+
+
+def _read_json(path: Path, what: str):
     try:
-        data = json.loads(manifest.read_text())
-        int(data["timesteps"])
-        data["files"]["model"]
-    except (ValueError, KeyError, TypeError) as exc:
-        raise TrainingError(
-            f"--resume: {manifest} is corrupt ({exc}); delete it to start over"
-        ) from exc
+        return json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise TrainingError(f"{path} ({what}) is not valid JSON: {exc}") from None
+
+
+def _write_json(path: Path, data) -> None:
+    text = json.dumps(jsonable(data), indent=1, allow_nan=False)
+    atomic_write(path, lambda p: Path(p).write_text(text))
+
+
+def _check_count(value, name: str, where: Path) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise TrainingError(f"{where}: {name} must be an integer >= 0, got {value!r}")
+    return value
+
+
+def _check_evaluations(data, where: Path, upto: int | None = None) -> dict:
+    if not isinstance(data, dict) or not isinstance(data.get("history"), list):
+        raise TrainingError(f"{where}: evaluations must be a mapping with a 'history' list")
+    if not isinstance(data.get("seeds"), list) or not isinstance(data.get("baseline"), dict):
+        raise TrainingError(f"{where}: evaluations need 'seeds' and the 'baseline' scores")
+    last = -1
+    for entry in data["history"]:
+        if not isinstance(entry, dict):
+            raise TrainingError(f"{where}: every history entry must be a mapping")
+        steps = _check_count(entry.get("timesteps"), "history timesteps", where)
+        if steps <= last or (upto is not None and steps > upto):
+            raise TrainingError(
+                f"{where}: history timesteps must increase and stay <= {upto}, got {steps}"
+            )
+        ret = entry.get("return")
+        if isinstance(ret, bool) or not isinstance(ret, (int, float)):
+            raise TrainingError(f"{where}: history return must be a number, got {ret!r}")
+        last = steps
     return data
 
 
-# --- the run --------------------------------------------------------------------------------------
-def _build(args, config: dict, venv, tb: Path):
-    algo = ALGORITHMS[args.algo]
-    hyper = {
-        k: v
-        for k, v in config.items()
-        if k
-        not in {
-            "normalize",
-            "env_kwargs",
-            "eval_freq",
-            "eval_episodes",
-            "checkpoint_freq",
-            "n_envs",
-            "policy_kwargs",
-            "policy",
-            "zero_init",
-            "normalize_kwargs",
-        }
+def _rng_state(model) -> dict:
+    """Python, numpy, torch and the model's action-space generators, as JSON data."""
+    version, internal, gauss = random.getstate()
+    # SB3 seeds and draws from the legacy global generator (set_random_seed, action noise)
+    name, keys, pos, has_gauss, cached = np.random.get_state()  # noqa: NPY002
+    return {
+        "python": [version, list(internal), gauss],
+        "numpy": [name, keys.tolist(), int(pos), int(has_gauss), float(cached)],
+        "torch": torch.get_rng_state().tolist(),
+        "action_space": model.action_space.np_random.bit_generator.state,
     }
-    if args.algo in OFF_POLICY and "action_noise_std" in hyper:
-        from stable_baselines3.common.noise import NormalActionNoise
-
-        std = float(hyper.pop("action_noise_std"))
-        n = venv.action_space.shape[0]
-        hyper["action_noise"] = NormalActionNoise(np.zeros(n), std * np.ones(n))
-    model = algo(
-        config.get("policy", "MlpPolicy"),
-        venv,
-        seed=args.seed,
-        verbose=0,
-        tensorboard_log=str(tb),
-        device="cpu",
-        policy_kwargs=_policy_kwargs(config),
-        **hyper,
-    )
-    return model
 
 
-def _wrap_normalize(venv, config: dict, stats: Path | None = None):
-    if not config.get("normalize", True):
-        return venv
-    if stats is not None:
+def _set_rng_state(model, state: dict) -> None:
+    version, internal, gauss = state["python"]
+    random.setstate((version, tuple(internal), gauss))
+    name, keys, pos, has_gauss, cached = state["numpy"]
+    np.random.set_state((name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, cached))  # noqa: NPY002
+    torch.set_rng_state(torch.tensor(state["torch"], dtype=torch.uint8))
+    model.action_space.np_random.bit_generator.state = state["action_space"]
+
+
+_BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
+def _save_buffer(buffer, path: Path) -> None:
+    """A replay buffer as npz (its filled part, numbers only)."""
+    n = buffer.buffer_size if buffer.full else buffer.pos
+    arrays = {k: getattr(buffer, k)[:n] for k in _BUFFER_ARRAYS if hasattr(buffer, k)}
+    meta = np.array([buffer.pos, int(buffer.full), buffer.buffer_size], dtype=np.int64)
+
+    def write(p):
+        with open(p, "wb") as fh:
+            np.savez(fh, meta=meta, **arrays)
+
+    atomic_write(path, write)
+
+
+def _load_buffer(buffer, path: Path) -> None:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            pos, full, size = (int(v) for v in data["meta"])
+            if size != buffer.buffer_size:
+                raise ValueError(
+                    f"{size} transitions, the model's buffer holds {buffer.buffer_size}"
+                )
+            n = size if full else pos
+            for key in _BUFFER_ARRAYS:
+                if hasattr(buffer, key):
+                    target = getattr(buffer, key)
+                    if data[key].shape != (n, *target.shape[1:]):
+                        raise ValueError(f"{key} has shape {data[key].shape}")
+                    target[:n] = data[key]
+    except (OSError, KeyError, ValueError, EOFError) as exc:
+        raise TrainingError(f"--resume: replay buffer {path} cannot be loaded ({exc})") from None
+    buffer.pos, buffer.full = pos, bool(full)
+
+
+def find_checkpoint(out: Path) -> Path:
+    """The folder of the newest intact checkpoint of the run in ``out``.
+
+    ``checkpoints/latest.json`` names it; when that manifest is missing or unreadable the newest
+    intact ``step_<N>`` folder is used instead (with a warning). A name that leaves the run
+    folder is refused. TrainingError when no checkpoint is intact."""
+    folder = out / "checkpoints"
+    manifest = folder / "latest.json"
+    problem = "no latest.json"
+    if manifest.exists():
         try:
-            return VecNormalize.load(str(stats), venv)
-        except Exception as exc:
-            raise TrainingError(f"--resume: cannot load {stats}: {exc}") from exc
-    kwargs = {"norm_obs": True, "norm_reward": True, "gamma": config.get("gamma", 0.99)}
-    kwargs.update(config.get("normalize_kwargs", {}) or {})
-    return VecNormalize(venv, **kwargs)
+            data = json.loads(manifest.read_text())
+            name, steps = data["checkpoint"], data["timesteps"]
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
+            problem = f"{manifest} is corrupt ({type(exc).__name__}: {exc})"
+        else:
+            path = _inside(folder, name)
+            if _STEP_DIR.match(name) is None:
+                raise TrainingError(f"{manifest}: checkpoint {name!r} is not a step_<N> folder")
+            _check_count(steps, "timesteps", manifest)
+            reason = _intact(path)
+            if reason is None and _checkpoint_state(path)["timesteps"] == steps:
+                return path
+            problem = f"{manifest} names {name}, which is not intact ({reason or 'timesteps'})"
+    candidates = sorted(
+        (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name) and p.is_dir()),
+        key=lambda p: int(p.name.split("_")[1]),
+        reverse=True,
+    )
+    for path in candidates:
+        if _intact(path) is None:
+            print(f"warning: {problem}; resuming from {path.name}, the newest intact checkpoint")
+            return path
+    raise TrainingError(
+        f"--resume: no intact checkpoint in {folder} ({problem}; {len(candidates)} step folders, "
+        "none complete); start a new run with another --out"
+    )
 
 
-def train(args) -> dict:
-    out: Path = args.out
-    config = load_config(args.env, args.control_mode, args.algo, args.config)
-    env_kwargs = {
-        **(config.get("env_kwargs") or {}),
-        **args.env_kwargs,
-        "control_mode": args.control_mode,
-    }
-    n_envs = args.n_envs or int(config.get("n_envs", 1))
-    meta = {
+def _checkpoint_state(path: Path) -> dict:
+    state = _read_json(path / "state.json", "checkpoint state")
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        raise TrainingError(f"{path / 'state.json'}: not a {CHECKPOINT_FORMAT} file")
+    _check_count(state.get("timesteps"), "timesteps", path / "state.json")
+    files = state.get("files")
+    if not isinstance(files, dict) or "model" not in files:
+        raise TrainingError(f"{path / 'state.json'}: files must name the model")
+    for name in files.values():
+        _inside(path, name)
+    return state
+
+
+def _intact(path: Path) -> str | None:
+    """None if the checkpoint folder is complete and readable, else why not."""
+    try:
+        state = _checkpoint_state(path)
+        for name in state["files"].values():
+            if not (path / name).is_file():
+                return f"{name} is missing"
+        if (path / "evaluations.json").exists():
+            _check_evaluations(
+                _read_json(path / "evaluations.json", "evaluations"),
+                path / "evaluations.json",
+                state["timesteps"],
+            )
+    except TrainingError as exc:
+        return str(exc)
+    return None
+
+
+def _lock(out: Path):
+    """Hold an exclusive OS lock on ``out/train.lock`` (freed by the OS when the process
+    dies, so a restarted worker never meets a stale lock)."""
+    fh = open(out / LOCK_FILE, "a+")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.seek(0)
+        holder = fh.read().strip() or "?"
+        fh.close()
+        raise TrainingError(
+            f"{out} is being trained into by another process (pid {holder}); wait for it or "
+            "use another --out"
+        ) from None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(str(os.getpid()))
+    fh.flush()
+    return fh
+
+
+def restore_run(checkpoint_dir: str | Path, out: str | Path) -> Path:
+    """Make ``out`` a run folder that ``--resume`` continues from ``checkpoint_dir`` (a
+    ``step_<N>`` folder as passed to ``report``, e.g. restored by Ray Tune). ``out`` must be
+    empty, absent, or the run the checkpoint came from. Returns ``out``."""
+    src, out = Path(checkpoint_dir), Path(out)
+    reason = _intact(src)
+    if reason is not None:
+        raise TrainingError(f"{src} is not an intact checkpoint: {reason}")
+    record = _read_json(src / "run.json", "run record")
+    if (out / "run.json").exists():
+        current = _read_json(out / "run.json", "run record")
+        _compare_records(current, record, out)
+    elif out.exists() and any(p.name in RUN_OUTPUTS for p in out.iterdir()):
+        _clear_outputs(out)
+    steps = _checkpoint_state(src)["timesteps"]
+    dest = out / "checkpoints" / f"step_{steps}"  # whatever the copy's folder is called
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    if dest.resolve() != src.resolve():
+        if dest.exists():
+            shutil.rmtree(dest)
+        shutil.copytree(src, dest)
+    _write_json(out / "checkpoints" / "latest.json", {"checkpoint": dest.name, "timesteps": steps})
+    _write_json(out / "run.json", record)
+    if (dest / "evaluations.json").exists():
+        shutil.copyfile(dest / "evaluations.json", out / "evaluations.json")
+    if (dest / "best").is_dir():
+        shutil.rmtree(out / "best", ignore_errors=True)
+        shutil.copytree(dest / "best", out / "best")
+    return out
+
+
+def _clear_outputs(out: Path) -> None:
+    for name in RUN_OUTPUTS:
+        path = out / name
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+
+
+def _canonical(value):
+    return json.loads(json.dumps(jsonable(value), sort_keys=True, default=str))
+
+
+def _compare_records(old: dict, new: dict, out: Path) -> None:
+    if not isinstance(old, dict) or old.get("format") != RUN_FORMAT:
+        raise TrainingError(
+            f"{out / 'run.json'} is not a {RUN_FORMAT} run record; resume it with the version "
+            "that wrote it or use another --out"
+        )
+    for key in sorted(set(old) | set(new)):
+        if key in RESUMABLE_CHANGES:
+            continue
+        a, b = _canonical(old.get(key)), _canonical(new.get(key))
+        if a != b:
+            if isinstance(a, dict) and isinstance(b, dict):
+                sub = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+                detail = ", ".join(f"{key}.{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in sub)
+            else:
+                detail = f"{key}: {a!r} -> {b!r}"
+            raise TrainingError(
+                f"--resume: the run in {out} differs in field {key!r} ({detail}); resume with "
+                f"the same settings (only {', '.join(RESUMABLE_CHANGES[:3])} may change) or use "
+                "another --out"
+            )
+
+
+class _Run:
+    """The state of one run folder while it trains."""
+
+    def __init__(self, args, record: dict, out: Path):
+        self.args, self.record, self.out = args, record, out
+        self.env_id = record["env_id"]
+        self.env_kwargs = record["env_kwargs"]
+        self.eval_freq = max(int(record["train"]["eval_freq"]), 1)
+        self.checkpoint_freq = max(int(record["train"]["checkpoint_freq"]), 1)
+        self.seeds = [HELD_OUT_SEED + k for k in range(int(record["train"]["eval_episodes"]))]
+        self.history: list[dict] = []
+        self.baseline: dict | None = None
+        self.best = -math.inf
+        self.last_eval = 0
+        self.last_checkpoint = 0
+        self.last_flat: dict = {}
+
+    # evaluations
+    def ensure_baseline(self) -> None:
+        if self.baseline is None:
+            from baselines import PaperHybridPolicy  # zero action in gains mode
+
+            summary, flat = score_policy(
+                self.env_id, builtin_env_kwargs(self.env_kwargs), self.seeds, PaperHybridPolicy
+            )
+            self.baseline = _curve_point(summary, flat)
+
+    def evaluate(self, model, steps: int, logger=None) -> dict:
+        self.ensure_baseline()
+        venv = model.get_env()
+        if isinstance(venv, VecNormalize) and venv.norm_obs:
+            agent = ModelPolicy(model, venv.obs_rms, venv.clip_obs, venv.epsilon)
+        else:
+            agent = ModelPolicy(model)
+        summary, flat = score_policy(self.env_id, self.env_kwargs, self.seeds, lambda env: agent)
+        point = {"timesteps": steps, **_curve_point(summary, flat)}
+        self.history.append(point)
+        self.last_eval = steps
+        self.last_flat = flat
+        if logger is not None:
+            for key, value in flat.items():
+                logger.record(f"eval/{key}", value)
+            for key, value in self.baseline["metrics"].items():
+                logger.record(f"baseline/{key}", value)
+            logger.record("eval/mean_reward", summary["return"])  # SB3's EvalCallback names
+            logger.record("eval/mean_ep_length", summary["steps"])
+            logger.dump(steps)
+        if summary["return"] > self.best:
+            self.best = summary["return"]
+            _save_model(model, self.out / "best")
+        _write_json(self.out / "evaluations.json", self.evaluations())
+        return point
+
+    def evaluations(self) -> dict:
+        return {"baseline": self.baseline, "seeds": self.seeds, "history": self.history}
+
+    def report_metrics(self) -> dict[str, float]:
+        metrics = dict(self.last_flat)
+        metrics["timesteps"] = float(self.last_eval)
+        for key, value in self.baseline["metrics"].items():
+            metrics[f"baseline/{key}"] = value
+        return metrics
+
+    # checkpoints
+    def save_checkpoint(self, model, steps: int) -> Path:
+        """A complete, self-contained checkpoint of this step; returns its folder."""
+        folder = self.out / "checkpoints"
+        final = folder / f"step_{steps}"
+        tmp = folder / f"step_{steps}.tmp"
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        files = _save_model(model, tmp, with_buffer=True)
+        if (self.out / "best").is_dir():
+            shutil.copytree(self.out / "best", tmp / "best")
+        if self.baseline is not None:
+            _write_json(tmp / "evaluations.json", self.evaluations())
+        _write_json(tmp / "run.json", self.record)
+        state = {
+            "format": CHECKPOINT_FORMAT,
+            "timesteps": steps,
+            "files": files,
+            "n_updates": int(getattr(model, "_n_updates", 0)),
+            "best_return": self.best if math.isfinite(self.best) else None,
+            "last_eval": self.last_eval,
+            "rng": _rng_state(model),
+            "time": time.time(),
+        }
+        _write_json(tmp / "state.json", state)
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+        _write_json(folder / "latest.json", {"checkpoint": final.name, "timesteps": steps})
+        self.last_checkpoint = steps
+        if not (self.out / "run.json").exists():  # the run record follows the first checkpoint
+            _write_json(self.out / "run.json", self.record)
+        old = sorted(
+            (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name)),
+            key=lambda p: int(p.name.split("_")[1]),
+        )
+        for stale in old[: -self.args.keep_checkpoints]:
+            shutil.rmtree(stale, ignore_errors=True)
+        return final
+
+    def restore(self, checkpoint: Path, model) -> None:
+        """Roll the folder's evaluations and ``best/`` back to ``checkpoint``."""
+        state = _checkpoint_state(checkpoint)
+        self.last_checkpoint = state["timesteps"]
+        self.last_eval = int(state.get("last_eval", 0) or 0)
+        best = state.get("best_return")
+        self.best = float(best) if isinstance(best, (int, float)) else -math.inf
+        evals = checkpoint / "evaluations.json"
+        if evals.exists():
+            data = _check_evaluations(_read_json(evals, "evaluations"), evals)
+            self.baseline, self.history = data["baseline"], data["history"]
+            shutil.copyfile(evals, self.out / "evaluations.json")
+        else:
+            (self.out / "evaluations.json").unlink(missing_ok=True)
+        if (self.out / "best").exists():
+            shutil.rmtree(self.out / "best")
+        if (checkpoint / "best").is_dir():
+            shutil.copytree(checkpoint / "best", self.out / "best")
+
+
+def _save_model(model, folder: Path, with_buffer: bool = False) -> dict:
+    """Model (+ VecNormalize statistics as JSON, + the replay buffer as npz if asked) into
+    ``folder``; returns the file names (those :mod:`eval.evaluate` looks for)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    files = {"model": "model.zip"}
+    atomic_write(folder / files["model"], lambda p: model.save(p))
+    venv = model.get_env()
+    if isinstance(venv, VecNormalize):
+        files["vecnormalize"] = NORMALIZATION_FILE
+        atomic_write(folder / NORMALIZATION_FILE, lambda p: save_normalization(venv, p))
+    if with_buffer and getattr(model, "replay_buffer", None) is not None:
+        files["replay_buffer"] = "replay_buffer.npz"
+        _save_buffer(model.replay_buffer, folder / files["replay_buffer"])
+    return files
+
+
+# --- the run --------------------------------------------------------------------------------------
+def _record(args, config: dict) -> dict:
+    hyper = config["hyperparams"]
+    env_kwargs = {**(hyper.get("env_kwargs") or {}), **args.env_kwargs}
+    env_kwargs["control_mode"] = args.control_mode
+    train_keys = dict(config["train"])
+    for key in TRAIN_KEYS:
+        if getattr(args, key) is not None:
+            train_keys[key] = getattr(args, key)
+    return {
+        "format": RUN_FORMAT,
         "env_id": args.env,
         "algo": args.algo,
         "seed": args.seed,
-        "n_envs": n_envs,
-        "timesteps": args.timesteps,
+        "n_envs": args.n_envs or int(hyper.get("n_envs", 1)),
+        "timesteps": args.timesteps or int(hyper["n_timesteps"]),
         "env_kwargs": env_kwargs,
-        "config": config,
+        "hyperparams": hyper,
+        "train": train_keys,
+        "validation_seed": HELD_OUT_SEED,
+        "test_seed": args.test_seed,
+        "test_episodes": args.test_episodes or int(train_keys["eval_episodes"]),
+        "config_file": Path(config["path"]).name,
         "hexapod_env": hexapod_env.__version__,
     }
-    torch.set_num_threads(1)
-    if args.resume:
-        run_file = out / "run.json"
-        if not run_file.exists():
-            raise TrainingError(f"--resume: {out} holds no run (no run.json)")
-        old = json.loads(run_file.read_text())
-        for key in ("env_id", "algo", "env_kwargs"):
-            if old.get(key) != meta[key]:
-                raise TrainingError(
-                    f"--resume: the run in {out} has {key}={old.get(key)!r}, this command asks "
-                    f"for {meta[key]!r}; resume with the same arguments or use another --out"
-                )
-        manifest = find_checkpoint(out)
-        ckpt = out / "checkpoints"
-        files = manifest["files"]
-        venv = make_vec_env(args.env, n_envs, args.seed + manifest["timesteps"], env_kwargs)
-        stats = ckpt / files["vecnormalize"] if "vecnormalize" in files else None
-        venv = _wrap_normalize(venv, config, stats)
-        try:
-            model = ALGORITHMS[args.algo].load(
-                str(ckpt / files["model"]),
-                env=venv,
-                device="cpu",
-                tensorboard_log=str(out / "tb"),
-            )
-        except Exception as exc:
-            raise TrainingError(
-                f"--resume: checkpoint {ckpt / files['model']} cannot be loaded ({exc}); it is "
-                "corrupt or from an incompatible version"
-            ) from exc
-        if "replay_buffer" in files:
-            try:
-                model.load_replay_buffer(str(ckpt / files["replay_buffer"]))
-            except Exception as exc:
-                raise TrainingError(f"--resume: replay buffer cannot be loaded ({exc})") from exc
-        history = (
-            json.loads((out / "evaluations.json").read_text())["history"]
-            if (out / "evaluations.json").exists()
-            else []
+
+
+def train(args, report: Callable | None = None) -> dict:
+    """Train as ``args`` (from :func:`parse_args`) asks; returns the ``final_eval`` metrics.
+
+    Args:
+        args: the validated arguments of :func:`parse_args`.
+        report: if given, called as ``report(metrics, checkpoint_dir)`` right after each
+            held-out evaluation: ``metrics`` is :func:`eval.metrics.flatten_metrics` of the
+            agent's summary, ``timesteps``, and the built-in controller's under ``baseline/``;
+            ``checkpoint_dir`` (a ``Path``) holds a complete checkpoint of that timestep, for
+            :func:`restore_run` and ``--resume``.
+    """
+    out: Path = Path(args.out)
+    config = load_config(args.env, args.control_mode, args.algo, args.config)
+    if args.control_mode is None:
+        args.control_mode = (config["hyperparams"].get("env_kwargs") or {}).get(
+            "control_mode", "gains"
         )
-        done = int(model.num_timesteps)
-        print(f"resuming {out} at {done} timesteps")
+    record = _record(args, config)
+    torch.set_num_threads(1)
+    out.mkdir(parents=True, exist_ok=True)
+    _check_writable(out)
+    lock = _lock(out)
+    try:
+        if args.resume_from is not None:
+            restore_run(args.resume_from, out)
+        return _train_locked(args, record, out, report)
+    finally:
+        lock.close()
+
+
+def _check_writable(out: Path) -> None:
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise TrainingError(f"--out {out} is not writable")
+
+
+def _train_locked(args, record: dict, out: Path, report) -> dict:
+    run = _Run(args, record, out)
+    hyper = record["hyperparams"]
+    norm = normalize_kwargs(hyper)
+    extra_callbacks = _callbacks(hyper)
+    if args.resume:
+        if not (out / "run.json").exists():
+            raise TrainingError(f"--resume: {out} holds no run (no run.json)")
+        old = _read_json(out / "run.json", "run record")
+        _compare_records(old, record, out)
+        checkpoint = find_checkpoint(out)
+        state = _checkpoint_state(checkpoint)
+        done = state["timesteps"]
+        files = state["files"]
+        venv = make_vec_env(args.env, record["n_envs"], args.seed + done, record["env_kwargs"])
+        if norm is not None:
+            if "vecnormalize" not in files:
+                raise TrainingError(f"--resume: {checkpoint} holds no normalisation statistics")
+            try:
+                stats = load_normalization(
+                    _inside(checkpoint, files["vecnormalize"]), venv.observation_space.shape
+                )
+                venv = make_vecnormalize(venv, stats)
+            except ModelError as exc:
+                raise TrainingError(f"--resume: {exc}") from None
+        model = build_model(args.algo, venv, hyper, seed=args.seed, tensorboard_log=str(out / "tb"))
+        try:
+            load_weights(model, _inside(checkpoint, files["model"]))
+        except ModelError as exc:
+            raise TrainingError(f"--resume: checkpoint {exc}") from None
+        if "replay_buffer" in files and model.replay_buffer is not None:
+            _load_buffer(model.replay_buffer, _inside(checkpoint, files["replay_buffer"]))
+        model.num_timesteps = done
+        model._n_updates = int(state.get("n_updates", 0))
+        run.restore(checkpoint, model)
+        _set_rng_state(model, state["rng"])
+        print(f"resuming {out} at {done} timesteps from {checkpoint.name}")
     else:
         if (out / "run.json").exists():
             raise TrainingError(f"{out} already holds a run; pass --resume or choose another --out")
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "run.json").write_text(json.dumps(meta, indent=2))
-        venv = _wrap_normalize(make_vec_env(args.env, n_envs, args.seed, env_kwargs), config)
-        model = _build(args, config, venv, out / "tb")
-        if config.get("zero_init", args.control_mode in ("gains", "residual")):
-            zero_last_layer(model)
-        history, done = [], 0
-    eval_kwargs = {k: v for k, v in env_kwargs.items()}
-    evaluation = HeldOutEvaluation(
-        args.env,
-        eval_kwargs,
-        out,
-        args.eval_freq or int(config.get("eval_freq", 50_000)),
-        args.eval_episodes or int(config.get("eval_episodes", 3)),
-        history,
-    )
-    checkpoint = Checkpoint(out / "checkpoints", int(config.get("checkpoint_freq", 25_000)))
-    remaining = max(args.timesteps - done, 0)
-    if remaining:
+        _clear_outputs(out)  # leftovers of a start that never reached its first checkpoint
+        venv = make_vec_env(args.env, record["n_envs"], args.seed, record["env_kwargs"])
+        if norm is not None:
+            venv = make_vecnormalize(venv, **norm)
+        model = build_model(args.algo, venv, hyper, seed=args.seed, tensorboard_log=str(out / "tb"))
+        for cb in extra_callbacks:
+            if hasattr(cb, "apply"):
+                cb.apply(model)
+        done = 0
+        run.save_checkpoint(model, 0)
+    target = record["timesteps"]
+    if target > done:
         model.learn(
-            total_timesteps=remaining,
-            callback=CallbackList([checkpoint, evaluation]),
-            reset_num_timesteps=not args.resume,
+            total_timesteps=target - done,
+            callback=CallbackList([*extra_callbacks, RunCallback(run, report)]),
+            reset_num_timesteps=done == 0,
             progress_bar=not args.no_progress,
             tb_log_name="run",
         )
-    checkpoint.model = model
-    checkpoint.save()
+    steps = int(model.num_timesteps)
+    if not run.history or run.history[-1]["timesteps"] != steps:
+        run.evaluate(model, steps)  # the final model is always scored before selection ends
+        folder = run.save_checkpoint(model, steps)
+        if report is not None:
+            report(run.report_metrics(), folder)
+    elif run.last_checkpoint != steps:
+        run.save_checkpoint(model, steps)
     _save_model(model, out / "final")
-    if not (out / "best" / "model.zip").exists():  # no evaluation ran: score the final model
-        evaluation.model = model
-        if evaluation.baseline is None:
-            evaluation._on_training_start()
-        evaluation.evaluate_now(log=False)
     _learning_curve(out)
-    best = out / "best" / "model.zip"
     from eval.evaluate import evaluate
 
     metrics = evaluate(
         args.env,
-        (str(best), "paper"),
-        episodes=args.eval_episodes or int(config.get("eval_episodes", 3)),
-        seed=HELD_OUT_SEED,
-        env_kwargs=env_kwargs,
+        (str(out / "best" / "model.zip"), "builtin"),
+        episodes=record["test_episodes"],
+        seed=args.test_seed,
+        env_kwargs={k: v for k, v in record["env_kwargs"].items() if k != "control_mode"},
         out=out / "final_eval",
         progress=False,
-        labels=("agent", "paper"),
+        labels=("agent", "builtin"),
+        clear_out=True,
     )
-    venv.close()
+    model.get_env().close()
     return metrics
 
 
@@ -450,49 +848,100 @@ def _learning_curve(out: Path) -> None:
         strict=True,
     ):
         ax.plot(steps, [h[key] for h in history], "o-", label="agent")
-        ax.axhline(data["baseline"][key], color="k", ls="--", label="paper's controller")
+        ax.axhline(data["baseline"][key], color="k", ls="--", label="built-in controller")
         ax.set_xlabel("timesteps")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend()
-    fig.suptitle(f"{out.name}: held-out seeds {data['seeds']}")
+    fig.suptitle(f"{out.name}: validation seeds {data['seeds']}")
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=110)
     plt.close(fig)
 
 
-def main(argv: list[str] | None = None) -> dict:
+# --- command line ---------------------------------------------------------------------------------
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--env", default="HexapodLeg-v1", choices=hexapod_env.ENV_IDS)
-    parser.add_argument("--control-mode", default="gains", choices=CONTROL_MODES)
+    parser.add_argument(
+        "--control-mode", choices=CONTROL_MODES, help="default: the config's, else gains"
+    )
     parser.add_argument("--algo", default="ppo", choices=sorted(ALGORITHMS))
-    parser.add_argument("--timesteps", type=int, default=500_000)
+    parser.add_argument("--timesteps", type=int, help="default: the config's n_timesteps")
     parser.add_argument("--n-envs", type=int, help="parallel envs (SubprocVecEnv when > 1)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--config", help="YAML of hyperparameters (default: train/configs/...)")
+    parser.add_argument("--config", help="rl-zoo3 hyperparameter file (default: train/configs/)")
     parser.add_argument("--out", type=Path, required=True, help="run folder")
     parser.add_argument("--resume", action="store_true", help="continue the run in --out")
+    parser.add_argument(
+        "--resume-from",
+        type=Path,
+        help="a checkpoint folder (checkpoints/step_<N>, e.g. restored by Ray Tune) to continue "
+        "into --out (implies --resume)",
+    )
     parser.add_argument("--eval-freq", type=int, help="timesteps between held-out evaluations")
-    parser.add_argument("--eval-episodes", type=int, help="held-out episodes per evaluation")
+    parser.add_argument("--eval-episodes", type=int, help="validation episodes per evaluation")
+    parser.add_argument("--checkpoint-freq", type=int, help="timesteps between checkpoints")
+    parser.add_argument("--keep-checkpoints", type=int, default=2, help="checkpoints kept")
+    parser.add_argument(
+        "--test-seed", type=int, default=TEST_SEED, help="first test seed of final_eval"
+    )
+    parser.add_argument("--test-episodes", type=int, help="final_eval episodes")
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument(
         "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="env kwarg"
     )
+    return parser
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The arguments of a run, validated as :func:`main` does (argparse errors exit with 2).
+
+    Args:
+        argv: command-line arguments (default: ``sys.argv[1:]``).
+    """
+    parser = _parser()
     args = parser.parse_args(argv)
-    if args.timesteps < 1:
-        parser.error("--timesteps must be >= 1")
-    if args.n_envs is not None and args.n_envs < 1:
-        parser.error("--n-envs must be >= 1")
+    for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            parser.error(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+    if args.keep_checkpoints < 1:
+        parser.error("--keep-checkpoints must be >= 1")
+    if args.test_episodes is not None and args.test_episodes < 1:
+        parser.error("--test-episodes must be >= 1")
+    if HELD_OUT_SEED <= args.test_seed < HELD_OUT_SEED + 1000:
+        parser.error(f"--test-seed {args.test_seed} overlaps the validation seeds {HELD_OUT_SEED}+")
+    if args.resume_from is not None:
+        args.resume = True
     args.env_kwargs = {}
     for item in args.env_kwarg:
         key, sep, value = item.partition("=")
-        if not sep:
+        if not sep or not key:
             parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
-        args.env_kwargs[key] = yaml.safe_load(value)
+        try:
+            args.env_kwargs[key] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            parser.error(f"--env-kwarg {item!r}: the value is not a YAML scalar")
+    mode_kwarg = args.env_kwargs.pop("control_mode", None)
+    if mode_kwarg is not None:
+        if args.control_mode is not None and mode_kwarg != args.control_mode:
+            parser.error(
+                f"--control-mode {args.control_mode} conflicts with --env-kwarg "
+                f"control_mode={mode_kwarg}: give one of them"
+            )
+        if mode_kwarg not in CONTROL_MODES:
+            parser.error(f"control_mode {mode_kwarg!r}: choose one of {CONTROL_MODES}")
+        args.control_mode = mode_kwarg
+    return args
+
+
+def main(argv: list[str] | None = None) -> dict:
+    args = parse_args(argv)
     try:
         return train(args)
-    except TrainingError as exc:
-        parser.exit(2, f"error: {exc}\n")
+    except (TrainingError, ModelError) as exc:
+        _parser().exit(2, f"{Path(sys.argv[0]).name}: error: {exc}\n")
 
 
 if __name__ == "__main__":

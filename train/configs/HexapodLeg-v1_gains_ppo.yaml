@@ -1,22 +1,26 @@
-# PPO on HexapodLeg-v1 in "gains" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
-# zero_init: start at the paper's controller (action 0 is the built-in controller); normalize: VecNormalize obs and reward.
-n_envs: 1
-policy: MlpPolicy
-n_steps: 2048
-batch_size: 256
-n_epochs: 10
-learning_rate: 0.0003
-gamma: 0.99
-gae_lambda: 0.95
-clip_range: 0.2
-ent_coef: 0.0
-max_grad_norm: 0.5
-policy_kwargs:
-  net_arch: [64, 64]
-  activation_fn: Tanh
-  log_std_init: -1.5
-normalize: true
-zero_init: true
-eval_freq: 50000
-eval_episodes: 3
-checkpoint_freq: 25000
+# PPO on HexapodLeg-v1 in 'gains' mode: an rl-zoo3 hyperparameter file, loaded unmodified by
+#   python -m rl_zoo3.train --algo ppo --env HexapodLeg-v1 --gym-packages hexapod_env -conf train/configs/HexapodLeg-v1_gains_ppo.yaml
+# and by train.train (one source of hyperparameters). rl-zoo3 reads only the entry under the
+# env id; 'hexapod_train' holds train.train's evaluation and checkpoint settings.
+# The callback zeroes the action layer at the start: the untrained agent is the built-in controller.
+HexapodLeg-v1:
+  env_kwargs: {control_mode: gains}
+  n_timesteps: 500000
+  n_envs: 1
+  policy: MlpPolicy
+  n_steps: 2048
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  policy_kwargs: "dict(activation_fn=nn.Tanh, net_arch=[64, 64], log_std_init=-1.5)"
+  normalize: "{'norm_obs': True, 'norm_reward': True}"
+  callback: train.callbacks.ZeroInitCallback
+hexapod_train:
+  eval_freq: 50000
+  eval_episodes: 3
+  checkpoint_freq: 25000

@@ -1,21 +1,25 @@
-# SAC on HexapodLeg-v1 in "torque" mode (rl-zoo3 style: SB3 keyword arguments plus our keys).
-# zero_init: the deterministic policy starts at the paper's controller (no: action 0 is not the paper's controller in this mode).
-n_envs: 1
-policy: MlpPolicy
-learning_rate: 0.0003
-buffer_size: 300000
-learning_starts: 5000
-batch_size: 256
-tau: 0.005
-gamma: 0.99
-train_freq: 1
-gradient_steps: 1
-ent_coef: auto
-policy_kwargs:
-  net_arch: [128, 128]
-  log_std_init: -2.0
-normalize: true
-zero_init: false
-eval_freq: 50000
-eval_episodes: 3
-checkpoint_freq: 25000
+# SAC on HexapodLeg-v1 in 'torque' mode: an rl-zoo3 hyperparameter file, loaded unmodified by
+#   python -m rl_zoo3.train --algo sac --env HexapodLeg-v1 --gym-packages hexapod_env -conf train/configs/HexapodLeg-v1_torque_sac.yaml
+# and by train.train (one source of hyperparameters). rl-zoo3 reads only the entry under the
+# env id; 'hexapod_train' holds train.train's evaluation and checkpoint settings.
+# No zero start: in 'torque' mode action 0 is not the built-in controller.
+HexapodLeg-v1:
+  env_kwargs: {control_mode: torque}
+  n_timesteps: 500000
+  n_envs: 1
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  policy_kwargs: "dict(net_arch=[128, 128], log_std_init=-2.0)"
+  normalize: "{'norm_obs': True, 'norm_reward': True}"
+hexapod_train:
+  eval_freq: 50000
+  eval_episodes: 3
+  checkpoint_freq: 25000
