@@ -10,6 +10,14 @@ The leg of Table 1 on its fixed mount homes (2 s) and takes the paper's three st
 in each law, and can write them as JSON and the paper-style figures as PNGs.
 ``--ablation`` adds the two mixed runs (each variant with the other reference shape), which
 separates what the bumpless switch and what the smooth reference contribute.
+
+Force belief: on the fixed mount the leg carries no load, so its foot force reads 0 N through
+support as in swing; the experiment uses
+:data:`~hexapod_env.decision.neutrosophic.FIXED_MOUNT_FORCE_PROFILE` there (an unloaded foot is
+uncertain, the proximity sensor decides) and the default ``FORCE_PROFILE`` (X = 5 N) on the rail,
+where the leg carries its load. ``--force-profile loaded`` runs the fixed mount with X = 5 N
+(the numbers before this choice, where the masses flip between contradiction and D every few
+ticks and only the contradiction timer holds the law).
 """
 
 from __future__ import annotations
@@ -25,15 +33,21 @@ from eval.metrics import AXES, tracking_metrics
 from hexapod_env.assets import load_leg
 from hexapod_env.controllers import HybridController, kernel
 from hexapod_env.decision.dsmt import RULES
+from hexapod_env.decision.neutrosophic import (
+    FIXED_MOUNT_FORCE_PROFILE,
+    FORCE_PROFILE,
+    SensorBeliefProfile,
+)
 from hexapod_env.kinematics import inverse_kinematics
 from hexapod_env.reference import FootReference, GaitParams
 from hexapod_env.robot import LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 from hexapod_env.simulation import LegSimulation, RailSupport
 
-__all__ = ["PaperRun", "main", "run_paper_experiment"]
+__all__ = ["FORCE_PROFILES", "PaperRun", "main", "run_paper_experiment"]
 
 SHAPE_OF_VARIANT = {"paper": "paper", "improved": "smooth"}
+FORCE_PROFILES = {"auto": None, "loaded": FORCE_PROFILE, "fixed": FIXED_MOUNT_FORCE_PROFILE}
 
 
 @dataclass
@@ -63,12 +77,20 @@ def run_paper_experiment(
     proximity_noise: float = 0.0,
     backend: str = "numba",
     label: str | None = None,
+    force_profile: SensorBeliefProfile | None = None,
 ) -> PaperRun:
-    """Simulate homing + 3 steps; ``shape`` defaults to the variant's own reference shape."""
+    """Simulate homing + 3 steps; ``shape`` defaults to the variant's own reference shape.
+
+    ``force_profile``: the force sensor's reading -> belief map; default
+    ``FIXED_MOUNT_FORCE_PROFILE`` on the fixed mount (the unloaded foot), ``FORCE_PROFILE`` on
+    the rail (see the module docstring).
+    """
     shape = shape or SHAPE_OF_VARIANT[variant]
+    if force_profile is None:
+        force_profile = FIXED_MOUNT_FORCE_PROFILE if mount == "fixed" else FORCE_PROFILE
     params = LegParams()
     model = load_leg(params, mount=mount, payload_kg=payload_kg)
-    controller = HybridController(params, variant=variant, rule=rule)
+    controller = HybridController(params, variant=variant, rule=rule, force_profile=force_profile)
     rail = RailSupport(payload_kg + params.total_mass) if mount == "rail" else None
     sim = LegSimulation(
         model,
@@ -185,6 +207,13 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--force-noise", type=float, default=0.0, help="force noise std, N")
     parser.add_argument("--proximity-noise", type=float, default=0.0, help="proximity noise, m")
     parser.add_argument("--ablation", action="store_true", help="also run the mixed variants")
+    parser.add_argument(
+        "--force-profile",
+        choices=sorted(FORCE_PROFILES),
+        default="auto",
+        help="force reading -> belief: auto (fixed on the fixed mount, loaded on the rail), "
+        "loaded (X = 5 N), fixed (X = 0 N: an unloaded foot is uncertain)",
+    )
     args = parser.parse_args(argv)
     if args.mount == "rail" and args.payload_kg <= 0:
         parser.error("--mount rail needs --payload-kg > 0")
@@ -195,6 +224,7 @@ def main(argv: list[str] | None = None) -> dict:
         seed=args.seed,
         force_noise=args.force_noise,
         proximity_noise=args.proximity_noise,
+        force_profile=FORCE_PROFILES[args.force_profile],
     )
     runs = [run_paper_experiment("paper", **common), run_paper_experiment("improved", **common)]
     if args.ablation:
@@ -205,7 +235,7 @@ def main(argv: list[str] | None = None) -> dict:
     print(
         f"Paper's experiment: homing + 3 steps, mount {args.mount}"
         + (f", payload {args.payload_kg:g} kg" if args.mount == "rail" else "")
-        + f", rule {args.rule}"
+        + f", rule {args.rule}, force profile {args.force_profile}"
     )
     print(format_table(runs))
     print(

@@ -8,8 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from hexapod_env.decision.dsmt import FusedBelief, combine
+from hexapod_env.decision.dsmt import RULES, FusedBelief, combine
 from hexapod_env.decision.neutrosophic import (
+    FIXED_MOUNT_FORCE_PROFILE,
     FORCE_PROFILE,
     PROXIMITY_PROFILE,
     Law,
@@ -446,3 +447,25 @@ def test_switching_logic_rejects_wrong_profile_and_array_readings():
     logic = SwitchingLogic()
     with pytest.raises(ValueError, match="force_reading must be a scalar"):
         logic.step(np.array([1.0, 2.0]), 0.0, DT)
+
+
+# --- the fixed mount's force profile ----------------------------------------------------------
+def test_fixed_mount_profile_reads_an_unloaded_foot_as_uncertain_and_a_load_as_contact():
+    assert sensor_belief(0.0, FIXED_MOUNT_FORCE_PROFILE) == pytest.approx((0.0, 0.0, 1.0))
+    assert sensor_belief(3.0, FIXED_MOUNT_FORCE_PROFILE) == pytest.approx(TABLE_2_FORCE)
+    assert sensor_belief(40.0, FIXED_MOUNT_FORCE_PROFILE) == pytest.approx(TABLE_2_FORCE)
+    assert FIXED_MOUNT_FORCE_PROFILE.masses == FORCE_PROFILE.masses  # Table 2 unchanged
+
+
+@pytest.mark.parametrize("rule", RULES)
+def test_on_the_fixed_mount_the_proximity_sensor_decides_an_unloaded_foot(rule):
+    """An unloaded foot reads 0 N on the ground as in the air; the loaded profile turns that
+    into a contradiction on the ground (DSm classic), the fixed-mount profile into support."""
+    force = sensor_belief(0.0, FIXED_MOUNT_FORCE_PROFILE)
+    down = combine(force, sensor_belief(GAP_CONTACT, PROXIMITY_PROFILE), rule)
+    up = combine(force, sensor_belief(GAP_FREE, PROXIMITY_PROFILE), rule)
+    assert max(down.as_tuple()) == down.dynamic
+    assert max(up.as_tuple()) == up.kinematic
+    if rule == "dsm_classic":
+        loaded = fused(0.0, GAP_CONTACT)
+        assert max(loaded.as_tuple()) == loaded.contradiction

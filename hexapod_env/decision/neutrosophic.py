@@ -49,6 +49,7 @@ from hexapod_env.decision.dsmt import (
 )
 
 __all__ = [
+    "FIXED_MOUNT_FORCE_PROFILE",
     "FORCE_PROFILE",
     "PROXIMITY_PROFILE",
     "Law",
@@ -115,6 +116,19 @@ class SensorBeliefProfile:
 # above 8 N clearly contact, and the touch-down / lift-off transient falls in the band.
 FORCE_PROFILE = SensorBeliefProfile(
     name="force", threshold=5.0, band=3.0, masses=FORCE_SENSOR_MASSES, contact_above=True
+)
+# Foot force sensor on the paper's fixed mount (Sec. 6), in N. The platform is welded, so the
+# leg carries none of its weight: in support the position loop holds the foot on the ground with
+# no load, and the touch sensor reads 0 N (75 % of the support ticks) with impacts of about 5 N,
+# which is what it reads in swing. No threshold separates two identical readings; with X = 5 N
+# the 0 N ticks are Table 2's reversed "no contact" masses, which DSm classic fuses with the
+# proximity sensor's "contact" into a contradiction, and the 5 N impacts are fully uncertain,
+# so the fused masses flip between D n C and D every few ticks. X = 0 N with the same 3 N band
+# reads an unloaded foot as uncertain (0 N: all mass on D u C), so the proximity sensor decides
+# whether the foot is down, and any load above 3 N is clear contact. Table 2's masses and the
+# fusion are unchanged; only the reading -> belief map (Fig. 3, our interpretation) moves.
+FIXED_MOUNT_FORCE_PROFILE = SensorBeliefProfile(
+    name="force", threshold=0.0, band=3.0, masses=FORCE_SENSOR_MASSES, contact_above=True
 )
 # Foot proximity sensor, in m: the gap between the foot and the ground. A swinging foot clears
 # the ground by several cm; X = 1 cm with alpha = 6 mm: a gap below 4 mm is clearly contact
