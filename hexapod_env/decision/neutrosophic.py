@@ -119,14 +119,15 @@ FORCE_PROFILE = SensorBeliefProfile(
 )
 # Foot force sensor on the paper's fixed mount (Sec. 6), in N. The platform is welded, so the
 # leg carries none of its weight: in support the position loop holds the foot on the ground with
-# no load, and the touch sensor reads 0 N (75 % of the support ticks) with impacts of about 5 N,
-# which is what it reads in swing. No threshold separates two identical readings; with X = 5 N
-# the 0 N ticks are Table 2's reversed "no contact" masses, which DSm classic fuses with the
-# proximity sensor's "contact" into a contradiction, and the 5 N impacts are fully uncertain,
-# so the fused masses flip between D n C and D every few ticks. X = 0 N with the same 3 N band
-# reads an unloaded foot as uncertain (0 N: all mass on D u C), so the proximity sensor decides
-# whether the foot is down, and any load above 3 N is clear contact. Table 2's masses and the
-# fusion are unchanged; only the reading -> belief map (Fig. 3, our interpretation) moves.
+# no load, and the touch sensor reads 0 N on two thirds of the support ticks (impacts of about
+# 5 N on most others), which is what it reads in swing. No threshold separates two identical
+# readings; with X = 5 N the 0 N ticks are Table 2's reversed "no contact" masses, which DSm
+# classic fuses with the proximity sensor's "contact" into a contradiction, and the 5 N impacts
+# are fully uncertain, so the fused masses flip between D n C and D every few ticks. X = 0 N
+# with the same 3 N band reads an unloaded foot as uncertain (0 N: all mass on D u C), so the
+# proximity sensor decides whether the foot is down, and any load above 3 N is clear contact.
+# Table 2's masses and the fusion are unchanged; only the reading -> belief map (Fig. 3, our
+# interpretation) moves.
 FIXED_MOUNT_FORCE_PROFILE = SensorBeliefProfile(
     name="force", threshold=0.0, band=3.0, masses=FORCE_SENSOR_MASSES, contact_above=True
 )
