@@ -333,31 +333,11 @@ def parse_sweep(data, default_name: str = "sweep", source: str = "") -> Sweep:
     if isinstance(cpus, bool) or not isinstance(cpus, (int, float)) or cpus <= 0:
         raise SweepError(f"cpus_per_trial must be a positive number, got {cpus!r}")
     sweep.cpus_per_trial = cpus
-    sweep.search = _check_search(data.get("search") or {"algorithm": "grid"})
+    default_search = {"algorithm": "grid" if trainable == "train" else "random"}
+    sweep.search = _check_search(data.get("search") or default_search)
     sweep.scheduler = _check_scheduler(data.get("scheduler"), trainable)
     for where, node in _walk(space):
         _check_sampler(node, f"space.{where}")
-    if sweep.search["algorithm"] in ("tpe", "cmaes"):
-        for where, node in _walk(space):
-            if _sampler(node) == "grid_search":
-                raise SweepError(
-                    f"space.{where}: grid_search cannot be combined with the Optuna sampler "
-                    f"{sweep.search['algorithm']!r}; use choice, or search.algorithm grid / random"
-                )
-            if _sampler(node) == "choice" and any(
-                not isinstance(v, (str, int, float, bool, type(None))) for v in node["choice"]
-            ):
-                raise SweepError(
-                    f"space.{where}: Optuna's choices must be plain values (str, number, bool, "
-                    "null), not mappings or lists"
-                )
-    if sweep.search["algorithm"] == "grid":
-        randoms = [w for w, n in _walk(space) if _sampler(n) != "grid_search"]
-        if randoms:
-            raise SweepError(
-                f"search.algorithm 'grid' takes grid_search and constants only; {randoms} are "
-                "random samplers: use search.algorithm random (grid and random mix), tpe or cmaes"
-            )
     if trainable == "train":
         _check_train_space(sweep)
         agg = data.get("aggregate") or {}
@@ -376,6 +356,27 @@ def parse_sweep(data, default_name: str = "sweep", source: str = "") -> Sweep:
         if overlap:
             raise SweepError(f"train_seeds and validation_seeds share seeds {overlap}")
         _check_gains_space(sweep)
+    if sweep.search["algorithm"] in ("tpe", "cmaes"):
+        for where, node in _walk(sweep.space):
+            if _sampler(node) == "grid_search":
+                raise SweepError(
+                    f"space.{where}: grid_search cannot be combined with the Optuna sampler "
+                    f"{sweep.search['algorithm']!r}; use choice, or search.algorithm grid / random"
+                )
+            if _sampler(node) == "choice" and any(
+                not isinstance(v, (str, int, float, bool, type(None))) for v in node["choice"]
+            ):
+                raise SweepError(
+                    f"space.{where}: Optuna's choices must be plain values (str, number, bool, "
+                    "null), not mappings or lists"
+                )
+    if sweep.search["algorithm"] == "grid":
+        randoms = [w for w, n in _walk(sweep.space) if _sampler(n) != "grid_search"]
+        if randoms:
+            raise SweepError(
+                f"search.algorithm 'grid' takes grid_search and constants only; {randoms} are "
+                "random samplers: use search.algorithm random (grid and random mix), tpe or cmaes"
+            )
     _check_envs(sweep)
     return sweep
 
@@ -454,6 +455,7 @@ def _check_train_space(sweep: Sweep) -> None:
     space.setdefault("control_mode", "gains")
     space.setdefault("algo", "ppo")
     space.setdefault("seed", 0)
+    _check_env_ids(space)
     for key in ("timesteps", "eval_freq", "eval_episodes", "n_envs", "seed"):
         for value in candidates(space.get(key, 1)):
             if isinstance(value, bool) or not isinstance(value, int) or value < (key != "seed"):
@@ -510,6 +512,7 @@ def _check_gains_space(sweep: Sweep) -> None:
             f"space: unknown keys {unknown} for trainable 'gains'; allowed {list(GAINS_SPACE)}"
         )
     space.setdefault("env_id", DEFAULT_ENV)
+    _check_env_ids(space)
     env_kwargs = space.setdefault("env_kwargs", {})
     if not isinstance(env_kwargs, dict) or _sampler(env_kwargs) is not None:
         raise SweepError("gains: space.env_kwargs must map env kwargs to values or samplers")
@@ -552,6 +555,17 @@ def _check_gains_space(sweep: Sweep) -> None:
     space["gain_factors"] = full
     if not any(_walk(space)):
         raise SweepError("empty search space: every gain factor and env kwarg is a constant")
+
+
+def _check_env_ids(space: dict) -> None:
+    import hexapod_env
+
+    for env_id in candidates(space["env_id"]):
+        if env_id not in hexapod_env.ENV_IDS:
+            raise SweepError(
+                f"space.env_id: unknown env id {env_id!r}; the project's envs are "
+                f"{list(hexapod_env.ENV_IDS)}"
+            )
 
 
 def _env_class(env_id: str):
