@@ -8,8 +8,9 @@ ground, a small out-of-plane wobble: over an episode (seed 0, default env) their
 3.4e-7, 4.0e-7 and 3.5e-9 against >= 5.5e-6 for every other entry. A normaliser such as
 Gymnasium's ``NormalizeObservation`` or SB3's ``VecNormalize`` divides each entry by its running
 standard deviation and so blows these up to unit scale: the agent sees three inputs that say
-nothing about the task. Two wrappers remove it without touching the env (its ``observation_space``,
-``observation_structure`` and the offsets :mod:`baselines` read stay as documented):
+nothing about the task. Two wrappers remove them without touching the env (its
+``observation_space``, ``observation_structure`` and the offsets :mod:`baselines` read stay as
+documented):
 
 - :class:`DropConstantObservations` drops the entries (by default :data:`PLANAR_GAIT_ENTRIES`):
   a shorter ``Box``, for agents that only read the observation;
@@ -24,7 +25,10 @@ name selects that entry in every leg. To measure the variance of each entry over
 the built-in controller (how the defaults were chosen)::
 
     python -m hexapod_env.wrappers
-    python -m hexapod_env.wrappers --env-kwarg mount=rail --env-kwarg terrain=rough
+    # the floors: the largest |x| of each entry, seeds 0-19, in the README's training scenario
+    KW="--env-kwarg mount=rail --env-kwarg payload_kg=10 --env-kwarg terrain=rough"
+    KW="$KW --env-kwarg force_noise_std=0.5 --env-kwarg proximity_noise_std=0.001"
+    for s in $(seq 0 19); do python -m hexapod_env.wrappers --seed $s $KW; done
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from __future__ import annotations
 import argparse
 import re
 from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 
 import gymnasium as gym
 import numpy as np
@@ -54,7 +59,9 @@ PLANAR_GAIT_ENTRIES = ("joint_angles[0]", "joint_speeds[0]", "foot_error[1]")
 # dead bands above the largest magnitude the built-in controller produces over an episode,
 # seeds 0-19, in the default env (9.1 mrad, 0.040 rad/s, 0.95 mm) and in the README's training
 # scenario, rail, 10 kg, rough ground, sensor noise (18 mrad, 0.12 rad/s, 1.4 mm)
-PLANAR_GAIT_FLOORS = {"joint_angles[0]": 0.03, "joint_speeds[0]": 0.2, "foot_error[1]": 0.003}
+PLANAR_GAIT_FLOORS = MappingProxyType(
+    {"joint_angles[0]": 0.03, "joint_speeds[0]": 0.2, "foot_error[1]": 0.003}
+)
 
 _ENTRY = re.compile(r"^(?P<name>[A-Za-z_]\w*)(?:\[(?P<index>\d+)\])?$")
 

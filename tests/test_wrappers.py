@@ -194,3 +194,30 @@ def test_the_measurement_command_prints_every_entry(capsys):
     assert "joint_angles[0]" in out.splitlines()[1]
     with pytest.raises(SystemExit):
         main(["--env-kwarg", "n_steps"])
+
+
+class _TwoLegEnv(gym.Env):
+    """Two legs, one block of (a: 2, b: 1) entries per leg, like the project's multi-leg envs."""
+
+    def __init__(self):
+        self.observation_space = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.observation_structure = {"a": (2, 2), "b": (2, 1)}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return np.arange(6, dtype=np.float32) / 10, {}
+
+    def step(self, action):
+        return np.arange(6, dtype=np.float32) / 10, 0.0, False, False, {}
+
+
+def test_a_name_selects_its_entry_in_every_leg():
+    env = _TwoLegEnv()
+    assert observation_names(env) == ("a[0,0]", "a[0,1]", "b[0,0]", "a[1,0]", "a[1,1]", "b[1,0]")
+    np.testing.assert_array_equal(observation_indices(env, ["a[1]"]), [1, 4])
+    dropped = DropConstantObservations(env, entries=["b"])
+    np.testing.assert_allclose(dropped.reset()[0], [0.0, 0.1, 0.3, 0.4])
+    assert dropped.kept_names == ("a[0,0]", "a[0,1]", "a[1,0]", "a[1,1]")
+    floored = FloorConstantObservations(_TwoLegEnv(), floors={"a[0]": 0.35})
+    np.testing.assert_allclose(floored.reset()[0], [0.0, 0.1, 0.2, 0.0, 0.4, 0.5])
