@@ -125,8 +125,9 @@ def interval_estimates(
 ) -> dict[str, dict[str, float]]:
     """IQM and 95 % stratified bootstrap interval of each named score matrix (runs, tasks).
 
-    All matrices (one per metric, same shape) are resampled together, as one (runs, tasks,
-    metrics) array: the same runs (and with ``task_bootstrap`` the same tasks) in every metric.
+    The matrices (one per metric, same shape) go to rliable as one (runs, tasks, metrics)
+    array, which its ``StratifiedBootstrap`` resamples per element: each metric's runs are drawn
+    within each task as in a call of its own (with ``task_bootstrap`` the drawn tasks are shared).
 
     Args:
         scores: metric name -> (runs, tasks) array; a metric with any non-finite entry (a
@@ -147,17 +148,23 @@ def interval_estimates(
     if not finite:
         return out
     stacked = np.stack([np.asarray(scores[k], float) for k in finite], axis=-1)
-    with warnings.catch_warnings():
-        # rliable 1.2 hands arch the RandomState it documents; arch 7 warns about the keyword
-        warnings.simplefilter("ignore", FutureWarning)
-        points, intervals = rly.get_interval_estimates(
-            {"scores": stacked},
-            _iqm_per_metric,
-            reps=reps,
-            task_bootstrap=task_bootstrap,
-            confidence_interval_size=0.95,
-            random_state=np.random.RandomState(seed),
-        )
+    # rliable 1.2's StratifiedBootstrap draws its indices from numpy's global generator (the
+    # random_state it takes only reaches arch): seed that one, and put it back afterwards
+    saved = np.random.get_state()  # noqa: NPY002 (rliable uses the legacy global generator)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)  # arch 7 on rliable's random_state
+            points, intervals = rly.get_interval_estimates(
+                {"scores": stacked},
+                _iqm_per_metric,
+                reps=reps,
+                task_bootstrap=task_bootstrap,
+                confidence_interval_size=0.95,
+                random_state=np.random.RandomState(seed),
+            )
+    finally:
+        np.random.set_state(saved)  # noqa: NPY002
     for k, name in enumerate(finite):
         iqm = float(rm.aggregate_iqm(np.asarray(scores[name], float)))
         if not math.isclose(iqm, float(points["scores"][k]), rel_tol=1e-9, abs_tol=1e-12):
