@@ -1,6 +1,6 @@
 """Benchmarks, side by side in one run (these machines are noisy: compare ratios, not runs).
 
-    python -m eval.bench [--json PATH] [--quick] [--only SECTION ...]
+    python -m eval.bench [--json PATH] [--quick] [--only SECTION ...] [--sweep]
 
 Sections:
 
@@ -11,13 +11,16 @@ Sections:
   against a bare ``mujoco.mj_step`` loop over the same model (and the hexapod model);
 * ``envs``: env steps/s and physics ticks/s of every registered env in every control mode,
   the same model's bare ``mj_step``, Gymnasium's ``Ant-v5`` for scale, and ``SubprocVecEnv``
-  with 2 workers against 1.
+  with 2 workers against 1;
+* ``sweep`` (only with ``--sweep``, not part of the default run): the Ray Tune sweep's total
+  training env steps/s with 1 and with 2 concurrent ``train`` trials, and the ratio.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
 import timeit
@@ -29,7 +32,14 @@ import numpy as np
 from hexapod_env.controllers import HybridController, JointReference, kernel
 from hexapod_env.reference import Phase
 
-__all__ = ["bench_controller", "bench_envs", "bench_physics", "controller_tick_us", "main"]
+__all__ = [
+    "bench_controller",
+    "bench_envs",
+    "bench_physics",
+    "bench_sweep",
+    "controller_tick_us",
+    "main",
+]
 
 HOME = np.array([0.0, -0.7074832118, 1.1902491351])
 
@@ -277,6 +287,66 @@ def bench_envs(quick: bool = False) -> dict[str, float]:
 SECTIONS = {"controller": bench_controller, "physics": bench_physics, "envs": bench_envs}
 
 
+def bench_sweep(quick: bool = False) -> dict[str, float]:
+    """Training throughput of :mod:`train.sweep` on this machine: total PPO env steps per
+    second with 1 and with 2 concurrent trials of the ``train`` trainable (``gains`` mode, one
+    env per trial, 1 CPU each), in one local Ray runtime, and their ratio.
+
+    Each trial reports at 4 evenly spaced evaluations; its rate is the timesteps between its
+    first and last report over the time between them (Ray start-up, imports and the final
+    evaluation left out, the short held-out evaluations in). The 2-trial figure is the sum of
+    both trials' rates. Needs the ``sweep`` extra (Ray Tune) and 2 free cores to mean anything.
+    """
+    import tempfile
+    from pathlib import Path
+
+    import yaml
+
+    os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # a local runtime: loopback
+    import ray
+
+    from train.sweep import run_sweep
+
+    steps = 4096 if quick else 16384
+    out: dict[str, float] = {}
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            for trials in (1, 2):
+                config = {
+                    "name": f"bench_{trials}",
+                    "trainable": "train",
+                    "max_concurrent": trials,
+                    "max_failures": 0,
+                    "space": {
+                        "control_mode": "gains",
+                        "seed": {"grid_search": list(range(1, trials + 1))},
+                        "timesteps": steps,
+                        "eval_freq": steps // 4,
+                        "eval_episodes": 1,
+                        "env_kwargs": {"n_steps": 1},
+                        "hyperparameters": {"n_steps": 512, "batch_size": 128, "n_epochs": 4},
+                    },
+                }
+                path = Path(tmp) / f"bench_{trials}.yaml"
+                path.write_text(yaml.safe_dump(config))
+                start = time.perf_counter()
+                results = run_sweep(path, Path(tmp) / f"bench_{trials}", aggregate=False)
+                out[f"sweep_{trials}_trials_wall_s"] = time.perf_counter() - start
+                rate = 0.0
+                for result in results:
+                    if result.error is not None:
+                        raise RuntimeError(f"bench sweep trial failed: {result.error}")
+                    history = result.metrics_dataframe
+                    span = history["time_total_s"].iloc[-1] - history["time_total_s"].iloc[0]
+                    rate += (history["timesteps"].iloc[-1] - history["timesteps"].iloc[0]) / span
+                out[f"sweep_{trials}_trials_steps_per_s"] = rate
+    finally:
+        ray.shutdown()
+    out["sweep_2_over_1"] = out["sweep_2_trials_steps_per_s"] / out["sweep_1_trials_steps_per_s"]
+    return out
+
+
 def machine() -> dict[str, str]:
     import os
 
@@ -296,10 +366,18 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--json", help="write the results to this JSON file")
     parser.add_argument("--quick", action="store_true", help="fewer repetitions (smoke test)")
     parser.add_argument("--only", nargs="+", choices=sorted(SECTIONS), help="sections to run")
+    parser.add_argument(
+        "--sweep",
+        action="store_true",
+        help="measure the Ray Tune sweep's throughput (1 vs 2 concurrent trials) instead "
+        "(with --only: as well)",
+    )
     args = parser.parse_args(argv)
     result: dict = {"machine": machine(), "date": time.strftime("%Y-%m-%d %H:%M:%S")}
-    for name in args.only or list(SECTIONS):
-        result[name] = SECTIONS[name](args.quick)
+    sections = {**SECTIONS, "sweep": bench_sweep}
+    names = args.only or ([] if args.sweep else list(SECTIONS))
+    for name in [*names, *(["sweep"] if args.sweep else [])]:
+        result[name] = sections[name](args.quick)
         print(f"[{name}]")
         for key, value in result[name].items():
             print(f"  {key:52s} {value:10.3f}")
