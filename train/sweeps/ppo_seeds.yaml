@@ -5,7 +5,7 @@
 # built-in controller; add a tuned baseline with
 #   python -m eval.aggregate runs/ppo_seeds --tuned runs/gains_tpe/tuned/gains_tpe.yaml
 #   python -m train.sweep --config train/sweeps/ppo_seeds.yaml --out runs/ppo_seeds
-# 10 trials; on 2 cores two run at once (about an hour per pair of 600k-step runs).
+# 10 trials, two at a time on 2 cores: about an hour (600k steps take ~12 min of one core).
 name: ppo_seeds
 trainable: train
 metric: return
