@@ -470,3 +470,35 @@ def test_sweep_attaches_to_a_head_started_by_the_test(tmp_path, ray_env):
         _stop_group(head.pid)
         subprocess.run(["rm", "-rf", str(temp)], check=False)
     assert not _group(head.pid)
+
+
+def test_search_algorithms_and_scheduler_are_tunes_and_optunas():
+    import optuna
+    from ray.tune.schedulers import ASHAScheduler
+    from ray.tune.search.basic_variant import BasicVariantGenerator
+    from ray.tune.search.optuna import OptunaSearch
+
+    from train.sweep import _scheduler, _search_alg
+
+    gains = {
+        "trainable": "gains",
+        "train_seeds": [1],
+        "validation_seeds": [2],
+        "space": {"gain_factors": "auto"},
+    }
+    for name, sampler in (
+        ("tpe", optuna.samplers.TPESampler),
+        ("cmaes", optuna.samplers.CmaEsSampler),
+    ):
+        search = _search_alg(parse_sweep({**gains, "search": {"algorithm": name, "seed": 3}}))
+        assert isinstance(search, OptunaSearch) and isinstance(search._sampler, sampler)
+    grid = parse_sweep(_train(seed={"grid_search": [1, 2]}))
+    assert isinstance(_search_alg(grid), BasicVariantGenerator) and _scheduler(grid) is None
+    asha = parse_sweep(
+        {**_train(timesteps=4000), "scheduler": {"type": "asha", "reduction_factor": 3}}
+    )
+    scheduler = _scheduler(asha)
+    assert isinstance(scheduler, ASHAScheduler)
+    assert scheduler._time_attr == "timesteps" and scheduler._max_t == 4000
+    with pytest.raises(SweepError, match="needs trainable 'train'"):
+        parse_sweep({**gains, "scheduler": {"type": "asha"}})
