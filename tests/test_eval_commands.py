@@ -77,3 +77,86 @@ def test_bench_quick_runs_every_section(tmp_path):
     assert result["envs"]["HexapodLeg-v1_gains_tick_over_bare_mj_step"] > 0
     assert "Ant-v5_steps_per_s" in result["envs"]
     assert json.loads((tmp_path / "b.json").read_text())["machine"]["mujoco"]
+
+
+# --- hardening of the evaluation CLI (issue 12, items 2 and 12; issue 11 item 1) -----------------
+def _exit2(argv, capsys) -> str:
+    with pytest.raises(SystemExit) as exc:
+        evaluate.main([*argv, "--no-progress"])
+    assert exc.value.code == 2
+    return capsys.readouterr().err
+
+
+def test_a_policy_reading_its_env_is_scored_on_that_env():
+    import gymnasium as gym
+
+    from baselines import PaperHybridPolicy
+    from train.train import score_policy
+
+    kwargs = {"control_mode": "torque", "n_steps": 1}
+    built_on, scored_on = gym.make("HexapodLeg-v1", **kwargs), gym.make("HexapodLeg-v1", **kwargs)
+    with pytest.raises(ValueError, match="built on another env"):
+        evaluate.run_episode(scored_on, PaperHybridPolicy(built_on), seed=0)
+    # the training's evaluation builds the policy on the env it scores: same as eval.evaluate
+    summary, flat = score_policy("HexapodLeg-v1", kwargs, [10_000], PaperHybridPolicy)
+    ref = evaluate.evaluate(
+        "HexapodLeg-v1", ("paper",), 1, 10_000, kwargs, progress=False, plots=False
+    )["policies"]["paper"]
+    assert summary["steps"] == ref["steps"] > 8 and flat["return"] == ref["return"]
+
+
+def test_bad_cli_input_is_an_argparse_error_found_before_running(tmp_path, capsys):
+    assert "--max-steps must be >= 1" in _exit2(["--max-steps", "0"], capsys)
+    assert "must lie in the action space" in _exit2(["--policy", "constant:5"], capsys)
+    assert "give 1 or 9 values" in _exit2(["--policy", "constant:1,1"], capsys)
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    err = _exit2(["--out", str(blocker / "sub"), "--max-steps", "5"], capsys)
+    assert "cannot be created" in err
+    conflict = ["--control-mode", "gains", "--env-kwarg", "control_mode=switch"]
+    assert "conflicts with --env-kwarg" in _exit2(conflict, capsys)
+    assert "the env rejects" in _exit2(["--env-kwarg", "payload_kg=-1"], capsys)
+
+
+def test_reused_out_is_cleared_and_metrics_json_is_strict(tmp_path):
+    out = tmp_path / "eval"
+    out.mkdir()
+    (out / "oldpolicy_axes.png").write_bytes(b"stale")
+    (out / "notes.txt").write_text("mine")
+    evaluate.main(["--max-steps", "5", "--out", str(out), "--no-plots", "--no-progress"])
+    assert not (out / "oldpolicy_axes.png").exists() and (out / "notes.txt").exists()
+
+    def no_nan(token):
+        raise AssertionError(f"bare {token} in metrics.json")
+
+    saved = json.loads((out / "metrics.json").read_text(), parse_constant=no_nan)
+    paper = saved["policies"]["paper"]
+    assert paper["phases"]["support"]["x"]["mean_mm"] is None  # 5 steps never reach support
+    assert paper["reward_tracking"] < 0 and 0.0 <= paper["time_dynamic_fraction"] <= 1.0
+
+
+def test_tuned_baseline_file_runs_with_its_env_kwargs(tmp_path, capsys):
+    from baselines.tuned import TunedBaseline, save_tuned
+    from hexapod_env.controllers import GAIN_NAMES
+
+    factors = dict.fromkeys(GAIN_NAMES, 2.0)
+    tuned = TunedBaseline(
+        name="t",
+        env_id="HexapodLeg-v1",
+        env_kwargs={"control_mode": "gains", "gain_range": 4.0, "variant": "improved"},
+        gain_factors=factors,
+    )
+    path = save_tuned(tuned, tmp_path / "t.yaml")
+    result = evaluate.main(
+        ["--policy", f"tuned:{path}", "--max-steps", "20", "--no-progress", "--force-noise", "0.1"]
+    )
+    entry = result["policies"]["t"]
+    assert entry["control_mode"] == "gains"
+    assert entry["env_kwargs"]["variant"] == "improved" and entry["env_kwargs"]["gain_range"] == 4
+    assert entry["env_kwargs"]["force_noise_std"] == 0.1  # the command line's scenario kwarg
+    assert "variant='improved'" in _exit2(
+        ["--policy", f"tuned:{path}", "--variant", "paper"], capsys
+    )
+    assert "acts in 'gains' mode" in _exit2(
+        ["--policy", f"tuned:{path}", "--control-mode", "switch"], capsys
+    )

@@ -12,6 +12,7 @@ import torch
 import yaml
 
 import hexapod_env  # noqa: F401
+from eval import evaluate
 from eval.evaluate import load_policy
 from train import train as T
 from train.algorithms import ALGORITHMS
@@ -235,3 +236,171 @@ def test_report_gets_flat_metrics_and_a_resumable_checkpoint(tmp_path):
         h["timesteps"] for h in json.loads((restored / "evaluations.json").read_text())["history"]
     ]
     assert steps[0] == 150 and steps == sorted(set(steps)) and steps[-1] == model.num_timesteps
+
+
+# --- runs that cannot be confused (issue 12, items 4-8 and 12) -----------------------------------
+def test_resume_refuses_every_changed_setting_naming_the_field(tmp_path, capsys):
+    _run(tmp_path, "ppo", "gains", 64)
+    out = tmp_path / "run"
+    base = _argv(tmp_path, "ppo", "gains", 200, out)
+    changes = {
+        "seed": ["--seed", "3"],
+        "n_envs": ["--n-envs", "2"],
+        "train": ["--eval-episodes", "2"],
+        "env_kwargs": ["--env-kwarg", "force_noise_std=0.1"],
+    }
+    for field, extra in changes.items():
+        with pytest.raises(SystemExit) as exc:
+            T.main([*base, "--resume", *extra])
+        assert exc.value.code == 2
+        assert f"field {field!r}" in capsys.readouterr().err
+    other = _argv(tmp_path, "ppo", "gains", 200, out, n_steps=32)  # another hyperparameter
+    with pytest.raises(SystemExit):
+        T.main([*other, "--resume"])
+    err = capsys.readouterr().err
+    assert "field 'hyperparams'" in err and "hyperparams.n_steps: 64 -> 32" in err
+    without_norm = _argv(tmp_path, "ppo", "gains", 200, out, normalize=False)
+    with pytest.raises(SystemExit):
+        T.main([*without_norm, "--resume"])
+    assert "hyperparams.normalize" in capsys.readouterr().err
+
+
+def test_failed_start_leaves_no_run_and_a_bad_manifest_recovers(tmp_path, capsys):
+    out = tmp_path / "run"
+    with pytest.raises(SystemExit) as exc:
+        T.main([*_argv(tmp_path, "ppo", "gains", 64, out), "--env-kwarg", "payload_kg=-5"])
+    assert exc.value.code == 2 and "payload_kg" in capsys.readouterr().err
+    assert not (out / "run.json").exists()
+    _run(tmp_path, "ppo", "gains", 200)  # the same folder starts cleanly afterwards
+    latest = out / "checkpoints" / "latest.json"
+    newest = json.loads(latest.read_text())["checkpoint"]
+    for bad in ("{not json", '{"checkpoint": "step_1", "timesteps": "many"}', "[]"):
+        latest.write_text(bad)
+        assert T.find_checkpoint(out).name == newest  # the newest intact step folder
+    assert "newest intact" in capsys.readouterr().out
+    _run(tmp_path, "ppo", "gains", 300, resume=True)
+    assert json.loads(latest.read_text())["timesteps"] >= 300
+
+
+def test_a_second_process_cannot_train_into_a_locked_folder(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    out.mkdir()
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import fcntl, sys, time; f = open(sys.argv[1], 'a'); "
+            "fcntl.flock(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)",
+            str(out / T.LOCK_FILE),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(SystemExit) as exc:
+            _run(tmp_path, "ppo", "gains", 64)
+        assert exc.value.code == 2 and "another process" in capsys.readouterr().err
+    finally:
+        holder.kill()  # a killed holder (e.g. a Ray worker) leaves no stale lock behind
+        holder.wait()
+    _run(tmp_path, "ppo", "gains", 64)
+    assert (out / "run.json").exists()
+
+
+def test_resume_rolls_evaluations_and_best_back_to_the_checkpoint(tmp_path):
+    _run(tmp_path, "ppo", "gains", 320)  # evaluations at 150, 300 and the final 320
+    out = tmp_path / "run"
+    ckpts = out / "checkpoints"
+    assert sorted(p.name for p in ckpts.glob("step_*")) == ["step_300", "step_320"]
+    # as if killed just after the checkpoint at 300, the discarded stretch already evaluated
+    shutil.rmtree(ckpts / "step_320")
+    (ckpts / "latest.json").write_text(json.dumps({"checkpoint": "step_300", "timesteps": 300}))
+    (out / "best" / "model.zip").write_bytes(b"from the discarded stretch")
+    record = json.loads((out / "run.json").read_text())
+    run = T._Run(T.parse_args(_argv(tmp_path, "ppo", "gains", 320, out)), record, out)
+    run.restore(ckpts / "step_300", None)
+    assert [h["timesteps"] for h in run.history] == [150, 300]
+    saved = json.loads((out / "evaluations.json").read_text())["history"]
+    assert [h["timesteps"] for h in saved] == [150, 300]
+    assert (out / "best" / "model.zip").read_bytes() == (
+        ckpts / "step_300" / "best" / "model.zip"
+    ).read_bytes()
+    _run(tmp_path, "ppo", "gains", 500, resume=True)
+    steps = [h["timesteps"] for h in json.loads((out / "evaluations.json").read_text())["history"]]
+    assert steps == sorted(set(steps)) and steps[:2] == [150, 300]  # each timestep once
+
+
+def test_control_mode_conflicts_and_bad_numbers_are_argparse_errors(tmp_path, capsys):
+    out = str(tmp_path / "x")
+    for argv, message in (
+        (["--control-mode", "gains", "--env-kwarg", "control_mode=switch"], "conflicts"),
+        (["--timesteps", "0"], "--timesteps must be >= 1"),
+        (["--eval-freq", "-1"], "--eval-freq must be >= 1"),
+        (["--test-seed", "10001"], "overlaps the validation seeds"),
+        (["--env-kwarg", "novalue"], "KEY=VALUE"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            T.parse_args([*argv, "--out", out])
+        assert exc.value.code == 2 and message in capsys.readouterr().err
+    args = T.parse_args(["--env-kwarg", "control_mode=switch", "--out", out])
+    assert args.control_mode == "switch" and "control_mode" not in args.env_kwargs
+
+
+def test_corrupt_run_records_give_clear_errors(tmp_path, capsys):
+    _run(tmp_path, "ppo", "gains", 64)
+    out = tmp_path / "run"
+    for text, message in (("{broken", "not valid JSON"), ('{"format": 3}', "run record")):
+        (out / "run.json").write_text(text)
+        with pytest.raises(SystemExit) as exc:
+            _run(tmp_path, "ppo", "gains", 128, resume=True)
+        assert exc.value.code == 2 and message in capsys.readouterr().err
+    # a model beside a corrupt run.json: evaluate says so (exit 2), no traceback
+    with pytest.raises(SystemExit) as exc:
+        evaluate.main(["--policy", str(out / "final" / "model.zip"), "--no-progress"])
+    assert exc.value.code == 2 and "run.json" in capsys.readouterr().err
+
+
+def test_tensorboard_logs_every_metric_for_agent_and_builtin_controller(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from eval.metrics import flatten_metrics
+
+    metrics, out = _run(tmp_path, "ppo", "switch", 160, zero=False)
+    (events,) = (out / "tb").rglob("events.*")
+    acc = EventAccumulator(str(events.parent))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    names = flatten_metrics(metrics["policies"]["agent"])  # the keys of metrics.json
+    for prefix in ("eval", "baseline"):
+        missing = {f"{prefix}/{n}" for n in names} - tags
+        assert not missing, missing
+    for tag in (
+        "eval/x/mean_mm",
+        "eval/phases/swing/z/max_mm",
+        "eval/switches",
+        "eval/energy_J",
+        "eval/return",
+        "eval/reward_tracking",
+        "eval/reward_switch",
+        "eval/time_dynamic_fraction",
+        "baseline/time_dynamic_fraction",
+        "eval/mean_reward",
+    ):
+        assert tag in tags
+    points = acc.Scalars("eval/return")
+    assert [p.step for p in points] == [150, 192]  # the callback's, then the final model's
+    assert acc.Scalars("eval/mean_reward")[0].value == pytest.approx(points[0].value)
+    # in switch mode the baseline is the built-in controller (gains mode, zero action)
+    from baselines import PaperHybridPolicy
+
+    summary, _ = T.score_policy(
+        "HexapodLeg-v1",
+        {"n_steps": 1, "control_mode": "gains"},
+        [T.HELD_OUT_SEED],
+        PaperHybridPolicy,
+    )
+    assert acc.Scalars("baseline/return")[0].value == pytest.approx(summary["return"], rel=1e-6)

@@ -397,14 +397,16 @@ def find_checkpoint(out: Path) -> Path:
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
             problem = f"{manifest} is corrupt ({type(exc).__name__}: {exc})"
         else:
-            path = _inside(folder, name)
+            path = _inside(folder, name)  # a name leaving the run folder is refused, not skipped
             if _STEP_DIR.match(name) is None:
-                raise TrainingError(f"{manifest}: checkpoint {name!r} is not a step_<N> folder")
-            _check_count(steps, "timesteps", manifest)
-            reason = _intact(path)
-            if reason is None and _checkpoint_state(path)["timesteps"] == steps:
-                return path
-            problem = f"{manifest} names {name}, which is not intact ({reason or 'timesteps'})"
+                problem = f"{manifest}: checkpoint {name!r} is not a step_<N> folder"
+            elif isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+                problem = f"{manifest}: timesteps must be an integer >= 0, got {steps!r}"
+            else:
+                reason = _intact(path)
+                if reason is None and _checkpoint_state(path)["timesteps"] == steps:
+                    return path
+                problem = f"{manifest} names {name}, which is not intact ({reason or 'timesteps'})"
     candidates = sorted(
         (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name) and p.is_dir()),
         key=lambda p: int(p.name.split("_")[1]),
@@ -745,6 +747,10 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
     hyper = record["hyperparams"]
     norm = normalize_kwargs(hyper)
     extra_callbacks = _callbacks(hyper)
+    try:  # bad env kwargs are the user's error: say so before anything is written
+        gym.make(args.env, **record["env_kwargs"]).close()
+    except (TypeError, ValueError) as exc:
+        raise TrainingError(f"the env rejects env_kwargs {record['env_kwargs']}: {exc}") from None
     if args.resume:
         if not (out / "run.json").exists():
             raise TrainingError(f"--resume: {out} holds no run (no run.json)")
@@ -801,7 +807,8 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
         )
     steps = int(model.num_timesteps)
     if not run.history or run.history[-1]["timesteps"] != steps:
-        run.evaluate(model, steps)  # the final model is always scored before selection ends
+        # the final model is always scored (and logged) before selection ends
+        run.evaluate(model, steps, getattr(model, "_logger", None))
         folder = run.save_checkpoint(model, steps)
         if report is not None:
             report(run.report_metrics(), folder)
