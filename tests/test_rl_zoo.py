@@ -1,0 +1,74 @@
+"""rl-zoo3 itself loads the shipped hyperparameter files unmodified, trains and replays."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from train.train import CONFIG_DIR
+
+pytest.importorskip("rl_zoo3")
+
+
+def _zoo(tmp_path: Path, *argv: str) -> str:
+    env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
+    done = subprocess.run(
+        [sys.executable, "-m", *argv],
+        cwd=tmp_path,  # rl-zoo3 writes only into the tmp folder
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return done.stdout
+
+
+@pytest.mark.slow
+def test_rl_zoo3_trains_from_the_shipped_file_and_enjoys_the_result(tmp_path):
+    config = CONFIG_DIR / "HexapodLeg-v1_gains_ppo.yaml"
+    common = ["--algo", "ppo", "--env", "HexapodLeg-v1", "--gym-packages", "hexapod_env"]
+    common += ["-f", "logs", "--num-threads", "1", "--env-kwargs", "n_steps:1"]
+    out = _zoo(
+        tmp_path,
+        "rl_zoo3.train",
+        *common,
+        "-conf",
+        str(config),
+        "-n",
+        "3000",
+        "--seed",
+        "0",
+        "--eval-freq",
+        "-1",
+        "--log-interval",
+        "-1",
+        # smaller rollouts and a frozen policy keep it short and show the zero start ran
+        "-params",
+        "n_steps:1024",
+        "learning_rate:0.0",
+    )
+    assert "Saving to logs/ppo/HexapodLeg-v1_1" in out
+    run = tmp_path / "logs" / "ppo" / "HexapodLeg-v1_1"
+    from stable_baselines3 import PPO
+
+    model = PPO.load(run / "HexapodLeg-v1.zip", device="cpu")  # our own file: trusted
+    assert model.num_timesteps >= 3000
+    assert float(model.policy.action_net.weight.abs().max()) == 0.0  # ZeroInitCallback ran
+    assert (run / "HexapodLeg-v1" / "vecnormalize.pkl").exists()  # normalize was honoured
+    replay = _zoo(
+        tmp_path,
+        "rl_zoo3.enjoy",
+        *common,
+        "--exp-id",
+        "1",
+        "-n",
+        "460",
+        "--no-render",
+        "--deterministic",
+    )
+    assert "Episode Length 450" in replay  # one full (9 s, n_steps=1) episode replayed
