@@ -51,3 +51,44 @@ def test_switches_energy_and_torque():
 def test_empty_phase_reports_nan():
     m = tracking_metrics(np.zeros((5, 3)), np.zeros((5, 3)), np.full(5, 2), np.zeros(5), 0.01)
     assert np.isnan(m["phases"]["homing"]["x"]["mean_mm"])
+
+
+def test_time_share_per_law():
+    law = np.array([0, 1, 1, 1])
+    m = tracking_metrics(np.zeros((4, 3)), np.zeros((4, 3)), np.full(4, 1), law, 0.1)
+    assert m["time_dynamic_fraction"] == pytest.approx(0.75)
+    assert m["time_kinematic_fraction"] == pytest.approx(0.25)
+
+
+def test_flatten_metrics_names_and_values():
+    import json
+
+    from eval.metrics import flatten_metrics, jsonable
+
+    summary = {
+        "x": {"mean_mm": 1.5, "max_mm": 3},
+        "phases": {"swing": {"z": {"mean_mm": float("nan"), "max_mm": None}, "time_s": 2.0}},
+        "switches": 4,
+        "diverged_episodes": 0,
+        "reward_tracking": -10.0,
+        "control_mode": "gains",
+        "env_kwargs": {"payload_kg": 10.0},
+        "per_episode": [{"return": 1.0}],
+        "env_us_per_tick": 9.0,
+    }
+    flat = flatten_metrics(summary)
+    assert set(flat) == {
+        "x/mean_mm",
+        "x/max_mm",
+        "phases/swing/z/mean_mm",
+        "phases/swing/z/max_mm",
+        "phases/swing/time_s",
+        "switches",
+        "diverged_episodes",
+        "reward_tracking",
+    }
+    assert all(isinstance(v, float) for v in flat.values()) and flat["x/max_mm"] == 3.0
+    assert np.isnan(flat["phases/swing/z/max_mm"])  # null read back from metrics.json
+    text = json.dumps(jsonable(summary), allow_nan=False)
+    assert json.loads(text)["phases"]["swing"]["z"]["mean_mm"] is None
+    assert flatten_metrics(json.loads(text)).keys() == flat.keys()  # same names after a round trip

@@ -72,3 +72,31 @@ def test_rl_zoo3_trains_from_the_shipped_file_and_enjoys_the_result(tmp_path):
         "--deterministic",
     )
     assert "Episode Length 450" in replay  # one full (9 s, n_steps=1) episode replayed
+
+
+@pytest.mark.parametrize("path", sorted(CONFIG_DIR.glob("*.yaml")), ids=lambda p: p.stem)
+def test_rl_zoo3_builds_the_model_of_every_shipped_file(tmp_path, path):
+    import argparse
+
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    import hexapod_env  # noqa: F401  (what --gym-packages does)
+
+    env_id, mode, algo = path.stem.rsplit("_", 2)
+    manager = ExperimentManager(
+        argparse.Namespace(),
+        algo,
+        env_id,
+        str(tmp_path),
+        config=str(path),
+        eval_freq=-1,
+        device="cpu",
+        verbose=0,
+    )
+    model, _ = manager.setup_experiment()
+    assert type(model).__name__.lower() == algo
+    assert model.get_env().get_attr("control_mode") == [mode]
+    assert manager.normalize  # VecNormalize, as train.train uses
+    zero = [type(c).__name__ for c in manager.callbacks] == ["ZeroInitCallback"]
+    assert zero == (mode in ("gains", "residual"))
+    model.get_env().close()
