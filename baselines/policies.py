@@ -136,6 +136,8 @@ class _OwnControllerPolicy(EnvPolicy):
                 n_legs=env.n_legs,
                 dt=env.dt,  # one tick per agent step
                 torque_limit=env.controller.torque_limit,
+                force_profile=env.controller.force_profile,
+                proximity_profile=env.controller.proximity_profile,
                 contradiction_delay=env.controller.contradiction_delay,
             )
         return self._controllers[index]

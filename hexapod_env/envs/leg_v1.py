@@ -11,6 +11,7 @@ import numpy as np
 from gymnasium import utils
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
+from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
 from hexapod_env.envs.base import HybridControlEnv, _check_choice, _check_int, _check_number
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
@@ -131,7 +132,7 @@ class HexapodLegEnv(HybridControlEnv):
     | `reference_shape` | str or None | None | `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
     | `switching_rule` | str | `"dsm_classic"` | DSmT rule: `"dsm_classic"`, `"pcr5"`, `"dempster"` |
     | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step, at most the episode's ticks (23000 at the defaults) |
-    | `mount` | str | `"fixed"` | `"fixed"` (the paper's simulation) or `"rail"` (platform with a payload on a vertical rail, carried by the leg in support) |
+    | `mount` | str | `"fixed"` | `"fixed"` (the paper's simulation) or `"rail"` (platform with a payload on a vertical rail, carried by the leg in support); the force belief is `FIXED_MOUNT_FORCE_PROFILE` (X = 0 N) on `"fixed"`, `FORCE_PROFILE` (X = 5 N) on `"rail"` |
     | `payload_kg` | float or None | None | platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`) |
     | `terrain` | str | `"flat"` | `"flat"`, `"rough"` (heightfield) or `"step"` (an obstacle) |
     | `roughness` | float | 0.015 | m, height range of the rough terrain (+-); below the foot's lowest start (< 0.096 m at the defaults) |
@@ -185,8 +186,11 @@ class HexapodLegEnv(HybridControlEnv):
       steps whatever the kwargs); arguments checked against the leg's workspace and sane bounds
       at construction (bools and strings refused as numbers, a bogus `camera_name` refused, no
       reset options); stepping before reset raises; ``deepcopy`` copies the episode's state
-      (v0: a fresh, un-reset env). Zero-action trajectories and the returns of episodes that do
-      not terminate are unchanged.
+      (v0: a fresh, un-reset env); the fixed mount reads unloaded support through
+      ``FIXED_MOUNT_FORCE_PROFILE`` (force threshold X = 0 N: an unloaded foot is uncertain and
+      the proximity sensor decides; the rail keeps X = 5 N), so fixed-mount trajectories follow
+      ``eval.reproduce_paper``'s. Apart from that, zero-action trajectories and the returns of
+      episodes that do not terminate are unchanged.
     * v0: first version.
     """
 
@@ -340,7 +344,9 @@ class HexapodLegEnv(HybridControlEnv):
             max_tracking_error=max_tracking_error,
             backend=backend,
             controller_kwargs={
-                "contradiction_delay": _check_number("contradiction_delay", contradiction_delay)
+                "contradiction_delay": _check_number("contradiction_delay", contradiction_delay),
+                # the welded platform leaves the foot unloaded in support (docs/controller.md)
+                "force_profile": FIXED_MOUNT_FORCE_PROFILE if mount == "fixed" else FORCE_PROFILE,
             },
             default_camera_config=default_camera_config
             if default_camera_config is not None or camera_name is not None
