@@ -330,9 +330,11 @@ def aggregate_metrics(per_episode: list[dict]) -> dict:
             }
     means = ("error_3d_mean_mm", "switches", "energy_J", "return", "steps", "time_dynamic_s")
     means += ("time_kinematic_s", "time_dynamic_fraction", "time_kinematic_fraction")
-    means += tuple(sorted(k for k in per_episode[0] if k.startswith("reward_")))
+    terms = sorted({k for m in per_episode for k in m if k.startswith("reward_")})
     for key in means:
         out[key] = float(np.mean([m[key] for m in per_episode]))
+    for key in terms:  # a term an episode never reported contributed 0 to its return
+        out[key] = float(np.mean([m.get(key, 0.0) for m in per_episode]))
     out["error_3d_max_mm"] = float(np.max([m["error_3d_max_mm"] for m in per_episode]))
     out["return_std"] = float(np.std([m["return"] for m in per_episode]))
     out["diverged_episodes"] = int(sum(m["diverged"] for m in per_episode))
@@ -524,15 +526,16 @@ def format_table(result: dict) -> str:
 def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(jsonable(result), indent=2, allow_nan=False))
+    rows = [
+        {"policy": label, "seed": record.seed, **row}
+        for label, record in records.items()
+        for row in record.rows
+    ]
+    fields = list(dict.fromkeys(k for row in rows for k in row))  # a term may start late
     with open(out / "steps.csv", "w", newline="") as fh:
-        writer = None
-        for label, record in records.items():
-            for row in record.rows:
-                row = {"policy": label, "seed": record.seed, **row}
-                if writer is None:
-                    writer = csv.DictWriter(fh, fieldnames=list(row))
-                    writer.writeheader()
-                writer.writerow(row)
+        writer = csv.DictWriter(fh, fieldnames=fields, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
     if not plots:
         return
     from eval import plots as P
