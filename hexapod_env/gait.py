@@ -41,7 +41,7 @@ Pieces:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -393,11 +393,13 @@ class GaitGenerator:
 
     * **support**: the foot is a ground point: :func:`planar_flow` moves it by the body's motion
       over the tick (backward at the body speed, turning at minus the yaw rate);
-    * **swing** (from lift-off, phase 0, to touchdown, phase ``1 - duty``): planned at lift-off
-      from the foot's position, velocity and acceleration to the touchdown point, the point that
-      a half support later flows onto the neutral point (so strokes are centred under the hip),
+    * **swing** (from lift-off, phase 0, to touchdown, phase ``1 - duty``): from the foot's
+      position, velocity and acceleration at lift-off to the touchdown point, the point that a
+      half support later flows onto the neutral point (so strokes are centred under the hip),
       arriving with the ground's velocity there (no slip at touchdown), with a lift of
-      ``lift_height``. ``"smooth"``: a quintic in x, y; ``"paper"``: constant speed.
+      ``lift_height``. ``"smooth"``: a quintic in x, y; ``"paper"``: constant speed. Re-planned
+      every tick from the current state (see :meth:`_swing_to`), so a changed command still
+      lands right.
 
     A leg whose phase is in its swing window when walking starts skips that swing (stays down
     until its next lift-off), so the robot never starts with a foot in mid-air.
@@ -441,7 +443,7 @@ class GaitGenerator:
         self.foot_acc = np.zeros((N_LEGS, 3))
         self.swinging = np.zeros(N_LEGS, dtype=bool)
         self.has_swung = np.zeros(N_LEGS, dtype=bool)
-        self.phase = np.where(p.stand_time > 0, 0.0, self.offsets)
+        self.phase = self.offsets.copy()  # cycle phase, meaningful once walking
         self._s = np.zeros(N_LEGS)  # swing progress of the stored state, [0, 1]
         self._target = np.zeros((3, N_LEGS, 3))  # touchdown position, velocity, acceleration
         self._z_level = self.foot[:, 2].copy()  # body z of the ground under each swing
@@ -620,25 +622,41 @@ class GaitGenerator:
 # --- posture --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class PostureParams:
-    """PI gains of the posture correction and its limits.
+    """Gains of the posture correction and its limits.
 
     Height: ``u_h = kp_height e_h + ki_height int(e_h)`` with ``e_h = h_nominal - h`` (m).
-    Attitude: ``u_roll``, ``u_pitch`` the same on the measured roll and pitch (rad, target 0).
-    ``kp_*`` are dimensionless (1: the reference moves by the whole measured error), ``ki_*``
-    in 1/s. Every shift is clipped to ``max_shift`` (m) and the integrators stop while it is.
+    Pitch: ``u_pitch = kp_pitch theta + ki_pitch int(theta) + kd_pitch theta'`` on the measured
+    pitch (rad, target 0) and its rate (rad/s, the gyro); roll the same with the ``*_roll``
+    gains. ``kp_*`` are dimensionless (1: the reference moves by the whole measured error),
+    ``ki_*`` in 1/s, ``kd_*`` in s. Every shift is clipped to ``max_shift`` (m) and the
+    integrators stop while it is.
+
+    Roll gets rate damping only by default (``kd_roll``): the legs are planar chains in
+    vertical x-z planes with no hip-roll joint, so with the feet planted the body cannot roll
+    about its own axis without the hips moving sideways, which the legs cannot do (near the
+    neutral point the coxa has no lever on the foot). A roll angle only comes from contact
+    compliance or slip, and extending the legs of one side against it pushes on the structure:
+    measured, roll gains kp 0.5, ki 2 make the robot fall sideways while standing on some
+    seeds, while damping the roll rate from the gyro removes the sideways sway that the
+    alternating tripods excite (docs/hexapod_walking.md). Pitch, in the legs' plane, and height
+    get the PI.
     """
 
     kp_height: float = 0.5
     ki_height: float = 2.0  # 1/s
-    kp_attitude: float = 0.5
-    ki_attitude: float = 2.0  # 1/s
+    kp_pitch: float = 0.5
+    ki_pitch: float = 2.0  # 1/s
+    kd_pitch: float = 0.0  # s
+    kp_roll: float = 0.0
+    ki_roll: float = 0.0  # 1/s
+    kd_roll: float = 0.05  # s
     max_shift: float = 0.1  # m
 
     def __post_init__(self) -> None:
-        for name in ("kp_height", "ki_height", "kp_attitude", "ki_attitude", "max_shift"):
-            value = getattr(self, name)
+        for f in fields(self):
+            value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"PostureParams.{name} must be finite and >= 0, got {value!r}")
+                raise ValueError(f"PostureParams.{f.name} must be finite and >= 0, got {value!r}")
 
 
 class PostureController:
@@ -671,23 +689,34 @@ class PostureController:
     def _shift(self, u: np.ndarray) -> np.ndarray:
         return u[0] + self.hips[:, 0] * u[2] - self.hips[:, 1] * u[1]
 
-    def update(self, dt: float, height: float, roll: float, pitch: float) -> np.ndarray:
-        """One tick: errors -> PI -> per-leg shift (6,), m (also kept in :attr:`shift`).
+    def update(
+        self,
+        dt: float,
+        height: float,
+        roll: float,
+        pitch: float,
+        roll_rate: float = 0.0,
+        pitch_rate: float = 0.0,
+    ) -> np.ndarray:
+        """One tick: errors -> PID -> per-leg shift (6,), m (also kept in :attr:`shift`).
 
-        A NaN height (no leg in stance) keeps the height integrator and uses no height term.
+        ``height`` in m (NaN when no leg is in stance: the height term and integrator pause),
+        ``roll``, ``pitch`` in rad (:func:`attitude_from_quaternion`), their rates in rad/s
+        (the gyro's body x and y components at small angles).
         """
         p = self.params
         e = np.array([self.nominal_height - height, roll, pitch])
         if math.isnan(height):
             e[0] = 0.0
-        kp = np.array([p.kp_height, p.kp_attitude, p.kp_attitude])
-        ki = np.array([p.ki_height, p.ki_attitude, p.ki_attitude])
+        kp = np.array([p.kp_height, p.kp_roll, p.kp_pitch])
+        ki = np.array([p.ki_height, p.ki_roll, p.ki_pitch])
+        damping = np.array([0.0, p.kd_roll * roll_rate, p.kd_pitch * pitch_rate])
         trial = self.integral + e * dt
-        shift = self._shift(kp * e + ki * trial)
+        shift = self._shift(kp * e + ki * trial + damping)
         if np.all(np.abs(shift) <= p.max_shift):
             self.integral = trial
         else:  # anti-windup: keep the integrators where they were
-            shift = self._shift(kp * e + ki * self.integral)
+            shift = self._shift(kp * e + ki * self.integral + damping)
         self.shift = np.clip(shift, -p.max_shift, p.max_shift)
         return self.shift.copy()
 

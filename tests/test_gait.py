@@ -323,7 +323,7 @@ def _posture(**kwargs):
 
 
 def test_posture_signs():
-    ctl, hips = _posture(ki_height=0.0, ki_attitude=0.0)
+    ctl, hips = _posture(ki_height=0.0, ki_pitch=0.0, kp_roll=0.5)
     front, rear = hips[:, 0] > 0.1, hips[:, 0] < -0.1
     left, right = hips[:, 1] > 0, hips[:, 1] < 0
     h0 = nominal_body_height()
@@ -338,12 +338,22 @@ def test_posture_signs():
     # left side up (roll > 0): left legs shorten, right legs extend
     dz = ctl.update(DT, h0, 0.05, 0.0)
     assert np.all(dz[left] < 0) and np.all(dz[right] > 0)
+    # rate damping: a nose going down (pitch rate > 0) extends the front legs
+    ctl, _ = _posture(kp_height=0, ki_height=0, kp_pitch=0, ki_pitch=0, kd_pitch=0.1)
+    dz = ctl.update(DT, h0, 0.0, 0.0, pitch_rate=0.2)
+    assert np.all(dz[front] > 0) and np.all(dz[rear] < 0)
+    # roll: no proportional term by default (the planar legs cannot roll the body, see
+    # PostureParams), only damping of the roll rate: left side rising shortens the left legs
+    ctl, _ = _posture()
+    np.testing.assert_allclose(ctl.update(DT, h0, 0.05, 0.0), 0.0, atol=1e-15)
+    dz = ctl.update(DT, h0, 0.0, 0.0, roll_rate=0.3)
+    assert np.all(dz[left] < 0) and np.all(dz[right] > 0)
 
 
 def test_posture_shift_levels_a_tilted_body_geometrically():
     # with kp = 1 the shift is the height error of each hip: a body pitched by a small angle
     # about its origin, feet on the ground, is levelled by moving each foot by -(R hip)_z
-    ctl, hips = _posture(kp_height=1.0, ki_height=0.0, kp_attitude=1.0, ki_attitude=0.0)
+    ctl, hips = _posture(kp_height=1.0, ki_height=0.0, kp_pitch=1.0, ki_pitch=0.0, kp_roll=1.0)
     roll, pitch = 0.01, -0.02
     dz = ctl.update(DT, nominal_body_height(), roll, pitch)
     hip_up = hips[:, 0] * (-pitch) + hips[:, 1] * roll  # small-angle world z of each hip
@@ -351,7 +361,7 @@ def test_posture_shift_levels_a_tilted_body_geometrically():
 
 
 def test_posture_integrator_removes_a_steady_error_and_clamps():
-    ctl, _ = _posture(kp_height=0.0, ki_height=2.0, max_shift=0.05)
+    ctl, _ = _posture(kp_height=0.0, ki_height=2.0, kp_pitch=0.0, ki_pitch=0.0, max_shift=0.05)
     h0 = nominal_body_height()
     dz = [ctl.update(DT, h0 - 0.01, 0.0, 0.0)[0] for _ in range(500)]
     assert dz[-1] == pytest.approx(2.0 * 0.01 * 0.5, rel=1e-2)  # ki e t
