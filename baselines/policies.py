@@ -29,7 +29,7 @@ import numpy as np
 
 from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
-from hexapod_env.envs.base import LEG_OBSERVATION_SIZE
+from hexapod_env.layout import OBSERVATION
 
 __all__ = [
     "POLICIES",
@@ -42,8 +42,12 @@ __all__ = [
     "make_policy",
 ]
 
-# per-leg observation offsets (hexapod_env.envs.base.LEG_OBSERVATION)
-_Q, _QD, _FORCE, _GAP, _DECIDED = slice(0, 3), slice(3, 6), 13, 14, 19
+# per-leg observation entries, by name (hexapod_env.layout.OBSERVATION)
+_Q = OBSERVATION.slice("joint_angles")
+_QD = OBSERVATION.slice("joint_speeds")
+_FORCE = OBSERVATION.offset("foot_force")
+_GAP = OBSERVATION.offset("foot_proximity")
+_DECIDED = OBSERVATION.offset("decided_law")
 
 
 def unwrap_envs(env) -> list:
@@ -74,8 +78,10 @@ class EnvPolicy:
         self._envs = unwrap_envs(env)
         probe = self._envs[0] if self._envs else None
         mode = getattr(probe, "control_mode", None)
-        if mode is None:
-            mode = env.get_attr("control_mode")[0]  # a SubprocVecEnv
+        n_legs = getattr(probe, "n_legs", None)
+        if mode is None:  # a SubprocVecEnv
+            mode = env.get_attr("control_mode")[0]
+            n_legs = env.get_attr("n_legs")[0]
         if mode not in self.supported_modes:
             raise ValueError(
                 f"{type(self).__name__} acts in control_mode {self.supported_modes}, the env uses "
@@ -84,7 +90,7 @@ class EnvPolicy:
         self.control_mode = mode
         self.action_space = env.action_space
         self.observation_space = env.observation_space
-        self.n_legs = self.observation_space.shape[0] // LEG_OBSERVATION_SIZE
+        self.n_legs = int(n_legs)  # from the env: its observation may carry more than legs
         self.n_envs = getattr(env, "num_envs", 1)
         self.reset()
 
@@ -102,7 +108,11 @@ class EnvPolicy:
             for i, start in enumerate(np.atleast_1d(episode_start)):
                 if start:
                     self.reset(i)
-        actions = np.stack([self._act(o.reshape(self.n_legs, -1), i) for i, o in enumerate(batch)])
+        # the per-leg blocks come first; an env may append body entries after them
+        per_leg = self.n_legs * OBSERVATION.size
+        actions = np.stack(
+            [self._act(o[:per_leg].reshape(self.n_legs, -1), i) for i, o in enumerate(batch)]
+        )
         actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
         return (actions[0] if single else actions), state
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from hexapod_env import layout
 from hexapod_env.controllers import kernel
 from hexapod_env.controllers.hybrid import HybridController, JointReference
 from hexapod_env.kinematics import forward_kinematics, joint_space_reference
@@ -46,13 +47,13 @@ def _rows(reference: FootReference, t: np.ndarray, params: LegParams, knee: int)
     q, qd, qdd = joint_space_reference(
         sample.position, sample.velocity, sample.acceleration, params, knee
     )
-    rows = np.empty((len(t), kernel.REF_SIZE))
-    rows[:, kernel.R_POS : kernel.R_POS + 3] = sample.position
-    rows[:, kernel.R_Q : kernel.R_Q + 3] = q
-    rows[:, kernel.R_QD : kernel.R_QD + 3] = qd
-    rows[:, kernel.R_QDD : kernel.R_QDD + 3] = qdd
-    rows[:, kernel.R_PHASE] = sample.phase
-    rows[:, kernel.R_CYCLE] = sample.cycle_phase
+    rows = np.empty((len(t), layout.REF_SIZE))
+    rows[:, layout.R_POS : layout.R_POS + 3] = sample.position
+    rows[:, layout.R_Q : layout.R_Q + 3] = q
+    rows[:, layout.R_QD : layout.R_QD + 3] = qd
+    rows[:, layout.R_QDD : layout.R_QDD + 3] = qdd
+    rows[:, layout.R_PHASE] = sample.phase
+    rows[:, layout.R_CYCLE] = sample.cycle_phase
     return rows
 
 
@@ -72,10 +73,10 @@ def _stepping_rows(
 def reference_table(
     references: list[FootReference], params: LegParams, dt: float, knee: int = 1
 ) -> np.ndarray:
-    """Per-tick reference rows (n_ticks, n_legs, kernel.REF_SIZE) over the gait's duration:
+    """Per-tick reference rows (n_ticks, n_legs, layout.REF_SIZE) over the gait's duration:
     foot position, joint reference q, q', q'' (analytic IK), phase and cycle position."""
     n_ticks = round(max(r.duration for r in references) / dt) + 1
-    table = np.empty((n_ticks, len(references), kernel.REF_SIZE))
+    table = np.empty((n_ticks, len(references), layout.REF_SIZE))
     for leg, ref in enumerate(references):
         n_home = min(math.ceil(ref.gait.homing_time / dt - 1e-9), n_ticks)
         table[:n_home, leg] = _rows(ref, np.arange(n_home) * dt, params, knee)
@@ -196,38 +197,39 @@ class LegSimulation:
         self.force_adr = np.array([leg.force_adr for leg in self.legs], dtype=np.int64)
         self.range_adr = np.array([leg.proximity_adr for leg in self.legs], dtype=np.int64)
         self.prox_site = np.array([leg.proximity_site for leg in self.legs], dtype=np.int64)
-        self._sensor_cfg = np.array(
-            [
-                proximity.amplitude,
-                proximity.frequency,
-                proximity.phase,
-                proximity.noise_std,
-                proximity.max_range,
-                proximity.foot_radius,
-                force.noise_std,
-                force.max_force,
-            ]
-        )
-        self._rail_cfg = np.zeros(kernel.RAIL_SIZE)
+        self._sensor_cfg = np.zeros(layout.SENSOR_SIZE)
+        for name, value in (
+            ("prox_amplitude", proximity.amplitude),
+            ("prox_frequency", proximity.frequency),
+            ("prox_phase", proximity.phase),
+            ("prox_noise", proximity.noise_std),
+            ("prox_max", proximity.max_range),
+            ("foot_radius", proximity.foot_radius),
+            ("force_noise", force.noise_std),
+            ("force_max", force.max_force),
+        ):
+            self._sensor_cfg[layout.SENSOR.offset(name)] = value
+        self._rail_cfg = np.zeros(layout.RAIL_SIZE)
         if rail is not None:
-            joint = model.joint("rail")
-            self._rail_cfg[:] = [
-                1.0,
-                joint.qposadr[0],
-                joint.dofadr[0],
-                model.actuator("rail_support").id,
-                rail.carried_mass,
-                rail.kp,
-                rail.kd,
-                model.joint("carriage").qposadr[0],
-                model.joint("carriage").dofadr[0],
-                model.actuator("carriage_drive").id,
-                rail.carriage_kp,
-                rail.carriage_kd,
-            ]
-        self.table = np.zeros((1, self.n_legs, kernel.REF_SIZE))
-        self.rail_schedule = np.zeros((1, 3))
-        self.accumulated = np.zeros((self.n_legs, kernel.ACC_SIZE))
+            joint, carriage = model.joint("rail"), model.joint("carriage")
+            for name, value in (
+                ("enabled", 1.0),
+                ("qpos", joint.qposadr[0]),
+                ("dof", joint.dofadr[0]),
+                ("actuator", model.actuator("rail_support").id),
+                ("mass", rail.carried_mass),
+                ("kp", rail.kp),
+                ("kd", rail.kd),
+                ("carriage_qpos", carriage.qposadr[0]),
+                ("carriage_dof", carriage.dofadr[0]),
+                ("carriage_actuator", model.actuator("carriage_drive").id),
+                ("carriage_kp", rail.carriage_kp),
+                ("carriage_kd", rail.carriage_kd),
+            ):
+                self._rail_cfg[layout.RAIL.offset(name)] = value
+        self.table = np.zeros((1, self.n_legs, layout.REF_SIZE))
+        self.rail_schedule = np.zeros((1, layout.SCHEDULE_SIZE))
+        self.accumulated = np.zeros((self.n_legs, layout.ACC_SIZE))
         self._zero_blend = np.zeros(self.n_legs)
         self._zero_command = np.zeros((self.n_legs, 3))
         self.tick = 0
@@ -266,12 +268,12 @@ class LegSimulation:
         ):
             if not (isinstance(value, (int, np.integer)) and 0 <= value <= 1000):
                 raise ValueError(f"{name} must be an int in [0, 1000], got {value!r}")
-        chain = np.zeros(kernel.REALISM_SIZE)
-        chain[kernel.X_LAG_ALPHA] = -math.expm1(-self.dt / actuator_lag) if actuator_lag else 0.0
-        chain[kernel.X_DEAD_TICKS] = actuator_delay_ticks
-        chain[kernel.X_SENSOR_TICKS] = sensor_latency_ticks
-        chain[kernel.X_RESOLUTION] = encoder_resolution
-        chain[kernel.X_PLANT : kernel.X_PLANT + 3] = self.params.lengths
+        chain = np.zeros(layout.REALISM_SIZE)
+        chain[layout.X_LAG_ALPHA] = -math.expm1(-self.dt / actuator_lag) if actuator_lag else 0.0
+        chain[layout.X_DEAD_TICKS] = actuator_delay_ticks
+        chain[layout.X_SENSOR_TICKS] = sensor_latency_ticks
+        chain[layout.X_RESOLUTION] = encoder_resolution
+        chain[layout.X_PLANT : layout.X_PLANT + 3] = self.params.lengths
         self._chain = chain
         self.signal_chain = {
             "actuator_lag": float(actuator_lag),
@@ -279,7 +281,9 @@ class LegSimulation:
             "sensor_latency_ticks": int(sensor_latency_ticks),
             "encoder_resolution": float(encoder_resolution),
         }
-        self._sensor_buffer = np.zeros((int(sensor_latency_ticks) + 1, self.n_legs, 8))
+        self._sensor_buffer = np.zeros(
+            (int(sensor_latency_ticks) + 1, self.n_legs, layout.READING_SIZE)
+        )
         self._torque_buffer = np.zeros((int(actuator_delay_ticks) + 1, self.n_legs, 3))
         self._actuator = np.zeros((self.n_legs, 3))
 
@@ -291,17 +295,17 @@ class LegSimulation:
         self.data.qvel[:] = qvel
         mujoco.mj_forward(self.model, self.data)
         self.table = reference_table(references, self.controller.params, self.dt)
-        phase = self.table[:, 0, kernel.R_PHASE]
-        self.rail_schedule = np.zeros((len(phase), 3))
+        phase = self.table[:, 0, layout.R_PHASE]
+        self.rail_schedule = np.zeros((len(phase), layout.SCHEDULE_SIZE))
         if self.rail is not None:
-            self.rail_schedule[:, 0] = load_share(
+            self.rail_schedule[:, layout.SCHED_SHARE] = load_share(
                 phase, self.dt, self.rail.ramp_in, self.rail.ramp_out
             )
             foot_speed = references[0].sample(np.arange(len(phase)) * self.dt).velocity[:, 0]
             body_speed = np.where(phase == Phase.SUPPORT, -foot_speed, 0.0)
             body_x = np.concatenate([[0.0], np.cumsum(0.5 * (body_speed[1:] + body_speed[:-1]))])
-            self.rail_schedule[:, 1] = body_x * self.dt
-            self.rail_schedule[:, 2] = body_speed
+            self.rail_schedule[:, layout.SCHED_X] = body_x * self.dt
+            self.rail_schedule[:, layout.SCHED_XD] = body_speed
         self.controller.reset()
         self._sensor_buffer[:] = 0.0
         self._torque_buffer[:] = 0.0
@@ -321,6 +325,11 @@ class LegSimulation:
         """Reference (n_legs, REF_SIZE) at ``tick`` (default: the current one)."""
         tick = self.tick if tick is None else tick
         return self.table[min(tick, self.n_ticks - 1)]
+
+    def joint_readings(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint angles and speeds (n_legs, 3) as of now, rad and rad/s."""
+        d = self.data
+        return d.qpos[self.qpos_adr], d.qvel[self.dof_adr]
 
     # --- stepping --------------------------------------------------------------------------------
     def advance(
@@ -342,8 +351,8 @@ class LegSimulation:
         blend = self._zero_blend if blend is None else np.ascontiguousarray(blend, dtype=float)
         command = self._zero_command if command is None else np.ascontiguousarray(command, float)
         gains = self.controller.effective_gains(gain_scale, check=self._check_inputs)
-        log = np.zeros((n_ticks, n, kernel.LOG_SIZE))
-        self.accumulated = np.zeros((n, kernel.ACC_SIZE))
+        log = np.zeros((n_ticks, n, layout.LOG_SIZE))
+        self.accumulated = np.zeros((n, layout.ACC_SIZE))
         if self.backend == "numba":
             d = self.data
             ticks, status = kernel.simulate(
@@ -394,10 +403,10 @@ class LegSimulation:
         m, d = self.model, self.data
         ctl = self.controller
         chain = self._chain
-        lag_alpha = chain[kernel.X_LAG_ALPHA]
-        dead = int(chain[kernel.X_DEAD_TICKS])
-        latency = int(chain[kernel.X_SENSOR_TICKS])
-        resolution = chain[kernel.X_RESOLUTION]
+        lag_alpha = chain[layout.X_LAG_ALPHA]
+        dead = int(chain[layout.X_DEAD_TICKS])
+        latency = int(chain[layout.X_SENSOR_TICKS])
+        resolution = chain[layout.X_RESOLUTION]
         plant = self.params
         for k in range(n_ticks):
             tick = self.tick + k
@@ -424,10 +433,15 @@ class LegSimulation:
             )
             if latency > 0:
                 ring = self._sensor_buffer
-                ring[tick % len(ring)] = np.column_stack([q, qd, force, gap])
+                reading = ring[tick % len(ring)]
+                reading[:, layout.READING.slice("q")] = q
+                reading[:, layout.READING.slice("qd")] = qd
+                reading[:, layout.B_FORCE] = force
+                reading[:, layout.B_GAP] = gap
                 old = ring[max(tick - latency, 0) % len(ring)]
-                q, qd = old[:, 0:3].copy(), old[:, 3:6].copy()
-                force, gap = old[:, 6].copy(), old[:, 7].copy()
+                q = old[:, layout.READING.slice("q")].copy()
+                qd = old[:, layout.READING.slice("qd")].copy()
+                force, gap = old[:, layout.B_FORCE].copy(), old[:, layout.B_GAP].copy()
             ref = JointReference.from_rows(row)
             kwargs = {"gain_scale": gain_scale}
             if mode == kernel.MODE_TORQUE:
@@ -446,33 +460,39 @@ class LegSimulation:
                 tau = self._actuator.copy()
             for i, leg in enumerate(self.legs):
                 d.ctrl[leg.actuator_ids] = tau[i]
-            log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3] = forward_kinematics(q_true, plant)
-            log[k, :, kernel.L_TAU : kernel.L_TAU + 3] = tau
-            log[k, :, kernel.L_FORCE] = force
-            log[k, :, kernel.L_GAP] = gap
-            log[k, :, kernel.L_LAW] = ctl.state[:, kernel.S_LAW]
-            log[k, :, kernel.L_BLEND] = ctl.state[:, kernel.S_BLEND]
-            log[k, :, kernel.L_MASSES : kernel.L_MASSES + 4] = ctl.state[
-                :, kernel.S_MASSES : kernel.S_MASSES + 4
+            log[k, :, layout.L_FOOT : layout.L_FOOT + 3] = forward_kinematics(q_true, plant)
+            log[k, :, layout.L_TAU : layout.L_TAU + 3] = tau
+            log[k, :, layout.L_FORCE] = force
+            log[k, :, layout.L_GAP] = gap
+            log[k, :, layout.L_LAW] = ctl.state[:, layout.S_LAW]
+            log[k, :, layout.L_BLEND] = ctl.state[:, layout.S_BLEND]
+            log[k, :, layout.L_MASSES : layout.L_MASSES + 4] = ctl.state[
+                :, layout.S_MASSES : layout.S_MASSES + 4
             ]
-            log[k, :, kernel.L_POWER] = np.sum(tau * qd_true, axis=1)
-            log[k, :, kernel.L_Q : kernel.L_Q + 3] = q
+            log[k, :, layout.L_POWER] = np.sum(tau * qd_true, axis=1)
+            log[k, :, layout.L_Q : layout.L_Q + 3] = q
             err = (
-                row[:, kernel.R_POS : kernel.R_POS + 3]
-                - log[k, :, kernel.L_FOOT : kernel.L_FOOT + 3]
+                row[:, layout.R_POS : layout.R_POS + 3]
+                - log[k, :, layout.L_FOOT : layout.L_FOOT + 3]
             )
-            self.accumulated[:, kernel.A_ERROR] += np.linalg.norm(err, axis=1)
-            self.accumulated[:, kernel.A_WORK] += np.abs(log[k, :, kernel.L_POWER]) * self.dt
+            self.accumulated[:, layout.A_ERROR] += np.linalg.norm(err, axis=1)
+            self.accumulated[:, layout.A_WORK] += np.abs(log[k, :, layout.L_POWER]) * self.dt
             if self.rail is not None:
                 rail = self._rail_cfg
-                z, zd = d.qpos[int(rail[1])], d.qvel[int(rail[2])]
+                z, zd = d.qpos[int(rail[layout.RAIL_QPOS])], d.qvel[int(rail[layout.RAIL_DOF])]
                 row_k = min(self.tick + k, len(self.rail_schedule) - 1)
-                share = 1.0 - self.rail_schedule[row_k, 0]
-                d.ctrl[int(rail[3])] = share * (rail[4] * GRAVITY - rail[5] * z - rail[6] * zd)
-                x, xd = d.qpos[int(rail[7])], d.qvel[int(rail[8])]
-                d.ctrl[int(rail[9])] = rail[10] * (self.rail_schedule[row_k, 1] - x) + rail[11] * (
-                    self.rail_schedule[row_k, 2] - xd
+                schedule = self.rail_schedule[row_k]
+                share = 1.0 - schedule[layout.SCHED_SHARE]
+                d.ctrl[int(rail[layout.RAIL_ACTUATOR])] = share * (
+                    rail[layout.RAIL_MASS] * GRAVITY
+                    - rail[layout.RAIL_KP] * z
+                    - rail[layout.RAIL_KD] * zd
                 )
+                x = d.qpos[int(rail[layout.RAIL_CARRIAGE_QPOS])]
+                xd = d.qvel[int(rail[layout.RAIL_CARRIAGE_DOF])]
+                d.ctrl[int(rail[layout.RAIL_CARRIAGE_ACTUATOR])] = rail[layout.RAIL_CARRIAGE_KP] * (
+                    schedule[layout.SCHED_X] - x
+                ) + rail[layout.RAIL_CARRIAGE_KD] * (schedule[layout.SCHED_XD] - xd)
             mujoco.mj_step(m, d)
             if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
                 return k + 1, kernel.STATUS_NONFINITE

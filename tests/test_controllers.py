@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from hexapod_env.assets import load_leg
-from hexapod_env.controllers import ControllerGains, HybridController, JointReference, kernel
+from hexapod_env.controllers import (
+    GAIN_NAMES,
+    ControllerGains,
+    HybridController,
+    JointReference,
+    kernel,
+)
 from hexapod_env.controllers.fuzzy import LEVELS, fuzzy_gain, table_5_level
 from hexapod_env.controllers.hybrid import extenics_law_map
 from hexapod_env.decision import extenics
@@ -358,3 +364,44 @@ def test_blend_and_torque_commands_override_a_forced_law():
 def test_bad_law_is_rejected():
     with pytest.raises(ValueError, match=r"law must be one of \('decide', 'kinematic'"):
         HybridController(law="sliding")
+
+
+# --- the named layouts (hexapod_env.layout) ----------------------------------------------------
+def test_every_layout_tiles_its_columns_without_gaps_or_overlaps():
+    from hexapod_env import layout
+
+    for table in layout.LAYOUTS:
+        covered = np.zeros(table.size, dtype=int)
+        for field in table:
+            covered[field.slice] += 1
+        assert np.all(covered == 1), table
+    # the sizes the arrays are allocated with are the tables' sizes
+    assert layout.STATE_SIZE == layout.STATE.size and layout.LOG_SIZE == layout.LOG.size
+    assert layout.CONFIG_SIZE == layout.CONFIG.size and layout.REF_SIZE == layout.REFERENCE.size
+
+
+def test_kernel_reexports_the_layout_and_its_compiled_code_matches_it():
+    from hexapod_env import layout
+
+    names = [n for n in vars(layout) if n.isupper() and n[:2] in ("S_", "R_", "L_", "C_", "A_")]
+    assert len(names) > 40
+    for name in names:
+        assert getattr(kernel, name) == getattr(layout, name), name
+    # numba freezes the offsets into its cached code: the guard's compiled copy agrees
+    assert kernel._compiled_layout_fingerprint() == layout.FINGERPRINT
+    assert not kernel._drop_stale_cache()
+    assert GAIN_NAMES == layout.GAINS.names
+
+
+def test_controller_state_is_read_through_the_named_columns():
+    from hexapod_env import layout
+
+    ctl = HybridController()
+    ref = JointReference.from_rows(np.zeros((1, layout.REF_SIZE)))
+    ctl.tick(np.zeros((1, 3)), np.zeros((1, 3)), [0.0], [0.5], ref)
+    state = ctl.state[0]
+    assert state[layout.STATE.slice("masses")].sum() == pytest.approx(1.0)
+    assert state[layout.S_BLEND] == 0.0  # homing (phase 0): the kinematic law
+    assert layout.STATE["kin_pos"].size == 3 and layout.LOG["q"].offset == layout.L_Q
+    with pytest.raises(KeyError, match="fields"):
+        layout.STATE["nope"]

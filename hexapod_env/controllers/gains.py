@@ -23,6 +23,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from hexapod_env.layout import GAINS
+
 __all__ = ["GAIN_NAMES", "ControllerGains", "KinematicGains", "SlidingModeGains"]
 
 Vec3 = tuple[float, float, float]
@@ -75,17 +77,7 @@ class SlidingModeGains:
             raise ValueError("SlidingModeGains.sdot_filter must be >= 0")
 
 
-GAIN_NAMES = (
-    "position_kp",
-    "position_ki",
-    "speed_kp",
-    "speed_ki",
-    "lambda1",
-    "lambda2",
-    "kv",
-    "k_switch",
-    "phi",
-)
+GAIN_NAMES = GAINS.names  # the rows of hexapod_env.layout.GAINS (the kernel's G_* offsets)
 """Scalable gains, in the row order of :meth:`ControllerGains.as_array`."""
 
 

@@ -55,6 +55,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexapod_env import layout
 from hexapod_env.controllers import kernel
 from hexapod_env.controllers.gains import GAIN_NAMES, ControllerGains
 from hexapod_env.controllers.kinematic import KinematicLaw
@@ -117,13 +118,13 @@ class JointReference:
 
     @classmethod
     def from_rows(cls, rows: np.ndarray) -> JointReference:
-        """From reference-table rows (n, kernel.REF_SIZE), see ``kernel.R_*``."""
+        """From reference-table rows (n, layout.REF_SIZE), see ``kernel.R_*``."""
         return cls(
-            position=rows[:, kernel.R_POS : kernel.R_POS + 3],
-            q=rows[:, kernel.R_Q : kernel.R_Q + 3],
-            qd=rows[:, kernel.R_QD : kernel.R_QD + 3],
-            qdd=rows[:, kernel.R_QDD : kernel.R_QDD + 3],
-            phase=rows[:, kernel.R_PHASE],
+            position=rows[:, layout.R_POS : layout.R_POS + 3],
+            q=rows[:, layout.R_Q : layout.R_Q + 3],
+            qd=rows[:, layout.R_QD : layout.R_QD + 3],
+            qdd=rows[:, layout.R_QDD : layout.R_QDD + 3],
+            phase=rows[:, layout.R_PHASE],
         )
 
 
@@ -163,7 +164,7 @@ class HybridController:
             ``"dynamic"`` (that law at every tick, the decision only reported); stored as
             :attr:`forced_law` (the :attr:`law` property is the decided law).
 
-    State lives in :attr:`state`, an array (n_legs, kernel.STATE_SIZE) whose columns are named
+    State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
     by the ``kernel.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
     fused masses, decided law and applied blend of the last tick.
     """
@@ -246,8 +247,8 @@ class HybridController:
         self._nominal_per_leg = np.ascontiguousarray(
             np.broadcast_to(self.nominal_gains, (self.n_legs, *self.nominal_gains.shape))
         )
-        self.state = np.zeros((self.n_legs, kernel.STATE_SIZE))
-        self._work = np.empty(kernel.WORK_SIZE)
+        self.state = np.zeros((self.n_legs, layout.STATE_SIZE))
+        self._work = np.empty(layout.WORK_SIZE)
         self._kinematic = KinematicLaw(params, gains.kinematic, self.torque_limit, self.n_legs)
         self._sliding = SlidingModeLaw(params, gains.sliding, self.torque_limit, self.n_legs)
         self.reset()
@@ -277,17 +278,17 @@ class HybridController:
     def law(self) -> np.ndarray:
         """Law decided at the last tick for each leg (:class:`Law` values), (n_legs,); with a
         forced law it is what the decision would pick, not the applied law (``blend``)."""
-        return self.state[:, kernel.S_LAW].astype(int)
+        return self.state[:, layout.S_LAW].astype(int)
 
     @property
     def diagnostics(self) -> dict[str, np.ndarray]:
         """Fused masses (D, C, D u C, D n C), decided law, applied blend, switch count."""
         s = self.state
         return {
-            "masses": s[:, kernel.S_MASSES : kernel.S_MASSES + 4].copy(),
-            "law": s[:, kernel.S_LAW].astype(int),
-            "blend": s[:, kernel.S_BLEND].copy(),
-            "switches": s[:, kernel.S_SWITCHES].astype(int),
+            "masses": s[:, layout.S_MASSES : layout.S_MASSES + 4].copy(),
+            "law": s[:, layout.S_LAW].astype(int),
+            "blend": s[:, layout.S_BLEND].copy(),
+            "switches": s[:, layout.S_SWITCHES].astype(int),
         }
 
     def effective_gains(self, gain_scale=None, check: bool = True) -> np.ndarray:
@@ -337,12 +338,12 @@ class HybridController:
         qd = _vector(qd, n, "qd", 3)
         force = np.asarray(force, dtype=float).reshape(n)
         gap = np.asarray(gap, dtype=float).reshape(n)
-        ref = np.empty((n, kernel.REF_SIZE))
-        ref[:, kernel.R_POS : kernel.R_POS + 3] = reference.position
-        ref[:, kernel.R_Q : kernel.R_Q + 3] = reference.q
-        ref[:, kernel.R_QD : kernel.R_QD + 3] = reference.qd
-        ref[:, kernel.R_QDD : kernel.R_QDD + 3] = reference.qdd
-        ref[:, kernel.R_PHASE] = reference.phase
+        ref = np.empty((n, layout.REF_SIZE))
+        ref[:, layout.R_POS : layout.R_POS + 3] = reference.position
+        ref[:, layout.R_Q : layout.R_Q + 3] = reference.q
+        ref[:, layout.R_QD : layout.R_QD + 3] = reference.qd
+        ref[:, layout.R_QDD : layout.R_QDD + 3] = reference.qdd
+        ref[:, layout.R_PHASE] = reference.phase
         mode = kernel.MODE_DECIDE
         command = np.zeros((n, 3))
         blend_arr = np.zeros(n)
@@ -389,39 +390,39 @@ class HybridController:
             fused = combine(m1, m2, self.rule)
             evidence, timer = decide(
                 fused,
-                Law(int(s[i, kernel.S_EVIDENCE])),
-                s[i, kernel.S_TIMER],
+                Law(int(s[i, layout.S_EVIDENCE])),
+                s[i, layout.S_TIMER],
                 dt,
-                bool(ref[i, kernel.R_PHASE] == Phase.HOMING),
+                bool(ref[i, layout.R_PHASE] == Phase.HOMING),
                 self.contradiction_delay,
             )
-            s[i, kernel.S_EVIDENCE] = evidence
-            s[i, kernel.S_TIMER] = timer
-            s[i, kernel.S_MASSES : kernel.S_MASSES + 4] = fused.as_tuple()
-            homing = ref[i, kernel.R_PHASE] == Phase.HOMING
+            s[i, layout.S_EVIDENCE] = evidence
+            s[i, layout.S_TIMER] = timer
+            s[i, layout.S_MASSES : layout.S_MASSES + 4] = fused.as_tuple()
+            homing = ref[i, layout.R_PHASE] == Phase.HOMING
             if homing:
                 law = Law.KINEMATIC
             else:
                 law = law_support if evidence == Law.DYNAMIC else law_swing
             # improved: hold a newly selected law for min_dwell (debounce near thresholds)
-            s[i, kernel.S_SINCE] += dt
-            held = s[i, kernel.S_SINCE] < self.min_dwell - 1e-12
-            if law != s[i, kernel.S_LAW] and (homing or not held):
-                s[i, kernel.S_LAW] = law
-                s[i, kernel.S_SINCE] = 0.0
+            s[i, layout.S_SINCE] += dt
+            held = s[i, layout.S_SINCE] < self.min_dwell - 1e-12
+            if law != s[i, layout.S_LAW] and (homing or not held):
+                s[i, layout.S_LAW] = law
+                s[i, layout.S_SINCE] = 0.0
         if mode == kernel.MODE_TORQUE:
             out = np.clip(command, -self.torque_limit, self.torque_limit)
             tau[:] = out
-            s[:, kernel.S_BLEND] = np.nan
-            s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] = out
+            s[:, layout.S_BLEND] = np.nan
+            s[:, layout.S_TAU_PREV : layout.S_TAU_PREV + 3] = out
             return
         if mode == kernel.MODE_BLEND:
             w = blend
         elif self._forced >= 0:
             w = np.full(self.n_legs, float(self._forced))
         else:
-            w = (s[:, kernel.S_LAW] == Law.DYNAMIC) * 1.0
-        w_prev = s[:, kernel.S_BLEND]
+            w = (s[:, layout.S_LAW] == Law.DYNAMIC) * 1.0
+        w_prev = s[:, layout.S_BLEND]
         had_prev = ~np.isnan(w_prev)
         kin_on, dyn_on = w < 1.0, w > 0.0
         kin_new = kin_on & ~(had_prev & (w_prev < 1.0))
@@ -433,10 +434,10 @@ class HybridController:
             self._kinematic.reset(kin_new)
             self._sliding.reset(dyn_new)
         scale = gains / self.nominal_gains[None]
-        p_ref = ref[:, kernel.R_POS : kernel.R_POS + 3]
-        q_ref = ref[:, kernel.R_Q : kernel.R_Q + 3]
-        qd_ref = ref[:, kernel.R_QD : kernel.R_QD + 3]
-        qdd_ref = ref[:, kernel.R_QDD : kernel.R_QDD + 3]
+        p_ref = ref[:, layout.R_POS : layout.R_POS + 3]
+        q_ref = ref[:, layout.R_Q : layout.R_Q + 3]
+        qd_ref = ref[:, layout.R_QD : layout.R_QD + 3]
+        qdd_ref = ref[:, layout.R_QDD : layout.R_QDD + 3]
         # improved: a kinematic law taking over matches the torque being applied (its speed
         # integrator holds what the other law was giving, e.g. gravity); see the kernel
         track = (kin_new & had_prev & (w == 0.0)) if bumpless else None
@@ -449,7 +450,7 @@ class HybridController:
             scale=scale[:, 0:4, 0],
             update=kin_on,
             track=track,
-            target=s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3],
+            target=s[:, layout.S_TAU_PREV : layout.S_TAU_PREV + 3],
         )
         tau_dyn = self._sliding.step(
             q,
@@ -465,35 +466,35 @@ class HybridController:
         tau_law = (1.0 - w)[:, None] * np.where(kin_on[:, None], tau_kin, 0.0) + w[
             :, None
         ] * np.where(dyn_on[:, None], tau_dyn, 0.0)
-        offset = s[:, kernel.S_OFFSET : kernel.S_OFFSET + 3]
+        offset = s[:, layout.S_OFFSET : layout.S_OFFSET + 3]
         if bumpless:
             takeover = (kin_new | dyn_new) & had_prev
             offset[takeover] = (
-                s[takeover, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] - tau_law[takeover]
+                s[takeover, layout.S_TAU_PREV : layout.S_TAU_PREV + 3] - tau_law[takeover]
             )
         out = np.clip(tau_law + offset + command, -self.torque_limit, self.torque_limit)
         offset *= math.exp(-dt / self.blend_time)
         switched = had_prev & ((w > 0.5) != (w_prev > 0.5))
-        s[:, kernel.S_SWITCHES] += switched
-        s[:, kernel.S_BLEND] = w
-        s[:, kernel.S_TAU_PREV : kernel.S_TAU_PREV + 3] = out
+        s[:, layout.S_SWITCHES] += switched
+        s[:, layout.S_BLEND] = w
+        s[:, layout.S_TAU_PREV : layout.S_TAU_PREV + 3] = out
         self._sync_state_from_laws()
         tau[:] = out
 
     def _sync_laws_from_state(self) -> None:
         s = self.state
-        self._kinematic.position_integral = s[:, kernel.S_KIN_POS : kernel.S_KIN_POS + 3].copy()
-        self._kinematic.speed_integral = s[:, kernel.S_KIN_SPEED : kernel.S_KIN_SPEED + 3].copy()
-        self._sliding.error_integral = s[:, kernel.S_SMC_INT : kernel.S_SMC_INT + 3].copy()
-        self._sliding.s_prev = s[:, kernel.S_S_PREV : kernel.S_S_PREV + 3].copy()
-        self._sliding.s_dot = s[:, kernel.S_S_DOT : kernel.S_S_DOT + 3].copy()
-        self._sliding.primed = s[:, kernel.S_PRIMED] > 0.5
+        self._kinematic.position_integral = s[:, layout.S_KIN_POS : layout.S_KIN_POS + 3].copy()
+        self._kinematic.speed_integral = s[:, layout.S_KIN_SPEED : layout.S_KIN_SPEED + 3].copy()
+        self._sliding.error_integral = s[:, layout.S_SMC_INT : layout.S_SMC_INT + 3].copy()
+        self._sliding.s_prev = s[:, layout.S_S_PREV : layout.S_S_PREV + 3].copy()
+        self._sliding.s_dot = s[:, layout.S_S_DOT : layout.S_S_DOT + 3].copy()
+        self._sliding.primed = s[:, layout.S_PRIMED] > 0.5
 
     def _sync_state_from_laws(self) -> None:
         s = self.state
-        s[:, kernel.S_KIN_POS : kernel.S_KIN_POS + 3] = self._kinematic.position_integral
-        s[:, kernel.S_KIN_SPEED : kernel.S_KIN_SPEED + 3] = self._kinematic.speed_integral
-        s[:, kernel.S_SMC_INT : kernel.S_SMC_INT + 3] = self._sliding.error_integral
-        s[:, kernel.S_S_PREV : kernel.S_S_PREV + 3] = self._sliding.s_prev
-        s[:, kernel.S_S_DOT : kernel.S_S_DOT + 3] = self._sliding.s_dot
-        s[:, kernel.S_PRIMED] = self._sliding.primed
+        s[:, layout.S_KIN_POS : layout.S_KIN_POS + 3] = self._kinematic.position_integral
+        s[:, layout.S_KIN_SPEED : layout.S_KIN_SPEED + 3] = self._kinematic.speed_integral
+        s[:, layout.S_SMC_INT : layout.S_SMC_INT + 3] = self._sliding.error_integral
+        s[:, layout.S_S_PREV : layout.S_S_PREV + 3] = self._sliding.s_prev
+        s[:, layout.S_S_DOT : layout.S_S_DOT + 3] = self._sliding.s_dot
+        s[:, layout.S_PRIMED] = self._sliding.primed

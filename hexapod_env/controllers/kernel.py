@@ -25,67 +25,164 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. stay importable)
+    A_ERROR,
+    A_WORK,
+    ACC_SIZE,
+    B_FORCE,
+    B_GAP,
+    B_Q,
+    B_QD,
+    C_BLEND_TIME,
+    C_DECAY,
+    C_DELAY,
+    C_DT,
+    C_FORCE,
+    C_FORCED_LAW,
+    C_G,
+    C_H,
+    C_IMPROVED,
+    C_INERTIA,
+    C_L1,
+    C_L2,
+    C_L3,
+    C_LAW_SUPPORT,
+    C_LAW_SWING,
+    C_M1,
+    C_M2,
+    C_M3,
+    C_MIN_DWELL,
+    C_PROX,
+    C_R1,
+    C_R2,
+    C_R3,
+    C_RULE,
+    C_SDOT_FILTER,
+    C_SPEED_LIMIT,
+    C_TAU_LIMIT,
+    C_W,
+    CONFIG_SIZE,
+    G_KSW,
+    G_KV,
+    G_LAMBDA1,
+    G_LAMBDA2,
+    G_PHI,
+    G_POS_KI,
+    G_POS_KP,
+    G_SPEED_KI,
+    G_SPEED_KP,
+    K_FOOT_RADIUS,
+    K_FORCE_MAX,
+    K_FORCE_NOISE,
+    K_PROX_AMPLITUDE,
+    K_PROX_FREQUENCY,
+    K_PROX_MAX,
+    K_PROX_NOISE,
+    K_PROX_PHASE,
+    L_BLEND,
+    L_FOOT,
+    L_FORCE,
+    L_GAP,
+    L_LAW,
+    L_MASSES,
+    L_POWER,
+    L_Q,
+    L_TAU,
+    LOG_SIZE,
+    O_APPLIED,
+    O_DECIDED,
+    O_ERROR,
+    O_FORCE,
+    O_GAP,
+    O_MASSES,
+    O_PHASE,
+    O_Q,
+    O_QD,
+    O_REFERENCE,
+    OBSERVATION_SIZE,
+    P_ABOVE,
+    P_BAND,
+    P_MASSES,
+    P_THRESHOLD,
+    R_CYCLE,
+    R_PHASE,
+    R_POS,
+    R_Q,
+    R_QD,
+    R_QDD,
+    RAIL_ACTUATOR,
+    RAIL_CARRIAGE_ACTUATOR,
+    RAIL_CARRIAGE_DOF,
+    RAIL_CARRIAGE_KD,
+    RAIL_CARRIAGE_KP,
+    RAIL_CARRIAGE_QPOS,
+    RAIL_DOF,
+    RAIL_ENABLED,
+    RAIL_KD,
+    RAIL_KP,
+    RAIL_MASS,
+    RAIL_QPOS,
+    RAIL_SIZE,
+    READING_SIZE,
+    REALISM_SIZE,
+    REF_SIZE,
+    S_BLEND,
+    S_EVIDENCE,
+    S_KIN_COLUMNS,
+    S_KIN_POS,
+    S_KIN_SPEED,
+    S_LAW,
+    S_MASSES,
+    S_OFFSET,
+    S_PRIMED,
+    S_S_DOT,
+    S_S_PREV,
+    S_SINCE,
+    S_SMC_COLUMNS,
+    S_SMC_INT,
+    S_SWITCHES,
+    S_TAU_PREV,
+    S_TIMER,
+    SCHED_SHARE,
+    SCHED_X,
+    SCHED_XD,
+    SCHEDULE_SIZE,
+    SENSOR_SIZE,
+    STATE_SIZE,
+    W_E,
+    W_EDOT,
+    W_FHAT,
+    W_FUSED,
+    W_JAC,
+    W_JT,
+    W_M1,
+    W_M2,
+    W_P,
+    W_QR_DDOT,
+    W_QR_DOT,
+    W_S,
+    W_TAU_DYN,
+    W_TAU_KIN,
+    WORK_SIZE,
+    X_DEAD_TICKS,
+    X_LAG_ALPHA,
+    X_PLANT,
+    X_RESOLUTION,
+    X_SENSOR_TICKS,
+)
+
+# every column layout is defined by name in hexapod_env.layout; the kernel's users may keep
+# importing the names from here
+from hexapod_env.layout import FINGERPRINT as _LAYOUT_FINGERPRINT
 from hexapod_env.robot import GRAVITY
 
 __all__ = ["LAWS", "controller_tick", "make_config", "mj_step_function", "reset_state", "simulate"]
 
-# --- state columns ------------------------------------------------------------------------------
-S_KIN_POS = 0  # 3: kinematic law, integral of the IK error (rad s)
-S_KIN_SPEED = 3  # 3: kinematic law, integral of the speed error (rad)
-S_SMC_INT = 6  # 3: sliding-mode law, integral of e (rad s)
-S_S_PREV = 9  # 3: last sliding surface s
-S_S_DOT = 12  # 3: filtered s'
-S_PRIMED = 15  # 1: s_prev valid
-S_EVIDENCE = 16  # 1: Table 4 decision (Law: 0 kinematic/C, 1 dynamic/D)
-S_TIMER = 17  # 1: contradiction timer (s)
-S_OFFSET = 18  # 3: bumpless-transfer offset torque (improved)
-S_TAU_PREV = 21  # 3: torque applied at the last tick
-S_BLEND = 24  # 1: dynamic-law weight applied at the last tick (NaN: none yet / torque mode)
-S_SWITCHES = 25  # 1: number of switches of the applied law
-S_MASSES = 26  # 4: fused (D, C, D u C, D n C) of the last tick
-S_LAW = 30  # 1: law selected by the decision (after Extenics and the homing override)
-S_SINCE = 31  # 1: time since the selected law last changed (s)
-STATE_SIZE = 32
 
-# --- reference columns --------------------------------------------------------------------------
-R_POS = 0  # 3: foot reference, paper frame (m)
-R_Q = 3  # 3: joint reference (rad)
-R_QD = 6  # 3
-R_QDD = 9  # 3
-R_PHASE = 12  # 1: Phase (0 homing, 1 swing, 2 support)
-R_CYCLE = 13  # 1: position in the step cycle, [0, 1) (not used by the controller)
-REF_SIZE = 14
-
-# --- config columns -----------------------------------------------------------------------------
-C_L1, C_L2, C_L3, C_R1, C_R2, C_R3, C_M1, C_M2, C_M3, C_W, C_H, C_G = range(12)
-C_TAU_LIMIT = 12  # 3
-C_DT = 15
-C_SPEED_LIMIT = 16
-C_SDOT_FILTER = 17
-C_DELAY = 18
-C_BLEND_TIME = 19
-C_IMPROVED = 20
-C_RULE = 21  # 0 dsm_classic, 1 pcr5, 2 dempster
-C_LAW_SUPPORT = 22
-C_LAW_SWING = 23
-C_FORCE = 24  # 6: threshold, band, contact_above, p_D, p_C, p_U
-C_PROX = 30  # 6
-C_MIN_DWELL = 36  # s: the selected law is held at least this long (improved; 0 = off)
-C_DECAY = 37  # per-tick decay factor of the bumpless offset, exp(-dt / blend_time)
-C_INERTIA = 38  # 7: bar moments I_ax1, I_ax2, I_hinge2, I_out2, I_ax3, I_hinge3, I_out3
-C_FORCED_LAW = 45  # -1: the decision picks the law; 0 / 1: kinematic / dynamic throughout
-CONFIG_SIZE = 46
-
-LAWS = ("decide", "kinematic", "dynamic")  # the ``law`` option; index - 1 is C_FORCED_LAW
+# the ``law`` option; index - 1 is C_FORCED_LAW
+LAWS = ("decide", "kinematic", "dynamic")
 
 MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
-# scratch slots of the ``work`` vector (so a tick allocates nothing)
-W_M1, W_M2, W_FUSED, W_TAU_KIN, W_TAU_DYN = 0, 3, 6, 10, 13
-W_P, W_JAC, W_JT = 16, 19, 28
-W_E, W_EDOT, W_S, W_QR_DOT, W_QR_DDOT, W_FHAT = 31, 34, 37, 40, 43, 46
-WORK_SIZE = 49
-# gains rows (GAIN_NAMES order)
-G_POS_KP, G_POS_KI, G_SPEED_KP, G_SPEED_KI, G_LAMBDA1, G_LAMBDA2, G_KV, G_KSW, G_PHI = range(9)
 
 _TIME_TOLERANCE = 1e-12  # decision timer margin, as in hexapod_env.decision.neutrosophic
 _FUZZY_MIN = 50.0
@@ -256,8 +353,8 @@ def _belief(cfg, col, x, m):
     if math.isnan(x):
         m[0], m[1], m[2] = 0.0, 0.0, 1.0
         return
-    threshold, band, above = cfg[col], cfg[col + 1], cfg[col + 2]
-    p_d, p_c, p_u = cfg[col + 3], cfg[col + 4], cfg[col + 5]
+    threshold, band, above = cfg[col + P_THRESHOLD], cfg[col + P_BAND], cfg[col + P_ABOVE]
+    p_d, p_c, p_u = cfg[col + P_MASSES], cfg[col + P_MASSES + 1], cfg[col + P_MASSES + 2]
     t = 0.5 + (x - threshold) / (2.0 * band)
     t = min(max(t, 0.0), 1.0)
     u = t if above > 0.5 else 1.0 - t
@@ -471,10 +568,10 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     bumpless = improved or forced >= 0.0
     if not bumpless:
         if kin_new:
-            for i in range(6):
+            for i in range(S_KIN_COLUMNS):
                 st[S_KIN_POS + i] = 0.0
         if dyn_new:
-            for i in range(10):  # S_SMC_INT .. S_PRIMED
+            for i in range(S_SMC_COLUMNS):  # S_SMC_INT .. S_PRIMED
                 st[S_SMC_INT + i] = 0.0
     tau_kin = work[W_TAU_KIN : W_TAU_KIN + 3]
     tau_dyn = work[W_TAU_DYN : W_TAU_DYN + 3]
@@ -542,37 +639,6 @@ def mj_step_function():
             return fn
     return None
 
-
-# sensor-model vector (hexapod_env.sensors models, packed by the simulation)
-K_PROX_AMPLITUDE, K_PROX_FREQUENCY, K_PROX_PHASE, K_PROX_NOISE = 0, 1, 2, 3
-K_PROX_MAX, K_FOOT_RADIUS, K_FORCE_NOISE, K_FORCE_MAX = 4, 5, 6, 7
-SENSOR_SIZE = 8
-# rail vector: enabled, rail qpos adr, rail dof adr, support actuator, carried mass, kp, kd,
-# carriage qpos adr, carriage dof adr, carriage actuator, carriage kp, carriage kd; the schedule
-# (n_ticks, 3) gives per tick the leg's load share, the carriage position and its speed
-RAIL_SIZE = 12
-# per-tick log columns (per leg)
-L_FOOT = 0  # 3: foot position (true joints, the plant's lengths), paper frame (m)
-L_TAU = 3  # 3: applied torque, after the actuator's dead time and lag (N m)
-L_FORCE = 6  # measured foot force the controller saw (N)
-L_GAP = 7  # measured foot-ground gap the controller saw (m)
-L_LAW = 8  # law selected by the decision
-L_BLEND = 9  # dynamic-law weight applied
-L_MASSES = 10  # 4: fused (D, C, D u C, D n C)
-L_POWER = 14  # mechanical power sum(tau * q') (W)
-L_Q = 15  # 3: joint angles the controller saw (after quantisation and latency), rad
-LOG_SIZE = 18
-# signal-chain vector (hexapod_env.realism, packed by LegSimulation.set_signal_chain); zeros: off
-X_LAG_ALPHA = 0  # per-tick factor 1 - exp(-dt / T) of the first-order actuator lag (0: none)
-X_DEAD_TICKS = 1  # dead time of the commanded torque, ticks
-X_SENSOR_TICKS = 2  # latency of the joint, force and proximity readings, ticks
-X_RESOLUTION = 3  # encoder resolution of the joint angles, rad (0: exact)
-X_PLANT = 4  # 3: the plant's link lengths l1, l2, l3 (the logged foot position), m
-REALISM_SIZE = 7
-# per-call accumulators (per leg), for the env's reward
-A_ERROR = 0  # sum over ticks of |foot reference - foot| (m)
-A_WORK = 1  # sum over ticks of |power| dt (J)
-ACC_SIZE = 2
 
 STATUS_OK, STATUS_NONFINITE, STATUS_WARNING = 0, 1, 2
 
@@ -677,16 +743,16 @@ def simulate(
             for leg in range(n_legs):
                 b = sensor_buffer[slot, leg]
                 for j in range(3):
-                    b[j] = q[leg, j]
-                    b[3 + j] = qd[leg, j]
-                b[6] = force[leg]
-                b[7] = gap[leg]
+                    b[B_Q + j] = q[leg, j]
+                    b[B_QD + j] = qd[leg, j]
+                b[B_FORCE] = force[leg]
+                b[B_GAP] = gap[leg]
                 b = sensor_buffer[old, leg]
                 for j in range(3):
-                    q[leg, j] = b[j]
-                    qd[leg, j] = b[3 + j]
-                force[leg] = b[6]
-                gap[leg] = b[7]
+                    q[leg, j] = b[B_Q + j]
+                    qd[leg, j] = b[B_QD + j]
+                force[leg] = b[B_FORCE]
+                gap[leg] = b[B_GAP]
         controller_tick(
             cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau, work
         )
@@ -726,16 +792,18 @@ def simulate(
             log[k, leg, L_POWER] = power
             for j in range(3):
                 log[k, leg, L_Q + j] = q[leg, j]
-        if rail[0] > 0.5:
-            z = qpos[int(rail[1])]
-            zd = qvel[int(rail[2])]
-            share = 1.0 - rail_schedule[row, 0]
-            ctrl[int(rail[3])] = share * (rail[4] * cfg[C_G] - rail[5] * z - rail[6] * zd)
-            x = qpos[int(rail[7])]
-            xd = qvel[int(rail[8])]
-            ctrl[int(rail[9])] = rail[10] * (rail_schedule[row, 1] - x) + rail[11] * (
-                rail_schedule[row, 2] - xd
+        if rail[RAIL_ENABLED] > 0.5:
+            z = qpos[int(rail[RAIL_QPOS])]
+            zd = qvel[int(rail[RAIL_DOF])]
+            share = 1.0 - rail_schedule[row, SCHED_SHARE]
+            ctrl[int(rail[RAIL_ACTUATOR])] = share * (
+                rail[RAIL_MASS] * cfg[C_G] - rail[RAIL_KP] * z - rail[RAIL_KD] * zd
             )
+            x = qpos[int(rail[RAIL_CARRIAGE_QPOS])]
+            xd = qvel[int(rail[RAIL_CARRIAGE_DOF])]
+            ctrl[int(rail[RAIL_CARRIAGE_ACTUATOR])] = rail[RAIL_CARRIAGE_KP] * (
+                rail_schedule[row, SCHED_X] - x
+            ) + rail[RAIL_CARRIAGE_KD] * (rail_schedule[row, SCHED_XD] - xd)
         step_fn(model_ptr, data_ptr)
         for i in range(qpos.shape[0]):
             if not math.isfinite(qpos[i]):
@@ -750,30 +818,60 @@ def simulate(
 
 
 @_jit
-def leg_observation(qpos, qvel, qpos_adr, dof_adr, last_log, ref_row, low, high, obs):
-    """The envs' per-leg observation (layout of hexapod_env.envs.base.LEG_OBSERVATION) into
-    ``obs`` (n_legs, 21), from the last tick's log and reference rows; NaN -> 0, clipped."""
+def leg_observation(q, qd, last_log, ref_row, low, high, obs):
+    """The envs' per-leg observation (layout ``hexapod_env.layout.OBSERVATION``) into ``obs``
+    (n_legs, OBSERVATION_SIZE), from the joint readings ``q``, ``qd`` (n_legs, 3) and the last
+    tick's log and reference rows; NaN -> 0, clipped to [low, high]."""
     for leg in range(obs.shape[0]):
         o = obs[leg]
         log = last_log[leg]
         ref = ref_row[leg]
         for j in range(3):
-            o[j] = qpos[qpos_adr[leg, j]]
-            o[3 + j] = qvel[dof_adr[leg, j]]
-            o[8 + j] = ref[R_POS + j] - log[L_FOOT + j]
-        o[6] = ref[R_POS]
-        o[7] = ref[R_POS + 2]
+            o[O_Q + j] = q[leg, j]
+            o[O_QD + j] = qd[leg, j]
+            o[O_ERROR + j] = ref[R_POS + j] - log[L_FOOT + j]
+        o[O_REFERENCE] = ref[R_POS]  # x and z: the reference's y is 0
+        o[O_REFERENCE + 1] = ref[R_POS + 2]
         angle = 2.0 * math.pi * ref[R_CYCLE]
-        o[11] = math.sin(angle)
-        o[12] = math.cos(angle)
-        o[13] = log[L_FORCE]
-        o[14] = log[L_GAP]
+        o[O_PHASE] = math.sin(angle)
+        o[O_PHASE + 1] = math.cos(angle)
+        o[O_FORCE] = log[L_FORCE]
+        o[O_GAP] = log[L_GAP]
         for m in range(4):
-            o[15 + m] = log[L_MASSES + m]
-        o[19] = log[L_LAW]
-        o[20] = log[L_LAW] if math.isnan(log[L_BLEND]) else log[L_BLEND]
+            o[O_MASSES + m] = log[L_MASSES + m]
+        o[O_DECIDED] = log[L_LAW]
+        o[O_APPLIED] = log[L_LAW] if math.isnan(log[L_BLEND]) else log[L_BLEND]
         for i in range(o.shape[0]):
             v = o[i]
             if math.isnan(v):
                 v = 0.0
             o[i] = min(max(v, low[i]), high[i])
+
+
+# --- the cache guard ----------------------------------------------------------------------------
+@_jit
+def _compiled_layout_fingerprint():
+    return _LAYOUT_FINGERPRINT
+
+
+def _drop_stale_cache() -> bool:
+    """Drop numba's cached machine code when it was built for other layouts.
+
+    numba keys its cache on this file's timestamp only, and freezes the layout offsets imported
+    from :mod:`hexapod_env.layout` into the code as constants: after a change to the layouts
+    alone, the cache would run with the old offsets. The fingerprint, compiled into a cached
+    function like every offset, tells. Returns True when the cache was dropped.
+    """
+    if _compiled_layout_fingerprint() == _LAYOUT_FINGERPRINT:
+        return False
+    for value in list(globals().values()):
+        if isinstance(value, numba.core.registry.CPUDispatcher):
+            try:
+                value._cache.flush()
+            except OSError:  # a read-only cache: nothing was loaded from it but the guard
+                pass
+    _compiled_layout_fingerprint.recompile()
+    return True
+
+
+_drop_stale_cache()

@@ -23,6 +23,7 @@ from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.error import ResetNeeded
 
+from hexapod_env import layout
 from hexapod_env.controllers import GAIN_NAMES, HybridController, kernel
 from hexapod_env.decision.dsmt import RULES
 from hexapod_env.readouts import LegReadout
@@ -33,24 +34,15 @@ __all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "HybridControlEnv"]
 
 CONTROL_MODES = ("gains", "residual", "switch", "torque")
 
-# per-leg observation layout: (name, size, low, high); values are clipped to [low, high]
-LEG_OBSERVATION = (
-    ("joint_angles", 3, -np.pi, np.pi),  # rad (the joint ranges lie inside)
-    ("joint_speeds", 3, -100.0, 100.0),  # rad/s
-    ("foot_reference_xz", 2, -2.0, 2.0),  # m, paper frame
-    ("foot_error", 3, -3.0, 3.0),  # m (the leg reaches 1.3 m)
-    ("reference_phase_sin_cos", 2, -1.0, 1.0),
-    ("foot_force", 1, -2000.0, 2000.0),  # N, the sensor's range
-    ("foot_proximity", 1, -0.5, 2.5),  # m, gap (range 2 m plus errors)
-    ("dsmt_masses", 4, 0.0, 1.0),
-    ("decided_law", 1, 0.0, 1.0),
-    ("applied_law", 1, 0.0, 1.0),
-)
-LEG_OBSERVATION_SIZE = sum(entry[1] for entry in LEG_OBSERVATION)
+# per-leg observation: (name, size, low, high), from the named table hexapod_env.layout.OBSERVATION;
+# values are clipped to [low, high]
+LEG_OBSERVATION = tuple((f.name, f.size, f.low, f.high) for f in layout.OBSERVATION)
+LEG_OBSERVATION_SIZE = layout.OBSERVATION_SIZE
 # joint speed bound of the reward's energy worst case: the observation's speed range (rad/s)
-MAX_JOINT_SPEED = LEG_OBSERVATION[1][3]
-_LEG_LOW = np.concatenate([np.full(n, lo) for _, n, lo, _ in LEG_OBSERVATION]).astype(np.float32)
-_LEG_HIGH = np.concatenate([np.full(n, hi) for _, n, _, hi in LEG_OBSERVATION]).astype(np.float32)
+MAX_JOINT_SPEED = layout.OBSERVATION["joint_speeds"].high
+_LEG_LOW = np.concatenate([np.full(f.size, f.low) for f in layout.OBSERVATION]).astype(np.float32)
+_LEG_HIGH = np.concatenate([np.full(f.size, f.high) for f in layout.OBSERVATION]).astype(np.float32)
+_FOOT_ERROR = layout.OBSERVATION.slice("foot_error")
 
 
 def _check_choice(name: str, value, allowed) -> None:
@@ -195,7 +187,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._episode_ticks = 0
         self._last_step_ticks = 0
         self._switches = np.zeros(self.n_legs, dtype=int)
-        self._last_log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
+        self._last_log = np.zeros((1, self.n_legs, layout.LOG_SIZE))
         self._diverged = False
         self._elapsed_steps = 0
         self._needs_reset = True
@@ -316,15 +308,15 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     def _initial_log(self) -> np.ndarray:
         """A log row describing the state right after reset (no tick has run yet)."""
-        log = np.zeros((1, self.n_legs, kernel.LOG_SIZE))
+        log = np.zeros((1, self.n_legs, layout.LOG_SIZE))
         d = self.data
         for i, leg in enumerate(self.sim.legs):
-            log[0, i, kernel.L_FOOT : kernel.L_FOOT + 3] = leg.foot_position(d)
-            log[0, i, kernel.L_FORCE] = self.force_model.measure(leg.foot_force(d))
-            log[0, i, kernel.L_GAP] = self.proximity_model.measure(
+            log[0, i, layout.L_FOOT : layout.L_FOOT + 3] = leg.foot_position(d)
+            log[0, i, layout.L_FORCE] = self.force_model.measure(leg.foot_force(d))
+            log[0, i, layout.L_GAP] = self.proximity_model.measure(
                 leg.proximity_range(d), leg.proximity_cos_down(d), 0.0
             )
-        log[0, :, kernel.L_MASSES + 2] = 1.0  # no evidence yet: all mass on D u C
+        log[0, :, layout.L_MASSES + 2] = 1.0  # no evidence yet: all mass on D u C
         return log
 
     def _get_reset_info(self) -> dict:
@@ -341,7 +333,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         mode, blend, command, gain_scale = self._decode_action(action)
         self._before_step()
         noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, 2))
-        switches_before = self.controller.state[:, kernel.S_SWITCHES].copy()
+        switches_before = self.controller.state[:, layout.S_SWITCHES].copy()
         ticks, status, log = self.sim.advance(
             self.frame_skip, noise, mode, blend, command, gain_scale
         )
@@ -351,7 +343,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._last_step_ticks = ticks
         if ticks:
             self._last_log = log
-        new_switches = self.controller.state[:, kernel.S_SWITCHES] - switches_before
+        new_switches = self.controller.state[:, layout.S_SWITCHES] - switches_before
         self._switches += new_switches.astype(int)
         obs = self._get_obs()  # finite even after a divergence (NaN -> 0, clipped)
         terminated = self._diverged or not self._is_healthy(obs)
@@ -383,8 +375,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         tracking = energy = 0.0
         if ticks:
             acc = self.sim.accumulated
-            mean_error = float(acc[:, kernel.A_ERROR].sum()) / (ticks * self.n_legs)
-            work = float(acc[:, kernel.A_WORK].sum())
+            mean_error = float(acc[:, layout.A_ERROR].sum()) / (ticks * self.n_legs)
+            work = float(acc[:, layout.A_WORK].sum())
             # after a divergence the state is meaningless: the step costs its worst case
             if self._diverged or not math.isfinite(mean_error):
                 mean_error = self._max_tracking_error
@@ -401,8 +393,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _is_healthy(self, obs: np.ndarray) -> bool:
         """Every foot within ``max_tracking_error`` of its reference (obs holds the errors)."""
         limit = self._max_tracking_error**2
-        for leg in range(self.n_legs):
-            ex, ey, ez = obs[leg * LEG_OBSERVATION_SIZE + 8 : leg * LEG_OBSERVATION_SIZE + 11]
+        for leg_obs in obs.reshape(self.n_legs, LEG_OBSERVATION_SIZE):
+            ex, ey, ez = leg_obs[_FOOT_ERROR]
             if ex * ex + ey * ey + ez * ez > limit:
                 return False
         return True
@@ -415,17 +407,16 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _foot_error(self) -> np.ndarray:
         """Reference minus foot (n_legs, 3) at the last tick, m, paper frame."""
         return (
-            self._last_row()[:, kernel.R_POS : kernel.R_POS + 3]
-            - self._last_log[-1, :, kernel.L_FOOT : kernel.L_FOOT + 3]
+            self._last_row()[:, layout.R_POS : layout.R_POS + 3]
+            - self._last_log[-1, :, layout.L_FOOT : layout.L_FOOT + 3]
         )
 
     def _get_obs(self) -> np.ndarray:
         obs = np.empty((self.n_legs, LEG_OBSERVATION_SIZE), dtype=np.float32)
+        q, qd = self.sim.joint_readings()
         kernel.leg_observation(
-            self.data.qpos,
-            self.data.qvel,
-            self.sim.qpos_adr,
-            self.sim.dof_adr,
+            q,
+            qd,
             self._last_log[-1],
             self._last_row(),
             _LEG_LOW,
@@ -435,7 +426,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return obs.reshape(-1)
 
     def _cycle_phase(self) -> np.ndarray:
-        return self._last_row()[:, kernel.R_CYCLE]
+        return self._last_row()[:, layout.R_CYCLE]
 
     # --- per-tick record ------------------------------------------------------------------------
     def last_step_ticks(self) -> dict[str, np.ndarray]:
@@ -452,16 +443,16 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         rows = self.sim.table[np.minimum(ticks, self.sim.n_ticks - 1)]
         return {
             "time": ticks * self.sim.dt,
-            "reference": rows[:, :, kernel.R_POS : kernel.R_POS + 3],
-            "phase": rows[:, :, kernel.R_PHASE].astype(int),
-            "foot": log[:, :, kernel.L_FOOT : kernel.L_FOOT + 3],
-            "dynamic": log[:, :, kernel.L_BLEND],
-            "law": log[:, :, kernel.L_LAW],
-            "masses": log[:, :, kernel.L_MASSES : kernel.L_MASSES + 4],
-            "torque": log[:, :, kernel.L_TAU : kernel.L_TAU + 3],
-            "power": log[:, :, kernel.L_POWER],
-            "force": log[:, :, kernel.L_FORCE],
-            "gap": log[:, :, kernel.L_GAP],
+            "reference": rows[:, :, layout.R_POS : layout.R_POS + 3],
+            "phase": rows[:, :, layout.R_PHASE].astype(int),
+            "foot": log[:, :, layout.L_FOOT : layout.L_FOOT + 3],
+            "dynamic": log[:, :, layout.L_BLEND],
+            "law": log[:, :, layout.L_LAW],
+            "masses": log[:, :, layout.L_MASSES : layout.L_MASSES + 4],
+            "torque": log[:, :, layout.L_TAU : layout.L_TAU + 3],
+            "power": log[:, :, layout.L_POWER],
+            "force": log[:, :, layout.L_FORCE],
+            "gap": log[:, :, layout.L_GAP],
         }
 
     # --- info ----------------------------------------------------------------------------------
@@ -470,11 +461,11 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         (n_legs, ...) arrays otherwise; ``foot_error_x/y/z`` average over the legs."""
         last = self._last_log[-1]
         row = self._last_row()
-        foot = last[:, kernel.L_FOOT : kernel.L_FOOT + 3]
-        ref = row[:, kernel.R_POS : kernel.R_POS + 3]
+        foot = last[:, layout.L_FOOT : layout.L_FOOT + 3]
+        ref = row[:, layout.R_POS : layout.R_POS + 3]
         err = ref - foot
         mean_err = err.sum(axis=0) / self.n_legs
-        blend = last[:, kernel.L_BLEND]
+        blend = last[:, layout.L_BLEND]
         d = self.data
         info = {
             "reward_tracking": reward_terms[0],
@@ -488,9 +479,9 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "foot_position": _per_leg(foot),
             "foot_reference": _per_leg(ref),
             "active_law": _per_leg(np.where(np.isnan(blend), -1.0, blend)),
-            "decided_law": _per_leg(last[:, kernel.L_LAW].astype(int)),
-            "dsmt_masses": _per_leg(last[:, kernel.L_MASSES : kernel.L_MASSES + 4]),
-            "phase": _per_leg(row[:, kernel.R_PHASE].astype(int)),
+            "decided_law": _per_leg(last[:, layout.L_LAW].astype(int)),
+            "dsmt_masses": _per_leg(last[:, layout.L_MASSES : layout.L_MASSES + 4]),
+            "phase": _per_leg(row[:, layout.R_PHASE].astype(int)),
             "contact": _per_leg(d.sensordata[self.sim.force_adr] > 0.0),
             "switches": _per_leg(self._switches),
             "diverged": self._diverged,

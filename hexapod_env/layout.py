@@ -1,0 +1,482 @@
+"""Every column layout of the project, defined once, by name.
+
+The compiled loop (:mod:`hexapod_env.controllers.kernel`) works on flat float64 arrays for speed;
+this module names their columns. Each :class:`Layout` is an ordered table of named fields with a
+size and a description; the offsets (``S_KIN_POS``, ``R_PHASE``, ``L_FOOT``, ...) are derived from
+the tables, never typed as numbers, and the kernel, the numpy controller
+(:mod:`hexapod_env.controllers.hybrid`), the simulation, the envs and the baselines import them
+from here (``hexapod_env.controllers.kernel`` re-exports them under the same names).
+
+* ``STATE`` (``S_*``): controller state, (n_legs, STATE_SIZE);
+* ``REFERENCE`` (``R_*``): reference of one tick, rows of the episode table (n_legs, REF_SIZE);
+* ``CONFIG`` (``C_*``): controller constants (leg model, limits, belief profiles, flags);
+* ``SENSOR`` (``K_*``): sensor models (:mod:`hexapod_env.sensors`);
+* ``RAIL`` (``RAIL_*``) and ``SCHEDULE`` (``SCHED_*``): the rail mount's rest-of-robot support
+  and carriage servo, and their per-tick schedule (load share, carriage x and x');
+* ``LOG`` (``L_*``): per-tick log, (ticks, n_legs, LOG_SIZE);
+* ``CHAIN`` (``X_*``): signal chain (:mod:`hexapod_env.realism`); ``READING`` (``B_*``): one
+  sensor reading in the latency ring;
+* ``ACCUMULATOR`` (``A_*``): per-call sums for the env's reward;
+* ``WORK`` (``W_*``): the kernel's scratch vector (a tick allocates nothing);
+* ``GAINS`` (``G_*``): rows of the effective gains (``GAIN_NAMES`` is built from it);
+* ``OBSERVATION`` (``O_*``): the envs' per-leg observation, with its bounds.
+
+The compiled kernel caches its machine code keyed on its own source file, and numba freezes
+these offsets into it as constants: :data:`FINGERPRINT` (a hash of every table) lets the kernel
+notice at import that a cache was built for other layouts and drop it.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from dataclasses import dataclass
+
+__all__ = [
+    "ACCUMULATOR",
+    "CHAIN",
+    "CONFIG",
+    "FINGERPRINT",
+    "GAINS",
+    "LAYOUTS",
+    "LOG",
+    "OBSERVATION",
+    "RAIL",
+    "READING",
+    "REFERENCE",
+    "SCHEDULE",
+    "SENSOR",
+    "STATE",
+    "WORK",
+    "Field",
+    "Layout",
+]
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named field of a layout: ``size`` consecutive columns from ``offset``."""
+
+    name: str
+    size: int
+    offset: int
+    doc: str = ""
+    low: float = -math.inf
+    high: float = math.inf
+
+    @property
+    def slice(self) -> slice:
+        return slice(self.offset, self.offset + self.size)
+
+
+class Layout:
+    """An ordered table of named fields; offsets follow from the order and sizes.
+
+    Args:
+        name: what the layout describes (for error messages).
+        entries: ``(name, size, doc)`` or ``(name, size, doc, low, high)`` tuples, in column
+            order.
+    """
+
+    def __init__(self, name: str, entries):
+        self.name = name
+        fields, offset = [], 0
+        for entry in entries:
+            field_name, size, *rest = entry
+            if not (isinstance(size, int) and size >= 1):
+                raise ValueError(f"{name}.{field_name}: size must be an int >= 1, got {size!r}")
+            fields.append(Field(field_name, size, offset, *rest))
+            offset += size
+        self.fields = tuple(fields)
+        self.size = offset
+        self._by_name = {f.name: f for f in fields}
+        if len(self._by_name) != len(fields):
+            raise ValueError(f"{name}: field names must be unique")
+
+    def __getitem__(self, name: str) -> Field:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise KeyError(f"{self.name} has no field {name!r}; fields: {self.names}") from None
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._by_name
+
+    def __iter__(self):
+        return iter(self.fields)
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __repr__(self) -> str:
+        inside = ", ".join(f"{f.name}[{f.offset}:{f.offset + f.size}]" for f in self.fields)
+        return f"Layout({self.name!r}: {inside})"
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.fields)
+
+    def offset(self, name: str) -> int:
+        """First column of field ``name``."""
+        return self[name].offset
+
+    def slice(self, name: str) -> slice:
+        """Columns of field ``name``."""
+        return self[name].slice
+
+    def span(self, first: str, last: str) -> slice:
+        """Columns from field ``first`` through field ``last`` (contiguous by construction)."""
+        return slice(self[first].offset, self[last].offset + self[last].size)
+
+
+# --- controller state (per leg) -----------------------------------------------------------------
+STATE = Layout(
+    "state",
+    (
+        ("kin_pos", 3, "kinematic law, integral of the IK error (rad s)"),
+        ("kin_speed", 3, "kinematic law, integral of the speed error (rad)"),
+        ("smc_int", 3, "sliding-mode law, integral of e (rad s)"),
+        ("s_prev", 3, "last sliding surface s"),
+        ("s_dot", 3, "filtered s'"),
+        ("primed", 1, "s_prev valid"),
+        ("evidence", 1, "Table 4 decision (Law: 0 kinematic/C, 1 dynamic/D)"),
+        ("timer", 1, "contradiction timer (s)"),
+        ("offset", 3, "bumpless-transfer offset torque (improved)"),
+        ("tau_prev", 3, "torque applied at the last tick"),
+        ("blend", 1, "dynamic-law weight applied at the last tick (NaN: none yet / torque mode)"),
+        ("switches", 1, "number of switches of the applied law"),
+        ("masses", 4, "fused (D, C, D u C, D n C) of the last tick"),
+        ("law", 1, "law selected by the decision (after Extenics and the homing override)"),
+        ("since", 1, "time since the selected law last changed (s)"),
+    ),
+)
+S_KIN_POS = STATE.offset("kin_pos")
+S_KIN_SPEED = STATE.offset("kin_speed")
+S_SMC_INT = STATE.offset("smc_int")
+S_S_PREV = STATE.offset("s_prev")
+S_S_DOT = STATE.offset("s_dot")
+S_PRIMED = STATE.offset("primed")
+S_EVIDENCE = STATE.offset("evidence")
+S_TIMER = STATE.offset("timer")
+S_OFFSET = STATE.offset("offset")
+S_TAU_PREV = STATE.offset("tau_prev")
+S_BLEND = STATE.offset("blend")
+S_SWITCHES = STATE.offset("switches")
+S_MASSES = STATE.offset("masses")
+S_LAW = STATE.offset("law")
+S_SINCE = STATE.offset("since")
+STATE_SIZE = STATE.size
+# what a law that takes over in the paper variant restarts from zero: the columns from S_KIN_POS
+# (kinematic law) and from S_SMC_INT (sliding-mode law), contiguous by construction
+S_KIN_COLUMNS = STATE.span("kin_pos", "kin_speed").stop - S_KIN_POS
+S_SMC_COLUMNS = STATE.span("smc_int", "primed").stop - S_SMC_INT
+
+# --- reference of one tick (per leg) ------------------------------------------------------------
+REFERENCE = Layout(
+    "reference",
+    (
+        ("pos", 3, "foot reference, paper frame (m)"),
+        ("q", 3, "joint reference (rad)"),
+        ("qd", 3, "joint speed reference (rad/s)"),
+        ("qdd", 3, "joint acceleration reference (rad/s^2)"),
+        ("phase", 1, "Phase (0 homing, 1 swing, 2 support)"),
+        ("cycle", 1, "position in the step cycle, [0, 1) (not used by the controller)"),
+    ),
+)
+R_POS = REFERENCE.offset("pos")
+R_Q = REFERENCE.offset("q")
+R_QD = REFERENCE.offset("qd")
+R_QDD = REFERENCE.offset("qdd")
+R_PHASE = REFERENCE.offset("phase")
+R_CYCLE = REFERENCE.offset("cycle")
+REF_SIZE = REFERENCE.size
+
+# --- controller constants -----------------------------------------------------------------------
+CONFIG = Layout(
+    "config",
+    (
+        ("l1", 1, "link lengths (m)"),
+        ("l2", 1, ""),
+        ("l3", 1, ""),
+        ("r1", 1, "centre-of-mass distances (m)"),
+        ("r2", 1, ""),
+        ("r3", 1, ""),
+        ("m1", 1, "link masses (kg)"),
+        ("m2", 1, ""),
+        ("m3", 1, ""),
+        ("width", 1, "bar cross-section (m)"),
+        ("height", 1, ""),
+        ("gravity", 1, "m/s^2"),
+        ("tau_limit", 3, "motor limits (coxa, femur, tibia), N m"),
+        ("dt", 1, "control tick (s)"),
+        ("speed_limit", 1, "kinematic law's joint speed limit (rad/s)"),
+        ("sdot_filter", 1, "time constant of the s' filter (s)"),
+        ("delay", 1, "contradiction delay (s)"),
+        ("blend_time", 1, "decay time constant of the bumpless offset (s)"),
+        ("improved", 1, "1: the improved variant"),
+        ("rule", 1, "0 dsm_classic, 1 pcr5, 2 dempster"),
+        ("law_support", 1, "law for support evidence (Extenics)"),
+        ("law_swing", 1, "law for swing evidence (Extenics)"),
+        ("force", 6, "force profile: threshold, band, contact_above, p_D, p_C, p_U"),
+        ("prox", 6, "proximity profile, as force"),
+        ("min_dwell", 1, "s: the selected law is held at least this long (0 = off)"),
+        ("decay", 1, "per-tick decay factor of the bumpless offset, exp(-dt / blend_time)"),
+        ("inertia", 7, "bar moments I_ax1, I_ax2, I_hinge2, I_out2, I_ax3, I_hinge3, I_out3"),
+        ("forced_law", 1, "-1: decide; 0 kinematic, 1 dynamic, 2 threshold at every tick"),
+    ),
+)
+C_L1, C_L2, C_L3 = (CONFIG.offset(n) for n in ("l1", "l2", "l3"))
+C_R1, C_R2, C_R3 = (CONFIG.offset(n) for n in ("r1", "r2", "r3"))
+C_M1, C_M2, C_M3 = (CONFIG.offset(n) for n in ("m1", "m2", "m3"))
+C_W, C_H, C_G = (CONFIG.offset(n) for n in ("width", "height", "gravity"))
+C_TAU_LIMIT = CONFIG.offset("tau_limit")
+C_DT = CONFIG.offset("dt")
+C_SPEED_LIMIT = CONFIG.offset("speed_limit")
+C_SDOT_FILTER = CONFIG.offset("sdot_filter")
+C_DELAY = CONFIG.offset("delay")
+C_BLEND_TIME = CONFIG.offset("blend_time")
+C_IMPROVED = CONFIG.offset("improved")
+C_RULE = CONFIG.offset("rule")
+C_LAW_SUPPORT = CONFIG.offset("law_support")
+C_LAW_SWING = CONFIG.offset("law_swing")
+C_FORCE = CONFIG.offset("force")
+C_PROX = CONFIG.offset("prox")
+C_MIN_DWELL = CONFIG.offset("min_dwell")
+C_DECAY = CONFIG.offset("decay")
+C_INERTIA = CONFIG.offset("inertia")
+C_FORCED_LAW = CONFIG.offset("forced_law")
+CONFIG_SIZE = CONFIG.size
+# offsets inside a belief profile (C_FORCE, C_PROX)
+P_THRESHOLD, P_BAND, P_ABOVE, P_MASSES = 0, 1, 2, 3
+
+# --- sensor models ------------------------------------------------------------------------------
+SENSOR = Layout(
+    "sensor",
+    (
+        ("prox_amplitude", 1, "m, the proximity sensor's sinusoidal error"),
+        ("prox_frequency", 1, "Hz"),
+        ("prox_phase", 1, "rad"),
+        ("prox_noise", 1, "m, white noise std"),
+        ("prox_max", 1, "m, range"),
+        ("foot_radius", 1, "m"),
+        ("force_noise", 1, "N, white noise std"),
+        ("force_max", 1, "N, range"),
+    ),
+)
+K_PROX_AMPLITUDE = SENSOR.offset("prox_amplitude")
+K_PROX_FREQUENCY = SENSOR.offset("prox_frequency")
+K_PROX_PHASE = SENSOR.offset("prox_phase")
+K_PROX_NOISE = SENSOR.offset("prox_noise")
+K_PROX_MAX = SENSOR.offset("prox_max")
+K_FOOT_RADIUS = SENSOR.offset("foot_radius")
+K_FORCE_NOISE = SENSOR.offset("force_noise")
+K_FORCE_MAX = SENSOR.offset("force_max")
+SENSOR_SIZE = SENSOR.size
+
+# --- rail mount ---------------------------------------------------------------------------------
+RAIL = Layout(
+    "rail",
+    (
+        ("enabled", 1, "1: a rail mount"),
+        ("qpos", 1, "rail joint qpos address"),
+        ("dof", 1, "rail joint dof address"),
+        ("actuator", 1, "rest-of-robot support actuator id"),
+        ("mass", 1, "carried mass (kg)"),
+        ("kp", 1, "N/m"),
+        ("kd", 1, "N s/m"),
+        ("carriage_qpos", 1, "carriage joint qpos address"),
+        ("carriage_dof", 1, "carriage joint dof address"),
+        ("carriage_actuator", 1, "carriage drive actuator id"),
+        ("carriage_kp", 1, "N/m"),
+        ("carriage_kd", 1, "N s/m"),
+    ),
+)
+RAIL_ENABLED = RAIL.offset("enabled")
+RAIL_QPOS = RAIL.offset("qpos")
+RAIL_DOF = RAIL.offset("dof")
+RAIL_ACTUATOR = RAIL.offset("actuator")
+RAIL_MASS = RAIL.offset("mass")
+RAIL_KP = RAIL.offset("kp")
+RAIL_KD = RAIL.offset("kd")
+RAIL_CARRIAGE_QPOS = RAIL.offset("carriage_qpos")
+RAIL_CARRIAGE_DOF = RAIL.offset("carriage_dof")
+RAIL_CARRIAGE_ACTUATOR = RAIL.offset("carriage_actuator")
+RAIL_CARRIAGE_KP = RAIL.offset("carriage_kp")
+RAIL_CARRIAGE_KD = RAIL.offset("carriage_kd")
+RAIL_SIZE = RAIL.size
+SCHEDULE = Layout(
+    "rail schedule",
+    (
+        ("share", 1, "fraction of the platform's weight the leg carries"),
+        ("x", 1, "carriage position (m)"),
+        ("xd", 1, "carriage speed (m/s)"),
+    ),
+)
+SCHED_SHARE = SCHEDULE.offset("share")
+SCHED_X = SCHEDULE.offset("x")
+SCHED_XD = SCHEDULE.offset("xd")
+SCHEDULE_SIZE = SCHEDULE.size
+
+# --- per-tick log (per leg) ---------------------------------------------------------------------
+LOG = Layout(
+    "log",
+    (
+        ("foot", 3, "foot position (true joints, the plant's lengths), paper frame (m)"),
+        ("tau", 3, "applied torque, after the actuator's dead time and lag (N m)"),
+        ("force", 1, "measured foot force the controller saw (N)"),
+        ("gap", 1, "measured foot-ground gap the controller saw (m)"),
+        ("law", 1, "law selected by the decision"),
+        ("blend", 1, "dynamic-law weight applied"),
+        ("masses", 4, "fused (D, C, D u C, D n C)"),
+        ("power", 1, "mechanical power sum(tau * q') (W)"),
+        ("q", 3, "joint angles the controller saw (after quantisation and latency), rad"),
+    ),
+)
+L_FOOT = LOG.offset("foot")
+L_TAU = LOG.offset("tau")
+L_FORCE = LOG.offset("force")
+L_GAP = LOG.offset("gap")
+L_LAW = LOG.offset("law")
+L_BLEND = LOG.offset("blend")
+L_MASSES = LOG.offset("masses")
+L_POWER = LOG.offset("power")
+L_Q = LOG.offset("q")
+LOG_SIZE = LOG.size
+
+# --- signal chain -------------------------------------------------------------------------------
+CHAIN = Layout(
+    "signal chain",
+    (
+        ("lag_alpha", 1, "per-tick factor 1 - exp(-dt / T) of the first-order lag (0: none)"),
+        ("dead_ticks", 1, "dead time of the commanded torque, ticks"),
+        ("sensor_ticks", 1, "latency of the joint, force and proximity readings, ticks"),
+        ("resolution", 1, "encoder resolution of the joint angles, rad (0: exact)"),
+        ("plant", 3, "the plant's link lengths l1, l2, l3 (the logged foot position), m"),
+    ),
+)
+X_LAG_ALPHA = CHAIN.offset("lag_alpha")
+X_DEAD_TICKS = CHAIN.offset("dead_ticks")
+X_SENSOR_TICKS = CHAIN.offset("sensor_ticks")
+X_RESOLUTION = CHAIN.offset("resolution")
+X_PLANT = CHAIN.offset("plant")
+REALISM_SIZE = CHAIN.size
+READING = Layout(
+    "sensor reading",
+    (
+        ("q", 3, "joint angles (quantised), rad"),
+        ("qd", 3, "joint speeds, rad/s"),
+        ("force", 1, "measured foot force, N"),
+        ("gap", 1, "measured foot-ground gap, m"),
+    ),
+)
+B_Q = READING.offset("q")
+B_QD = READING.offset("qd")
+B_FORCE = READING.offset("force")
+B_GAP = READING.offset("gap")
+READING_SIZE = READING.size
+
+# --- per-call accumulators (per leg) ------------------------------------------------------------
+ACCUMULATOR = Layout(
+    "accumulator",
+    (
+        ("error", 1, "sum over ticks of |foot reference - foot| (m)"),
+        ("work", 1, "sum over ticks of |power| dt (J)"),
+    ),
+)
+A_ERROR = ACCUMULATOR.offset("error")
+A_WORK = ACCUMULATOR.offset("work")
+ACC_SIZE = ACCUMULATOR.size
+
+# --- the kernel's scratch vector ----------------------------------------------------------------
+WORK = Layout(
+    "work",
+    (
+        ("m1", 3, "force belief"),
+        ("m2", 3, "proximity belief"),
+        ("fused", 4, "fused masses"),
+        ("tau_kin", 3, "kinematic law's torque"),
+        ("tau_dyn", 3, "dynamic law's torque"),
+        ("p", 3, "foot position"),
+        ("jac", 9, "Jacobian"),
+        ("jt", 3, "J^T de"),
+        ("e", 3, "sliding-mode error"),
+        ("edot", 3, ""),
+        ("s", 3, "sliding surface"),
+        ("qr_dot", 3, ""),
+        ("qr_ddot", 3, ""),
+        ("fhat", 3, "model terms"),
+    ),
+)
+W_M1, W_M2, W_FUSED = WORK.offset("m1"), WORK.offset("m2"), WORK.offset("fused")
+W_TAU_KIN, W_TAU_DYN = WORK.offset("tau_kin"), WORK.offset("tau_dyn")
+W_P, W_JAC, W_JT = WORK.offset("p"), WORK.offset("jac"), WORK.offset("jt")
+W_E, W_EDOT, W_S = WORK.offset("e"), WORK.offset("edot"), WORK.offset("s")
+W_QR_DOT, W_QR_DDOT, W_FHAT = WORK.offset("qr_dot"), WORK.offset("qr_ddot"), WORK.offset("fhat")
+WORK_SIZE = WORK.size
+
+# --- gain rows (the order hexapod_env.controllers.gains.GAIN_NAMES is built from) ---------------
+GAINS = Layout(
+    "gains",
+    (
+        ("position_kp", 1, "kinematic law, position loop P"),
+        ("position_ki", 1, "kinematic law, position loop I"),
+        ("speed_kp", 1, "kinematic law, speed loop P"),
+        ("speed_ki", 1, "kinematic law, speed loop I"),
+        ("lambda1", 1, "sliding surface, e"),
+        ("lambda2", 1, "sliding surface, integral of e"),
+        ("kv", 1, "sliding-mode law, s feedback"),
+        ("k_switch", 1, "sliding-mode law, switching gain"),
+        ("phi", 1, "sliding-mode law, boundary layer"),
+    ),
+)
+G_POS_KP, G_POS_KI = GAINS.offset("position_kp"), GAINS.offset("position_ki")
+G_SPEED_KP, G_SPEED_KI = GAINS.offset("speed_kp"), GAINS.offset("speed_ki")
+G_LAMBDA1, G_LAMBDA2 = GAINS.offset("lambda1"), GAINS.offset("lambda2")
+G_KV, G_KSW, G_PHI = GAINS.offset("kv"), GAINS.offset("k_switch"), GAINS.offset("phi")
+
+# --- the envs' per-leg observation: (name, size, doc, low, high); values clipped to [low, high] -
+OBSERVATION = Layout(
+    "observation",
+    (
+        ("joint_angles", 3, "rad (the joint ranges lie inside)", -math.pi, math.pi),
+        ("joint_speeds", 3, "rad/s", -100.0, 100.0),
+        ("foot_reference_xz", 2, "m, paper frame", -2.0, 2.0),
+        ("foot_error", 3, "m (the leg reaches 1.3 m)", -3.0, 3.0),
+        ("reference_phase_sin_cos", 2, "sin, cos of the step-cycle phase", -1.0, 1.0),
+        ("foot_force", 1, "N, the sensor's range", -2000.0, 2000.0),
+        ("foot_proximity", 1, "m, gap (range 2 m plus errors)", -0.5, 2.5),
+        ("dsmt_masses", 4, "fused DSmT masses", 0.0, 1.0),
+        ("decided_law", 1, "0 kinematic, 1 dynamic", 0.0, 1.0),
+        ("applied_law", 1, "applied dynamic-law weight", 0.0, 1.0),
+    ),
+)
+O_Q = OBSERVATION.offset("joint_angles")
+O_QD = OBSERVATION.offset("joint_speeds")
+O_REFERENCE = OBSERVATION.offset("foot_reference_xz")
+O_ERROR = OBSERVATION.offset("foot_error")
+O_PHASE = OBSERVATION.offset("reference_phase_sin_cos")
+O_FORCE = OBSERVATION.offset("foot_force")
+O_GAP = OBSERVATION.offset("foot_proximity")
+O_MASSES = OBSERVATION.offset("dsmt_masses")
+O_DECIDED = OBSERVATION.offset("decided_law")
+O_APPLIED = OBSERVATION.offset("applied_law")
+OBSERVATION_SIZE = OBSERVATION.size
+
+LAYOUTS = (
+    STATE,
+    REFERENCE,
+    CONFIG,
+    SENSOR,
+    RAIL,
+    SCHEDULE,
+    LOG,
+    CHAIN,
+    READING,
+    ACCUMULATOR,
+    WORK,
+    GAINS,
+    OBSERVATION,
+)
+FINGERPRINT = zlib.crc32(
+    repr([(t.name, [(f.name, f.offset, f.size) for f in t]) for t in LAYOUTS]).encode()
+)
