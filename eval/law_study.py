@@ -1,0 +1,308 @@
+"""The law study: tuned fixed controllers and learned policies on a grid of scenarios.
+
+    python -m eval.law_study --out docs/results/law_study
+    python -m eval.law_study --scenario readme --scenario friction --episodes 20 --out runs/study
+
+Does switching between the paper's two laws buy anything, and where? Every controller of
+:data:`CONTROLLERS` (kinematic only, dynamic only, the paper's hybrid, the improved hybrid, the
+force-threshold switch) runs with its gain factors tuned for that scenario (the files
+``baselines/tuned/<controller>-<scenario>.yaml`` written by :mod:`train.tune_baselines`), beside
+the untuned built-in controller and any trained models (``--model``, repeatable; trained on the
+``readme`` scenario only, so the other columns measure how they transfer), on the same
+``--episodes`` test seeds of every scenario of :data:`SCENARIOS` (seeds from ``--seed``, 20000:
+neither tuning, nor training, nor model selection used them).
+
+Per controller and scenario it reports, for each metric (the flattened keys of
+:mod:`eval.evaluate`'s ``metrics.json``: per-axis and per-phase errors, energy, switches,
+return), the interquartile mean over the score matrix (runs x test episodes: a trained
+configuration's runs are its training seeds; a fixed controller is one run) with its 95 %
+stratified bootstrap interval (:func:`eval.aggregate.interval_estimates`, episodes resampled
+too). It writes ``law_study.json`` (estimates and per-episode scores), ``law_study.csv`` and a
+heat map of the mean 3-D foot error (controllers x scenarios) ``law_study_error.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "BASE_SCENARIO",
+    "CONTROLLERS",
+    "SCENARIOS",
+    "TEST_SEED",
+    "TUNED_DIR",
+    "controller_env_kwargs",
+    "main",
+    "run_study",
+    "scenario_env_kwargs",
+    "tuned_path",
+]
+
+ENV_ID = "HexapodLeg-v1"
+TEST_SEED = 20_000
+TUNED_DIR = Path(__file__).resolve().parent.parent / "baselines" / "tuned"
+
+# the leg on the rail carrying 10 kg: support bears load, which is what the paper's dynamic law
+# is for (on the fixed mount the foot carries nothing in support)
+BASE_SCENARIO = {"mount": "rail", "payload_kg": 10.0}
+NOISE = {"force_noise_std": 0.5, "proximity_noise_std": 0.001}
+SCENARIOS: dict[str, dict] = {
+    "nominal": {},
+    "model_error_small": {"mass_error": 0.1, "inertia_error": 0.1, "length_error": 0.01},
+    "model_error_large": {
+        "mass_error": 0.3,
+        "inertia_error": 0.3,
+        "length_error": 0.05,
+        "payload_range": [0.0, 2.0],
+    },
+    "friction": {"joint_friction": [1.0, 3.0], "joint_damping": [0.5, 2.0]},
+    "actuator_lag": {"actuator_lag": 0.005, "actuator_delay_ticks": 2},
+    "payload": {"payload_kg": 20.0},
+    "rough": {"terrain": "rough"},
+    "sensor_noise": {**NOISE, "sensor_latency_ticks": 2, "encoder_resolution": 0.001},
+    # the scenario the agents are trained on (README "Learning on top")
+    "readme": {"terrain": "rough", **NOISE},
+}
+
+# the fixed controllers, all acting in ``gains`` mode with constant factors; a forced law runs
+# with the improved variant's integrator handling and feed-forwards, and only its own gains are
+# searched (the other law's factors stay 1: they have no effect)
+KINEMATIC_GAINS = ("position_kp", "position_ki", "speed_kp", "speed_ki")
+DYNAMIC_GAINS = ("lambda1", "lambda2", "kv", "k_switch", "phi")
+CONTROLLERS: dict[str, dict] = {
+    "kinematic": {
+        "env_kwargs": {"variant": "improved", "law": "kinematic"},
+        "gains": KINEMATIC_GAINS,
+    },
+    "dynamic": {"env_kwargs": {"variant": "improved", "law": "dynamic"}, "gains": DYNAMIC_GAINS},
+    "paper": {"env_kwargs": {"variant": "paper"}, "gains": KINEMATIC_GAINS + DYNAMIC_GAINS},
+    "improved": {"env_kwargs": {"variant": "improved"}, "gains": KINEMATIC_GAINS + DYNAMIC_GAINS},
+    "threshold": {
+        "env_kwargs": {"variant": "improved", "law": "threshold"},
+        "gains": KINEMATIC_GAINS + DYNAMIC_GAINS,
+    },
+}
+TUNING_GAIN_RANGE = 8.0  # factors searched over [1/8, 8], wider than the gains action's x4
+HEADLINE = ("error_3d_mean_mm", "x/mean_mm", "z/mean_mm", "x/max_mm", "z/max_mm", "energy_J")
+
+
+def scenario_env_kwargs(scenario: str) -> dict:
+    """The env kwargs of a scenario of the grid (the base scenario plus its changes)."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; choose from {list(SCENARIOS)}")
+    return {**BASE_SCENARIO, **SCENARIOS[scenario]}
+
+
+def controller_env_kwargs(controller: str, scenario: str) -> dict:
+    """The env kwargs a fixed controller is tuned and tested with in a scenario."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {controller!r}; choose from {list(CONTROLLERS)}")
+    return {
+        **scenario_env_kwargs(scenario),
+        **CONTROLLERS[controller]["env_kwargs"],
+        "control_mode": "gains",
+        "gain_range": TUNING_GAIN_RANGE,
+    }
+
+
+def tuned_path(controller: str, scenario: str, folder: Path = TUNED_DIR) -> Path:
+    """Where the tuned factors of a controller in a scenario are kept."""
+    return Path(folder) / f"{controller}-{scenario}.yaml"
+
+
+def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]:
+    """Flattened metrics of each episode of one policy (``eval.evaluate`` conventions)."""
+    from eval.evaluate import evaluate
+    from eval.scoring import flat_summary
+
+    result = evaluate(
+        ENV_ID,
+        (spec,),
+        episodes=len(seeds),
+        seed=seeds[0],
+        env_kwargs=env_kwargs,
+        out=None,
+        progress=False,
+        plots=False,
+    )
+    (summary,) = result["policies"].values()
+    return [flat_summary(m) for m in summary["per_episode"]]
+
+
+def _estimates(runs: list[list[dict]], keys, reps: int) -> dict:
+    """IQM and interval per key of a (runs, episodes) score set."""
+    from eval.aggregate import interval_estimates
+
+    matrices = {}
+    for key in keys:
+        matrices[key] = np.array([[ep.get(key, math.nan) for ep in run] for run in runs], float)
+    return interval_estimates(matrices, reps=reps, task_bootstrap=True)
+
+
+def run_study(
+    scenarios: list[str],
+    models: list[str],
+    episodes: int = 20,
+    seed: int = TEST_SEED,
+    tuned_dir: Path = TUNED_DIR,
+    reps: int = 2000,
+    keys: tuple[str, ...] | None = None,
+) -> dict:
+    """Run the grid; returns ``{"scenarios", "seeds", "entries": {scenario: {label: {...}}}}``.
+
+    Args:
+        scenarios: names of :data:`SCENARIOS`.
+        models: trained model files grouped into configurations by their folder's name with the
+            trailing ``_s<seed>`` removed (``runs/ppo_gains_s3/best/model.zip`` -> ``ppo_gains``).
+        episodes, seed: the test seeds ``seed .. seed + episodes - 1`` of every scenario.
+        tuned_dir: folder of the tuned-baseline files (missing ones are left out, with a note).
+        reps: bootstrap replications.
+        keys: metrics to estimate (default: every metric every entry has).
+    """
+    seeds = [seed + k for k in range(episodes)]
+    groups: dict[str, list[str]] = {}
+    for path in models:
+        run = Path(path).resolve().parent.parent.name
+        label = run.rsplit("_s", 1)[0] if "_s" in run else run
+        groups.setdefault(label, []).append(str(path))
+    report: dict = {"env_id": ENV_ID, "scenarios": scenarios, "seeds": seeds, "entries": {}}
+    for scenario in scenarios:
+        base = scenario_env_kwargs(scenario)
+        entries: dict[str, dict] = {}
+        runs_of: dict[str, tuple[list[list[dict]], dict]] = {}
+        runs_of["builtin (untuned)"] = (
+            [_episode_scores({**base, "control_mode": "gains"}, "builtin", seeds)],
+            {"kind": "built-in controller, nominal gains"},
+        )
+        for controller in CONTROLLERS:
+            path = tuned_path(controller, scenario, tuned_dir)
+            if not path.exists():
+                print(f"note: no tuned file {path}; {controller} left out of {scenario}")
+                continue
+            from baselines.tuned import load_tuned
+
+            tuned = load_tuned(path)
+            runs_of[f"{controller} (tuned)"] = (
+                [_episode_scores(dict(base), f"tuned:{path}", seeds)],
+                {"kind": "tuned fixed gains", "file": str(path), "factors": tuned.gain_factors},
+            )
+        for label, paths in groups.items():
+            runs = [_episode_scores(dict(base), p, seeds) for p in paths]
+            runs_of[label] = (runs, {"kind": "learned", "models": paths})
+        for label, (runs, meta) in runs_of.items():
+            names = keys or sorted(set.intersection(*(set(ep) for r in runs for ep in r)))
+            entries[label] = {
+                **meta,
+                "estimates": _estimates(runs, names, reps),
+                "scores": runs,
+            }
+            err = entries[label]["estimates"]["error_3d_mean_mm"]
+            print(
+                f"{scenario:<18} {label:<22} error {err['iqm']:7.2f} mm "
+                f"[{err['ci_low']:.2f}, {err['ci_high']:.2f}]  "
+                f"return {entries[label]['estimates']['return']['iqm']:9.1f}"
+            )
+        report["entries"][scenario] = entries
+    return report
+
+
+def _write(out: Path, report: dict) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "law_study.json").write_text(json.dumps(report, indent=1, allow_nan=False, default=_nan))
+    keys = [*HEADLINE, "return", "switches", "phases/swing/x/mean_mm", "phases/support/z/mean_mm"]
+    with open(out / "law_study.csv", "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["scenario", "controller", "metric", "iqm", "ci_low", "ci_high"])
+        for scenario, entries in report["entries"].items():
+            for label, entry in entries.items():
+                for key in keys:
+                    e = entry["estimates"].get(key)
+                    if e is not None:
+                        writer.writerow([scenario, label, key, e["iqm"], e["ci_low"], e["ci_high"]])
+    _heat_map(out / "law_study_error.png", report)
+
+
+def _nan(value):
+    return None
+
+
+def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = report["scenarios"]
+    labels: list[str] = []
+    for entries in report["entries"].values():
+        labels += [label for label in entries if label not in labels]
+    grid = np.full((len(labels), len(scenarios)), np.nan)
+    for j, scenario in enumerate(scenarios):
+        for i, label in enumerate(labels):
+            entry = report["entries"][scenario].get(label)
+            if entry is not None and key in entry["estimates"]:
+                grid[i, j] = entry["estimates"][key]["iqm"]
+    fig, ax = plt.subplots(figsize=(1.3 * len(scenarios) + 3, 0.5 * len(labels) + 1.8))
+    image = ax.imshow(np.log10(grid), cmap="viridis_r", aspect="auto")
+    for i in range(len(labels)):
+        for j in range(len(scenarios)):
+            if np.isfinite(grid[i, j]):
+                best = grid[i, j] <= np.nanmin(grid[:, j]) * (1 + 1e-9)
+                ax.text(
+                    j,
+                    i,
+                    f"{grid[i, j]:.2f}",
+                    ha="center",
+                    va="center",
+                    fontsize=8,
+                    color="w" if np.log10(grid[i, j]) > np.nanmean(np.log10(grid)) else "k",
+                    fontweight="bold" if best else "normal",
+                )
+    ax.set_xticks(range(len(scenarios)), scenarios, rotation=35, ha="right")
+    ax.set_yticks(range(len(labels)), labels)
+    fig.colorbar(image, ax=ax, label=f"log10 {key} (IQM)")
+    ax.set_title(
+        f"mean 3-D foot error, mm (IQM over {len(report['seeds'])} test seeds; bold: best)"
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--scenario", action="append", choices=list(SCENARIOS), help="default: all (repeatable)"
+    )
+    parser.add_argument("--model", action="append", default=[], help="trained model (repeatable)")
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=TEST_SEED)
+    parser.add_argument("--tuned-dir", type=Path, default=TUNED_DIR)
+    parser.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args(argv)
+    if args.episodes < 2:
+        parser.error("--episodes must be >= 2 (intervals need several episodes)")
+    for model in args.model:
+        if not Path(model).is_file():
+            parser.error(f"--model {model}: no such file")
+    report = run_study(
+        args.scenario or list(SCENARIOS),
+        args.model,
+        args.episodes,
+        args.seed,
+        args.tuned_dir,
+        args.reps,
+    )
+    _write(args.out, report)
+    return report
+
+
+if __name__ == "__main__":
+    main()

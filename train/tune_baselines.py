@@ -1,0 +1,133 @@
+"""Tune the classical baselines: every fixed controller's gain factors, per scenario, same budget.
+
+    python -m train.tune_baselines --out runs/tune            # every controller x scenario
+    python -m train.tune_baselines --controller dynamic --scenario readme --trials 100 --out runs/t
+
+For each controller of :data:`eval.law_study.CONTROLLERS` (kinematic only, dynamic only, the
+paper's hybrid, the improved hybrid, the force-threshold switch; all in ``gains`` mode with
+constant factors) and each scenario of :data:`eval.law_study.SCENARIOS`, a sweep of the
+``gains`` trainable of :mod:`train.sweep` (Optuna TPE through Ray Tune) searches that
+controller's own gain factors log-uniformly over [1/8, 8] (wider than the ``gains`` action's
+x4; the other law's factors stay 1), maximising the return on 3 training seeds; the best is
+re-scored on 10 validation seeds and kept as ``baselines/tuned/<controller>-<scenario>.yaml``
+(``eval.evaluate --policy tuned:<file>`` runs it). Every controller gets the same budget in a
+scenario (``--trials``, default 100 for ``readme``, ``--grid-trials`` elsewhere). A pair whose
+file exists is skipped, so the command resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import yaml
+
+from eval.law_study import (
+    CONTROLLERS,
+    SCENARIOS,
+    TUNED_DIR,
+    TUNING_GAIN_RANGE,
+    controller_env_kwargs,
+    tuned_path,
+)
+
+__all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "main", "sweep_file", "tune"]
+
+TRAIN_SEEDS = [30_000, 30_001, 30_002]
+VALIDATION_SEEDS = {"start": 31_000, "count": 10}
+
+
+def sweep_file(controller: str, scenario: str, trials: int, seed: int = 0) -> dict:
+    """The ``gains`` sweep (a :mod:`train.sweep` file as a mapping) of one pair."""
+    env_kwargs = controller_env_kwargs(controller, scenario)
+    env_kwargs.pop("control_mode")
+    searched = CONTROLLERS[controller]["gains"]
+    from hexapod_env.controllers import GAIN_NAMES
+
+    factors = {
+        name: {"loguniform": [1.0 / TUNING_GAIN_RANGE, TUNING_GAIN_RANGE]}
+        if name in searched
+        else 1.0
+        for name in GAIN_NAMES
+    }
+    return {
+        "name": f"{controller}-{scenario}",
+        "description": f"tuned {controller} controller, scenario {scenario}",
+        "trainable": "gains",
+        "metric": "return",
+        "mode": "max",
+        "num_samples": int(trials),
+        "search": {"algorithm": "tpe", "seed": seed},
+        "train_seeds": TRAIN_SEEDS,
+        "validation_seeds": VALIDATION_SEEDS,
+        "space": {"env_id": "HexapodLeg-v1", "env_kwargs": env_kwargs, "gain_factors": factors},
+    }
+
+
+def tune(
+    controllers: list[str],
+    scenarios: list[str],
+    out: Path,
+    trials: int,
+    grid_trials: int,
+    tuned_dir: Path = TUNED_DIR,
+    max_concurrent: int | None = None,
+) -> list[Path]:
+    """Tune every (controller, scenario) pair without a kept file; returns the files written."""
+    from train.sweep import run_sweep
+
+    written = []
+    for scenario in scenarios:
+        budget = trials if scenario == "readme" else grid_trials
+        for controller in controllers:
+            target = tuned_path(controller, scenario, tuned_dir)
+            if target.exists():
+                print(f"{target} exists: skipped")
+                continue
+            folder = out / f"{controller}-{scenario}"
+            if folder.exists():  # an interrupted search: start it again
+                shutil.rmtree(folder)
+            folder.mkdir(parents=True)
+            config = folder.parent / f"{controller}-{scenario}.yaml"
+            config.write_text(yaml.safe_dump(sweep_file(controller, scenario, budget)))
+            command = (
+                "python -m train.tune_baselines "
+                f"--controller {controller} --scenario {scenario} --trials {budget} "
+                f"--grid-trials {budget}"
+            )
+            run_sweep(config, folder, max_concurrent=max_concurrent, command=command)
+            made = folder / "tuned" / f"{controller}-{scenario}.yaml"
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(made, target)
+            written.append(target)
+    return written
+
+
+def main(argv: list[str] | None = None) -> list[Path]:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--controller", action="append", choices=list(CONTROLLERS))
+    parser.add_argument("--scenario", action="append", choices=list(SCENARIOS))
+    parser.add_argument("--trials", type=int, default=100, help="budget on the readme scenario")
+    parser.add_argument("--grid-trials", type=int, default=30, help="budget on the others")
+    parser.add_argument("--max-concurrent", type=int, help="trials at once")
+    parser.add_argument("--tuned-dir", type=Path, default=TUNED_DIR)
+    parser.add_argument("--out", type=Path, required=True, help="folder of the sweeps")
+    args = parser.parse_args(argv)
+    for name in ("trials", "grid_trials"):
+        if not 1 <= getattr(args, name) <= 100:
+            parser.error(f"--{name.replace('_', '-')} must be in 1..100 (the issue's budget)")
+    return tune(
+        args.controller or list(CONTROLLERS),
+        args.scenario or list(SCENARIOS),
+        args.out,
+        args.trials,
+        args.grid_trials,
+        args.tuned_dir,
+        args.max_concurrent,
+    )
+
+
+if __name__ == "__main__":
+    sys.exit(0 if main() is not None else 1)
