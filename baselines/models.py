@@ -479,9 +479,12 @@ def _check_run_record(meta: dict, where: Path) -> tuple[str, dict]:
             f"{sorted(ALGORITHMS)} expected); models are loaded only beside the run.json of "
             "train.train"
         )
-    hyper = meta.get("hyperparams", meta.get("config", {}))
+    hyper = meta.get("hyperparams")
     if not isinstance(hyper, dict):
-        raise ModelError(f"the run.json of {where} has no hyperparameter mapping")
+        raise ModelError(
+            f"the run.json of {where} has no 'hyperparams' mapping (a run of an older "
+            "train.train, whose files were pickles: retrain it)"
+        )
     env_kwargs = meta.get("env_kwargs", {})
     if not isinstance(env_kwargs, dict):
         raise ModelError(f"the run.json of {where}: env_kwargs must be a mapping")
