@@ -202,6 +202,7 @@ def _argv(tmp_path, algo, mode, steps, out, **extra):
     ]
 
 
+@pytest.mark.slow
 def test_report_gets_flat_metrics_and_a_resumable_checkpoint(tmp_path):
     """The Ray Tune contract: report(metrics, checkpoint_dir) after each evaluation, and a run
     folder restored from that checkpoint continues from it."""
@@ -239,6 +240,7 @@ def test_report_gets_flat_metrics_and_a_resumable_checkpoint(tmp_path):
 
 
 # --- runs that cannot be confused (issue 12, items 4-8 and 12) -----------------------------------
+@pytest.mark.slow
 def test_resume_refuses_every_changed_setting_naming_the_field(tmp_path, capsys):
     _run(tmp_path, "ppo", "gains", 64)
     out = tmp_path / "run"
@@ -265,6 +267,7 @@ def test_resume_refuses_every_changed_setting_naming_the_field(tmp_path, capsys)
     assert "hyperparams.normalize" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_failed_start_leaves_no_run_and_a_bad_manifest_recovers(tmp_path, capsys):
     out = tmp_path / "run"
     with pytest.raises(SystemExit) as exc:
@@ -282,6 +285,7 @@ def test_failed_start_leaves_no_run_and_a_bad_manifest_recovers(tmp_path, capsys
     assert json.loads(latest.read_text())["timesteps"] >= 300
 
 
+@pytest.mark.slow
 def test_a_second_process_cannot_train_into_a_locked_folder(tmp_path, capsys):
     import subprocess
     import sys
@@ -311,6 +315,7 @@ def test_a_second_process_cannot_train_into_a_locked_folder(tmp_path, capsys):
     assert (out / "run.json").exists()
 
 
+@pytest.mark.slow
 def test_resume_rolls_evaluations_and_best_back_to_the_checkpoint(tmp_path):
     _run(tmp_path, "ppo", "gains", 320)  # evaluations at 150, 300 and the final 320
     out = tmp_path / "run"
@@ -350,6 +355,7 @@ def test_control_mode_conflicts_and_bad_numbers_are_argparse_errors(tmp_path, ca
     assert args.control_mode == "switch" and "control_mode" not in args.env_kwargs
 
 
+@pytest.mark.slow
 def test_corrupt_run_records_give_clear_errors(tmp_path, capsys):
     _run(tmp_path, "ppo", "gains", 64)
     out = tmp_path / "run"
@@ -364,6 +370,7 @@ def test_corrupt_run_records_give_clear_errors(tmp_path, capsys):
     assert exc.value.code == 2 and "run.json" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_tensorboard_logs_every_metric_for_agent_and_builtin_controller(tmp_path):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
