@@ -7,10 +7,25 @@ come out in the leg's paper frame (origin at joint 1, z down, x forward).
 
 from __future__ import annotations
 
+import functools
+
 import mujoco
 import numpy as np
 
-__all__ = ["LegReadout"]
+__all__ = ["LegReadout", "default_torque_limit"]
+
+
+@functools.cache
+def _leg_model_torque_limit() -> tuple[float, float, float]:
+    from hexapod_env.assets import load_leg
+
+    return tuple(LegReadout(load_leg()).torque_limit.tolist())
+
+
+def default_torque_limit() -> np.ndarray:
+    """Motor limits (coxa, femur, tibia) of the leg's MJCF (``assets/leg/leg.xml``), N m: the
+    one place they are set; the controllers' default (read once)."""
+    return np.array(_leg_model_torque_limit())
 
 
 class LegReadout:

@@ -25,7 +25,12 @@ import numpy as np
 
 from hexapod_env import layout
 from hexapod_env.controllers import kernel
-from hexapod_env.controllers.hybrid import HybridController, JointReference
+from hexapod_env.controllers.hybrid import (
+    BACKENDS,
+    HybridController,
+    JointReference,
+    canonical_backend,
+)
 from hexapod_env.kinematics import forward_kinematics, joint_space_reference
 from hexapod_env.readouts import LegReadout
 from hexapod_env.reference import FootReference, Phase
@@ -34,7 +39,7 @@ from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 
 __all__ = ["SIM_BACKENDS", "LegSimulation", "RailSupport", "load_share", "reference_table"]
 
-SIM_BACKENDS = ("numba", "python")
+SIM_BACKENDS = BACKENDS  # "numba", "python" ("numpy" is its synonym)
 _STATUS_TEXT = {
     kernel.STATUS_OK: "ok",
     kernel.STATUS_NONFINITE: "non-finite state",
@@ -145,7 +150,8 @@ class LegSimulation:
             the controller's model is given an error (:mod:`hexapod_env.realism`).
         proximity, force: sensor models.
         rail: rest-of-robot support for a rail mount, or None.
-        backend: ``"numba"`` or ``"python"``.
+        backend: ``"numba"`` (the compiled loop) or ``"python"`` (the Python loop; ``"numpy"``
+            is a synonym); the controller keeps its own backend (the envs give it the same).
         check_inputs: validate ``gain_scale`` in :meth:`advance` (the envs pass checked ones).
     """
 
@@ -162,8 +168,7 @@ class LegSimulation:
         check_inputs: bool = True,
     ):
         self._check_inputs = check_inputs
-        if backend not in SIM_BACKENDS:
-            raise ValueError(f"backend must be one of {SIM_BACKENDS}, got {backend!r}")
+        backend = canonical_backend(backend)
         if controller.n_legs != len(prefixes):
             raise ValueError("controller.n_legs must equal the number of leg prefixes")
         if abs(model.opt.timestep - controller.dt) > 1e-12:

@@ -212,6 +212,12 @@ def test_bad_actions_raise_clear_errors(env_id):
         ({"push_target": "platform"}, ValueError, "rail"),
         ({"reference_shape": "zigzag"}, ValueError, "smooth"),
         ({"backend": "gpu"}, ValueError, "python"),
+        (
+            {"mass_randomization": 1.0},
+            ValueError,
+            r"mass_randomization must be finite and in \[0, 1\)",
+        ),
+        ({"push_target": "head"}, ValueError, r"push_target must be one of \('foot', 'platform'\)"),
     ],
 )
 def test_bad_constructor_arguments_raise_clear_errors(kwargs, error, match):
@@ -250,8 +256,8 @@ def test_terrain_is_drawn_from_the_reset_seed():
 
 def test_mass_and_friction_randomisation_follow_the_seed():
     env = gym.make("HexapodLeg-v1", mass_randomization=0.2, friction_randomization=0.3).unwrapped
-    segments = env._segment_bodies
-    nominal = env._nominal_mass.copy()
+    segments = env._segment_bodies()
+    nominal = env.scenario_runtime.nominal_mass.copy()
     env.reset(seed=3)
     m3 = env.model.body_mass.copy()
     assert not np.array_equal(m3[segments], nominal[segments])
@@ -300,3 +306,53 @@ def test_every_rule_and_variant_walks_the_loaded_leg(rule, variant):
     assert info["switches"] >= 2
     support_dynamic = [law for phase, law in laws if phase == 2]
     assert np.mean(support_dynamic) > 0.8  # the dynamic law carries the load
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize("backend", ["python", "numpy"])
+def test_python_backend_runs_the_reference_loop_and_matches_numba(env_id, backend):
+    kwargs = dict(control_mode="residual", force_noise_std=0.5, frame_skip=10)
+    reference = gym.make(env_id, backend=backend, **kwargs).unwrapped
+    # "python" and "numpy" are one backend: the Python loop with the numpy controller
+    assert reference.sim.backend == reference.controller.backend == reference.backend == "python"
+    compiled = gym.make(env_id, **kwargs).unwrapped
+    assert compiled.controller.backend == compiled.sim.backend == "numba"
+    runs = [_rollout(env, 4, 25) for env in (reference, compiled)]
+    for (o1, r1, i1), (o2, r2, i2) in zip(*runs, strict=True):
+        np.testing.assert_allclose(o1, o2, rtol=1e-5, atol=1e-6)  # float32 observations
+        assert r1 == pytest.approx(r2, rel=1e-9, abs=1e-9)
+        np.testing.assert_allclose(i1["foot_position"], i2["foot_position"], atol=1e-12)
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_reward_terms_come_by_name_and_sum_to_the_reward(env_id):
+    from hexapod_env.envs.base import REWARD_TERMS
+
+    env = gym.make(env_id, control_mode="torque").unwrapped
+    env.reset(seed=0)
+    for _ in range(200):
+        _, reward, terminated, truncated, info = env.step(
+            np.ones(env.action_space.shape, np.float32)
+        )
+        # the step's (reward, reward_info), recomputed from the same accumulators
+        switches = np.atleast_1d(info["switches"]) * 0
+        total, terms = env._get_rew(env._last_step_ticks, switches, terminated)
+        assert tuple(terms) == REWARD_TERMS
+        assert {k: info[k] for k in REWARD_TERMS} == terms
+        assert reward == total == sum(terms.values())
+        if terminated or truncated:
+            break
+    assert terminated and terms["reward_termination"] < 0  # every term was exercised
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_physics_readouts_match_the_raw_state(env_id):
+    env = gym.make(env_id, mount="rail").unwrapped
+    obs, info = env.reset(seed=2)
+    physics = env.physics
+    per_leg = obs.reshape(env.n_legs, -1)
+    np.testing.assert_array_equal(per_leg[:, :3], physics.joint_angles().astype(np.float32))
+    np.testing.assert_array_equal(physics.foot_position()[0], info["foot_position"])
+    np.testing.assert_array_equal(physics.torque_limit(), env.controller.torque_limit[None])
+    assert info["platform_height"] == physics.platform_height() == env.data.qpos[0]
+    assert gym.make(env_id).unwrapped.physics.platform_height() is None  # fixed mount

@@ -43,9 +43,9 @@ multiplies the gains, ``torque`` bypasses both laws (the decision still runs, fo
 observations). Torques are clipped to the motor limits.
 
 Two backends compute exactly the same thing: ``"numba"`` (compiled, the default and what the
-envs use, :mod:`hexapod_env.controllers.kernel`) and ``"numpy"`` (this module's readable
-composition of the laws and the decision modules, the reference the compiled one is tested
-against).
+envs use, :mod:`hexapod_env.controllers.kernel`) and ``"python"`` (or its synonym ``"numpy"``:
+this module's readable composition of the laws and the decision modules, the reference the
+compiled one is tested against; the simulation and the envs use the same two names).
 """
 
 from __future__ import annotations
@@ -70,6 +70,7 @@ from hexapod_env.decision.neutrosophic import (
     decide,
     sensor_belief,
 )
+from hexapod_env.readouts import default_torque_limit
 from hexapod_env.reference import Phase
 from hexapod_env.robot import LegParams
 
@@ -79,13 +80,27 @@ __all__ = [
     "VARIANTS",
     "HybridController",
     "JointReference",
+    "canonical_backend",
     "extenics_law_map",
 ]
 
 VARIANTS = ("paper", "improved")
 LAWS = kernel.LAWS  # ("decide", "kinematic", "dynamic"): the ``law`` option
-BACKENDS = ("numba", "numpy")
-DEFAULT_TORQUE_LIMIT = (60.0, 150.0, 150.0)  # N m, the motors of assets/leg/leg.xml
+# "numba": the compiled kernel; "python" and "numpy" (synonyms): this module's numpy reference
+# (the simulation's and the envs' "python" backend runs it in the Python loop)
+BACKENDS = ("numba", "python", "numpy")
+
+
+def canonical_backend(backend: str) -> str:
+    """``"numba"`` or ``"python"`` for a name of :data:`BACKENDS` (``"numpy"`` is
+    ``"python"``); anything else raises ``ValueError`` naming the allowed names."""
+    if backend not in BACKENDS:
+        raise ValueError(
+            f"backend must be one of {BACKENDS} ('python' and 'numpy' are the same: the "
+            f"reference), got {backend!r}"
+        )
+    return "python" if backend == "numpy" else backend
+
 
 _LAW_BY_OBJECT = {"Kinematic control": Law.KINEMATIC, "Dynamic control": Law.DYNAMIC}
 
@@ -151,7 +166,8 @@ class HybridController:
         rule: DSmT combination rule, one of :data:`hexapod_env.decision.dsmt.RULES`.
         n_legs: legs driven by this controller.
         dt: control tick, s (the env ticks at the 1 kHz physics rate).
-        torque_limit: motor limits (coxa, femur, tibia), N m.
+        torque_limit: motor limits (coxa, femur, tibia), N m; default: the leg's MJCF motors
+            (:func:`hexapod_env.readouts.default_torque_limit`).
         force_profile, proximity_profile: sensor-reading -> belief maps (Fig. 3, Table 2).
         contradiction_delay: how long a contradiction must last before the switch to the
             dynamic law, s.
@@ -159,7 +175,8 @@ class HybridController:
         min_dwell: minimum time a newly selected law is kept, s (debounces the decision when a
             sensor hovers at its threshold); default 0.1 s for ``improved``, 0 for ``paper``.
         law_map: (law for support, law for swing); default from :func:`extenics_law_map`.
-        backend: ``"numba"`` (compiled) or ``"numpy"`` (reference).
+        backend: ``"numba"`` (compiled) or ``"numpy"`` (reference; ``"python"`` is a synonym,
+            stored as ``"python"``).
         law: ``"decide"`` (the decision picks the law, the hybrid), ``"kinematic"`` or
             ``"dynamic"`` (that law at every tick, the decision only reported); stored as
             :attr:`forced_law` (the :attr:`law` property is the decided law).
@@ -177,7 +194,7 @@ class HybridController:
         rule: str = "dsm_classic",
         n_legs: int = 1,
         dt: float = 0.001,
-        torque_limit=DEFAULT_TORQUE_LIMIT,
+        torque_limit=None,
         force_profile: SensorBeliefProfile = FORCE_PROFILE,
         proximity_profile: SensorBeliefProfile = PROXIMITY_PROFILE,
         contradiction_delay: float = 0.02,
@@ -193,8 +210,7 @@ class HybridController:
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         if rule not in RULES:
             raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
-        if backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        backend = canonical_backend(backend)
         if not (isinstance(n_legs, (int, np.integer)) and n_legs >= 1):
             raise ValueError(f"n_legs must be a positive int, got {n_legs!r}")
         for name, value in (("dt", dt), ("blend_time", blend_time)):
@@ -213,6 +229,8 @@ class HybridController:
         self.rule = rule
         self.n_legs = int(n_legs)
         self.dt = float(dt)
+        if torque_limit is None:
+            torque_limit = default_torque_limit()
         self.torque_limit = _vector(torque_limit, 3, "torque_limit")
         self.force_profile = force_profile
         self.proximity_profile = proximity_profile

@@ -25,6 +25,7 @@ import numpy as np
 
 from hexapod_env.controllers.gains import KinematicGains
 from hexapod_env.kinematics import jacobian_transpose_step
+from hexapod_env.readouts import default_torque_limit
 from hexapod_env.robot import LegParams
 
 __all__ = ["KinematicLaw"]
@@ -41,11 +42,13 @@ class KinematicLaw:
         self,
         params: LegParams = LegParams(),
         gains: KinematicGains = KinematicGains(),
-        torque_limit=(60.0, 150.0, 150.0),
+        torque_limit=None,
         n_legs: int = 1,
     ):
         self.params = params
         self.gains = gains
+        if torque_limit is None:  # the leg's MJCF motors
+            torque_limit = default_torque_limit()
         self.torque_limit = np.asarray(torque_limit, dtype=float)
         self.n_legs = n_legs
         self.reset()

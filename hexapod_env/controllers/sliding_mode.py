@@ -30,6 +30,7 @@ from hexapod_env.controllers.fuzzy import FUZZY_GAIN_MIN, fuzzy_gain
 from hexapod_env.controllers.gains import SlidingModeGains
 from hexapod_env.dynamics import coriolis_matrix, gravity_vector, inertia_matrix
 from hexapod_env.kinematics import jacobian
+from hexapod_env.readouts import default_torque_limit
 from hexapod_env.robot import LegParams
 
 __all__ = ["SlidingModeLaw"]
@@ -51,11 +52,13 @@ class SlidingModeLaw:
         self,
         params: LegParams = LegParams(),
         gains: SlidingModeGains = SlidingModeGains(),
-        torque_limit=(60.0, 150.0, 150.0),
+        torque_limit=None,
         n_legs: int = 1,
     ):
         self.params = params
         self.gains = gains
+        if torque_limit is None:  # the leg's MJCF motors
+            torque_limit = default_torque_limit()
         self.torque_limit = np.asarray(torque_limit, dtype=float)
         self.n_legs = n_legs
         self.reset()

@@ -16,7 +16,10 @@ the sources:
   renormalised; undefined under total conflict.
 
 Scalar Python floats and plain formulas on purpose: this is the reference the compiled (numba)
-version is checked against. Reference values are in ``/work/shared/paper/NOTES.md`` section 1.
+version is checked against. Reference values: Table 2 (the sensors' masses) and Table 3 (their
+DSm classic fusion, m(D) = 0.5575, m(C) = 0.085, m(D u C) = 0.0025, m(D n C) = 0.355) of Gal,
+Ciocirlan, Vladareanu, "The Hybrid Position/Force Walking Robot Control Using Extenics Theory and
+Neutrosophic Logic Decision", Sensors 22(10):3663, 2022 (tests/test_dsmt.py checks them).
 """
 
 from __future__ import annotations

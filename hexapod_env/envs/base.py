@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import copy
 import math
-import numbers
 import os
 from typing import ClassVar
 
@@ -25,14 +24,25 @@ from gymnasium.error import ResetNeeded
 
 from hexapod_env import layout
 from hexapod_env.controllers import GAIN_NAMES, HybridController, kernel
+from hexapod_env.controllers.hybrid import canonical_backend
 from hexapod_env.decision.dsmt import RULES
-from hexapod_env.readouts import LegReadout
+from hexapod_env.physics import LegsPhysics
 from hexapod_env.reference import FootReference
+from hexapod_env.scenario import (
+    Scenario,
+    ScenarioRuntime,
+    check_choice,
+    check_int,
+    check_number,
+    upload_heightfield,
+)
 from hexapod_env.simulation import SIM_BACKENDS, LegSimulation
 
-__all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "HybridControlEnv"]
+__all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "REWARD_TERMS", "HybridControlEnv"]
 
 CONTROL_MODES = ("gains", "residual", "switch", "torque")
+# the reward's terms, by name, in the order they are summed (each one is an ``info`` key)
+REWARD_TERMS = ("reward_tracking", "reward_energy", "reward_switch", "reward_termination")
 
 # per-leg observation: (name, size, low, high), from the named table hexapod_env.layout.OBSERVATION;
 # values are clipped to [low, high]
@@ -45,41 +55,6 @@ _LEG_HIGH = np.concatenate([np.full(f.size, f.high) for f in layout.OBSERVATION]
 _FOOT_ERROR = layout.OBSERVATION.slice("foot_error")
 
 
-def _check_choice(name: str, value, allowed) -> None:
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
-
-
-def _check_number(
-    name: str,
-    value,
-    minimum: float = 0.0,
-    strict: bool = False,
-    maximum: float = math.inf,
-    strict_max: bool = False,
-) -> float:
-    """``value`` as a float if it is a real number (not a bool or a string) in the range."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number (int or float), got {value!r}")
-    value = float(value)
-    low_ok = value > minimum if strict else value >= minimum
-    high_ok = value < maximum if strict_max else value <= maximum
-    if not (math.isfinite(value) and low_ok and high_ok):
-        low = f"{'(' if strict else '['}{minimum:g}"
-        high = f"{maximum:g}{')' if strict_max or maximum == math.inf else ']'}"
-        raise ValueError(f"{name} must be finite and in {low}, {high}, got {value!r}")
-    return value
-
-
-def _check_int(name: str, value, minimum: int, maximum: int | None = None) -> int:
-    """``value`` as an int if it is an integer (not a bool, float or string) in the range."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-    if not (ok and minimum <= value and (maximum is None or value <= maximum)):
-        allowed = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
-        raise ValueError(f"{name} must be an int {allowed}, got {value!r}")
-    return int(value)
-
-
 # render sizes: a frame of MAX_RENDER_SIZE^2 pixels is 200 MB of RGB
 MAX_RENDER_SIZE = 8192
 
@@ -87,12 +62,21 @@ MAX_RENDER_SIZE = 8192
 class HybridControlEnv(MujocoEnv, utils.EzPickle):
     """Base class; see :class:`hexapod_env.envs.leg_v1.HexapodLegEnv` for the documented env.
 
-    Subclasses implement :meth:`_build_model` (returning the compiled model), set
-    ``self._prefixes`` before calling ``__init__``, and implement :meth:`_episode_setup` (the
-    initial state and one foot reference per leg, drawing from ``self.np_random``).
+    Subclasses set ``self._prefixes`` (leg name prefixes), ``self.leg_params`` and
+    ``self.scenario`` (a :class:`~hexapod_env.scenario.Scenario`, the shared scenario kwargs)
+    before calling ``__init__``, declare :attr:`PUSH_TARGETS`, and implement
+    :meth:`_build_model` (returning the compiled model), :meth:`_segment_bodies`,
+    :meth:`_foot_geoms` and :meth:`_episode_setup` (the initial state and one foot reference per
+    leg, drawing from ``self.np_random``). The scenario is applied here at every reset
+    (:class:`~hexapod_env.scenario.ScenarioRuntime`); the physics readouts are
+    :attr:`physics` (:class:`~hexapod_env.physics.LegsPhysics`).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array", "depth_array"]}
+    # push_target name -> body the pushes act on
+    PUSH_TARGETS: ClassVar[dict[str, str]] = {}
+    # joint whose position is the platform height in info (None: no platform)
+    PLATFORM_JOINT: ClassVar[str | None] = None
 
     def __init__(
         self,
@@ -114,14 +98,19 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         camera_name: str | None,
         **kwargs,
     ):
-        _check_choice("control_mode", control_mode, CONTROL_MODES)
-        _check_choice("variant", variant, ("paper", "improved"))
-        _check_choice("switching_rule", switching_rule, RULES)
-        _check_choice("backend", backend, SIM_BACKENDS)
-        frame_skip = _check_int("frame_skip", frame_skip, 1)  # the upper bound is checked below
+        check_choice("control_mode", control_mode, CONTROL_MODES)
+        check_choice("variant", variant, ("paper", "improved"))
+        check_choice("switching_rule", switching_rule, RULES)
+        check_choice("backend", backend, SIM_BACKENDS)
+        if not isinstance(self.scenario, Scenario):
+            raise TypeError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
+        check_choice("push_target", self.scenario.push_target, tuple(self.PUSH_TARGETS))
+        self.force_model = self.scenario.force_model()
+        self.proximity_model = self.scenario.proximity_model(self.leg_params.foot_radius)
+        frame_skip = check_int("frame_skip", frame_skip, 1)  # the upper bound is checked below
         for size in ("width", "height"):
             if size in kwargs:
-                kwargs[size] = _check_int(size, kwargs[size], 1, MAX_RENDER_SIZE)
+                kwargs[size] = check_int(size, kwargs[size], 1, MAX_RENDER_SIZE)
         if kwargs.get("render_mode") == "human" and not (
             os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
         ):
@@ -134,12 +123,12 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self.control_mode = control_mode
         self.variant = variant
         self.switching_rule = switching_rule
-        self._tracking_weight = _check_number("tracking_weight", tracking_weight)
-        self._energy_weight = _check_number("energy_weight", energy_weight)
-        self._switch_weight = _check_number("switch_weight", switch_weight)
-        self.gain_range = _check_number("gain_range", gain_range, 1.0, strict=True)
-        self._residual_fraction = _check_number("residual_fraction", residual_fraction, 0.0, True)
-        self._max_tracking_error = _check_number("max_tracking_error", max_tracking_error, 0, True)
+        self._tracking_weight = check_number("tracking_weight", tracking_weight)
+        self._energy_weight = check_number("energy_weight", energy_weight)
+        self._switch_weight = check_number("switch_weight", switch_weight)
+        self.gain_range = check_number("gain_range", gain_range, 1.0, strict=True)
+        self._residual_fraction = check_number("residual_fraction", residual_fraction, 0.0, True)
+        self._max_tracking_error = check_number("max_tracking_error", max_tracking_error, 0, True)
         self.n_legs = len(self._prefixes)
         MujocoEnv.__init__(
             self,
@@ -151,7 +140,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             **kwargs,
         )
         # one agent step lasts at most the whole episode (the reference's ticks)
-        _check_int(
+        check_int(
             "frame_skip", frame_skip, 1, round(self._episode_duration() / self.model.opt.timestep)
         )
         self._check_camera(camera_name, kwargs.get("camera_id"))
@@ -159,13 +148,17 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "render_modes": ["human", "rgb_array", "depth_array"],
             "render_fps": int(np.round(1.0 / self.dt)),
         }
+        # "python" (= "numpy"): the Python loop with the numpy reference controller
+        self.backend = canonical_backend(backend)
+        torque_limit = LegsPhysics(self.model, None, self._prefixes).torque_limit()
         self.controller = HybridController(
             self.leg_params,
             variant=variant,
             rule=switching_rule,
             n_legs=self.n_legs,
             dt=self.model.opt.timestep,
-            torque_limit=LegReadout(self.model, self._prefixes[0]).torque_limit,
+            torque_limit=torque_limit[0],  # the MJCF's motors (one controller for every leg)
+            backend=self.backend,
             **controller_kwargs,
         )
         self.sim = LegSimulation(
@@ -176,13 +169,21 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             proximity=self.proximity_model,
             force=self.force_model,
             rail=self._rail_support(),
-            backend=backend,
+            backend=self.backend,
             check_inputs=False,
         )
         # the sim owns an MjData; the env (renderer, set_state, users) must see the same one
         self.data = self.sim.data
         self.mujoco_renderer.data = self.data
-        self._torque_limit = np.concatenate([leg.torque_limit for leg in self.sim.legs])
+        self.physics = LegsPhysics(self.model, self.data, self._prefixes, self.PLATFORM_JOINT)
+        self.scenario_runtime = ScenarioRuntime(
+            self.scenario,
+            self.sim,
+            segment_bodies=self._segment_bodies(),
+            foot_geoms=self._foot_geoms(),
+            push_body=self.model.body(self.PUSH_TARGETS[self.scenario.push_target]).id,
+        )
+        self._torque_limit = self.physics.torque_limit().reshape(-1)
         self._set_spaces()
         self._episode_ticks = 0
         self._last_step_ticks = 0
@@ -200,7 +201,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
                 f"camera), got {camera_name!r}"
             )
         if camera_id is not None:
-            _check_int("camera_id", camera_id, -1, len(cameras) - 1)
+            check_int("camera_id", camera_id, -1, len(cameras) - 1)
 
     # --- hooks for subclasses ------------------------------------------------------------------
     def _build_model(self) -> mujoco.MjModel:  # pragma: no cover - abstract
@@ -208,6 +209,14 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     def _episode_setup(self) -> tuple[np.ndarray, np.ndarray, list[FootReference]]:
         raise NotImplementedError  # pragma: no cover - abstract
+
+    def _segment_bodies(self) -> list[int]:  # pragma: no cover - abstract
+        """Body ids the scenario's mass randomisation scales."""
+        raise NotImplementedError
+
+    def _foot_geoms(self) -> list[int]:  # pragma: no cover - abstract
+        """Geom ids the scenario's friction randomisation scales."""
+        raise NotImplementedError
 
     def _rail_support(self):
         return None
@@ -295,7 +304,14 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return super().reset(seed=seed)
 
     def reset_model(self) -> np.ndarray:
+        rng = self.np_random
+        # draw order: the scenario's masses, friction, terrain; the env's start; then model
+        # error and realism (off: no draw), so realism leaves a seed's world as it was
+        self.scenario_runtime.randomize(rng)
+        if self.scenario.terrain == "rough":
+            upload_heightfield(self.model, self.mujoco_renderer)
         qpos, qvel, references = self._episode_setup()
+        self.scenario_runtime.apply_realism(rng)
         self.sim.reset(qpos, qvel, references)
         self._episode_ticks = 0
         self._last_step_ticks = 0
@@ -309,18 +325,19 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _initial_log(self) -> np.ndarray:
         """A log row describing the state right after reset (no tick has run yet)."""
         log = np.zeros((1, self.n_legs, layout.LOG_SIZE))
-        d = self.data
-        for i, leg in enumerate(self.sim.legs):
-            log[0, i, layout.L_FOOT : layout.L_FOOT + 3] = leg.foot_position(d)
-            log[0, i, layout.L_FORCE] = self.force_model.measure(leg.foot_force(d))
+        physics = self.physics
+        log[0, :, layout.LOG.slice("foot")] = physics.foot_position()
+        ranges, cos_down = physics.proximity_range(), physics.proximity_cos_down()
+        for i, force in enumerate(physics.foot_force()):
+            log[0, i, layout.L_FORCE] = self.force_model.measure(float(force))
             log[0, i, layout.L_GAP] = self.proximity_model.measure(
-                leg.proximity_range(d), leg.proximity_cos_down(d), 0.0
+                float(ranges[i]), float(cos_down[i]), 0.0
             )
         log[0, :, layout.L_MASSES + 2] = 1.0  # no evidence yet: all mass on D u C
         return log
 
     def _get_reset_info(self) -> dict:
-        return self._info(reward_terms=(0.0, 0.0, 0.0, 0.0))
+        return self._info(dict.fromkeys(REWARD_TERMS, 0.0))
 
     @property
     def episode_steps(self) -> int:
@@ -331,6 +348,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         if self._needs_reset:
             raise ResetNeeded(f"call reset() before step() on {type(self).__name__}")
         mode, blend, command, gain_scale = self._decode_action(action)
+        self.scenario_runtime.before_step(self.np_random, self.dt)
         self._before_step()
         noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, 2))
         switches_before = self.controller.state[:, layout.S_SWITCHES].copy()
@@ -348,9 +366,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         obs = self._get_obs()  # finite even after a divergence (NaN -> 0, clipped)
         terminated = self._diverged or not self._is_healthy(obs)
         truncated = not self._diverged and self.sim.tick >= self.sim.n_ticks - 1
-        reward_terms = self._reward_terms(ticks, new_switches, terminated)
-        reward = reward_terms[0] + reward_terms[1] + reward_terms[2] + reward_terms[3]
-        info = self._info(reward_terms)
+        reward, reward_info = self._get_rew(ticks, new_switches, terminated)
+        info = self._info(reward_info)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, info
@@ -368,10 +385,21 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         power = float(self._torque_limit.sum()) * MAX_JOINT_SPEED
         return self._energy_weight * power * self.model.opt.timestep * ticks
 
+    def _get_rew(
+        self, ticks: int, new_switches: np.ndarray, terminated: bool = False
+    ) -> tuple[float, dict[str, float]]:
+        """(reward, reward_info) of the last step, as Gymnasium's MuJoCo envs return them:
+        reward_info holds the :data:`REWARD_TERMS` by name (all <= 0), reward their sum."""
+        terms = self._reward_terms(ticks, new_switches, terminated)
+        reward = 0.0
+        for i, value in enumerate(terms.values()):
+            reward = value if i == 0 else reward + value  # summed in REWARD_TERMS order
+        return reward, terms
+
     def _reward_terms(
         self, ticks: int, new_switches: np.ndarray, terminated: bool = False
-    ) -> tuple[float, float, float, float]:
-        """(tracking, energy, switch, termination) reward terms of the last step, all <= 0."""
+    ) -> dict[str, float]:
+        """The reward terms of the last step by name (:data:`REWARD_TERMS`), all <= 0."""
         tracking = energy = 0.0
         if ticks:
             acc = self.sim.accumulated
@@ -388,7 +416,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         # termination threshold would have cost
         remaining = max(self.episode_steps - self._elapsed_steps, 0)
         termination = -remaining * self.step_tracking_penalty if terminated else 0.0
-        return tracking, energy, switch, termination
+        return dict(zip(REWARD_TERMS, (tracking, energy, switch, termination), strict=True))
 
     def _is_healthy(self, obs: np.ndarray) -> bool:
         """Every foot within ``max_tracking_error`` of its reference (obs holds the errors)."""
@@ -456,7 +484,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         }
 
     # --- info ----------------------------------------------------------------------------------
-    def _info(self, reward_terms) -> dict:
+    def _info(self, reward_info: dict[str, float]) -> dict:
         """The step's info. Per-leg entries are scalars / (3,) arrays for a single leg and
         (n_legs, ...) arrays otherwise; ``foot_error_x/y/z`` average over the legs."""
         last = self._last_log[-1]
@@ -466,12 +494,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         err = ref - foot
         mean_err = err.sum(axis=0) / self.n_legs
         blend = last[:, layout.L_BLEND]
-        d = self.data
         info = {
-            "reward_tracking": reward_terms[0],
-            "reward_energy": reward_terms[1],
-            "reward_switch": reward_terms[2],
-            "reward_termination": reward_terms[3],
+            **reward_info,
             "foot_error": _per_leg(err),
             "foot_error_x": float(mean_err[0]),
             "foot_error_y": float(mean_err[1]),
@@ -482,11 +506,15 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "decided_law": _per_leg(last[:, layout.L_LAW].astype(int)),
             "dsmt_masses": _per_leg(last[:, layout.L_MASSES : layout.L_MASSES + 4]),
             "phase": _per_leg(row[:, layout.R_PHASE].astype(int)),
-            "contact": _per_leg(d.sensordata[self.sim.force_adr] > 0.0),
+            "contact": _per_leg(self.physics.foot_contact()),
             "switches": _per_leg(self._switches),
             "diverged": self._diverged,
             "time": self.sim.tick * self.sim.dt,
+            "push": self.scenario_runtime.push_active,
         }
+        height = self.physics.platform_height()
+        if height is not None:
+            info["platform_height"] = height
         info.update(self._extra_info())
         return info
 

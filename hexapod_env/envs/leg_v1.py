@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from typing import ClassVar
 
 import mujoco
 import numpy as np
@@ -12,13 +13,13 @@ from gymnasium import utils
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
 from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
-from hexapod_env.envs.base import HybridControlEnv, _check_choice, _check_int, _check_number
+from hexapod_env.envs.base import HybridControlEnv
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
-from hexapod_env.robot import ContactParams, LegParams
-from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
+from hexapod_env.robot import LegParams
+from hexapod_env.scenario import Scenario, check_choice, check_int, check_number
 from hexapod_env.simulation import RailSupport
-from hexapod_env.terrain import TERRAINS, TerrainParams, add_terrain, randomize_terrain
+from hexapod_env.terrain import add_terrain
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HexapodLegEnv"]
 
@@ -28,7 +29,6 @@ DEFAULT_CAMERA_CONFIG = {
     "azimuth": 90.0,
     "lookat": np.array([0.0, 0.0, 0.6]),
 }
-PUSH_TARGETS = ("foot", "platform")
 # the per-tick reference table grows with the episode (14 floats per 1 ms tick): 50 steps are
 # 352 s, a 39 MB table, where 300 steps needed 1.1 GB at reset
 MAX_N_STEPS = 50
@@ -59,7 +59,7 @@ class HexapodLegEnv(HybridControlEnv):
     | control_mode | n | action a | effect |
     |---|---|---|---|
     | `"gains"` | 9 | one factor per gain, shared by the 3 joints | gain = nominal x `gain_range` ** a, for (position_kp, position_ki, speed_kp, speed_ki, lambda1, lambda2, kv, k_switch, phi) in this order |
-    | `"residual"` | 3 | torque added to the controller's (coxa, femur, tibia) | a x `residual_fraction` x torque limit (60, 150, 150) N m |
+    | `"residual"` | 3 | torque added to the controller's (coxa, femur, tibia) | a x `residual_fraction` x torque limit (the MJCF motors' ctrlrange, 60, 150, 150 N m) |
     | `"switch"` | 1 | which law runs | tau = (1 - w) tau_kinematic + w tau_dynamic, w = (a + 1) / 2 (-1: kinematic, +1: dynamic); the DSmT decision is observed |
     | `"torque"` | 3 | raw joint torques, no controller | a x torque limit |
 
@@ -156,7 +156,7 @@ class HexapodLegEnv(HybridControlEnv):
     | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
     | `max_tracking_error` | float | 0.5 | m, foot error that ends the episode |
     | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
-    | `backend` | str | `"numba"` | `"numba"` (compiled loop) or `"python"` (reference) |
+    | `backend` | str | `"numba"` | `"numba"` (the compiled loop and controller) or `"python"` (the Python loop with the numpy reference controller, ~100x slower; `"numpy"` is a synonym); the two agree to float rounding |
     | `render_mode` | str or None | None | `"human"` (needs a display), `"rgb_array"` or `"depth_array"` (headless with `MUJOCO_GL=egl`) |
     | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv`: width and height ints in [1, 8192], `camera_name` one of the model's cameras (`"side"`, the default, `"perspective"`) or None (the free camera) |
 
@@ -189,10 +189,14 @@ class HexapodLegEnv(HybridControlEnv):
       (v0: a fresh, un-reset env); the fixed mount reads unloaded support through
       ``FIXED_MOUNT_FORCE_PROFILE`` (force threshold X = 0 N: an unloaded foot is uncertain and
       the proximity sensor decides; the rail keeps X = 5 N), so fixed-mount trajectories follow
-      ``eval.reproduce_paper``'s. Apart from that, zero-action trajectories and the returns of
-      episodes that do not terminate are unchanged.
+      ``eval.reproduce_paper``'s; ``backend="python"`` runs the numpy reference controller
+      too (v0: the compiled controller inside the Python loop). Apart from that, zero-action
+      trajectories and the returns of episodes that do not terminate are unchanged.
     * v0: first version.
     """
+
+    PUSH_TARGETS: ClassVar[dict[str, str]] = {"foot": "tibia", "platform": "mount"}
+    PLATFORM_JOINT: ClassVar[str | None] = None  # the rail's, set per instance
 
     def __init__(
         self,
@@ -274,11 +278,29 @@ class HexapodLegEnv(HybridControlEnv):
             default_camera_config,
             **kwargs,
         )
-        _check_choice("mount", mount, MOUNTS)
-        _check_choice("terrain", terrain, TERRAINS)
-        _check_choice("push_target", push_target, PUSH_TARGETS)
+        # the robot-agnostic scenario, checked by Scenario
+        self.scenario = Scenario(
+            terrain=terrain,
+            roughness=roughness,
+            step_height=step_height,
+            ground_stiffness=ground_stiffness,
+            ground_damping=ground_damping,
+            ground_friction=ground_friction,
+            force_noise_std=force_noise_std,
+            proximity_noise_std=proximity_noise_std,
+            proximity_error_amplitude=proximity_error_amplitude,
+            push_force=push_force,
+            push_probability=push_probability,
+            push_duration=push_duration,
+            push_target=push_target,
+            mass_randomization=mass_randomization,
+            friction_randomization=friction_randomization,
+        )
+        # the leg's own arguments
+        check_choice("mount", mount, MOUNTS)
+        check_choice("push_target", push_target, tuple(self.PUSH_TARGETS))
         if reference_shape is not None:
-            _check_choice("reference_shape", reference_shape, REFERENCE_SHAPES)
+            check_choice("reference_shape", reference_shape, REFERENCE_SHAPES)
         if push_target == "platform" and mount != "rail":
             raise ValueError(
                 "push_target='platform' needs mount='rail' (a fixed platform cannot move)"
@@ -286,50 +308,23 @@ class HexapodLegEnv(HybridControlEnv):
         if payload_kg is None:
             payload_kg = 10.0 if mount == "rail" else 0.0
         self.mount = mount
-        self.payload_kg = _check_number("payload_kg", payload_kg)
+        self.payload_kg = check_number("payload_kg", payload_kg)
         if mount == "rail" and self.payload_kg <= 0:
             raise ValueError("mount='rail' needs payload_kg > 0")
         if mount == "fixed" and self.payload_kg != 0:
             raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
-        self.terrain = terrain
-        self.terrain_params = TerrainParams(
-            roughness=_check_number("roughness", roughness, 0, True),
-            step_height=_check_number("step_height", step_height, 0, True),
-        )
-        self.contact = ContactParams(
-            stiffness=_check_number("ground_stiffness", ground_stiffness, 0, True),
-            damping=_check_number("ground_damping", ground_damping, 0, True),
-            friction=_check_number("ground_friction", ground_friction, 0, True),
-        )
         self.leg_params = LegParams()
-        self.force_model = ForceSensorModel(
-            noise_std=_check_number("force_noise_std", force_noise_std)
-        )
-        self.proximity_model = ProximitySensorModel(
-            amplitude=_check_number("proximity_error_amplitude", proximity_error_amplitude),
-            noise_std=_check_number("proximity_noise_std", proximity_noise_std),
-            foot_radius=self.leg_params.foot_radius,
-        )
-        self._push_force = _check_number("push_force", push_force)
-        self._push_probability = _check_number("push_probability", push_probability)
-        self._push_duration = _check_number("push_duration", push_duration, 0, True)
-        self._push_target = push_target
-        self._mass_randomization = _check_number("mass_randomization", mass_randomization)
-        self._friction_randomization = _check_number(
-            "friction_randomization", friction_randomization
-        )
-        if self._mass_randomization >= 1 or self._friction_randomization >= 1:
-            raise ValueError("mass_randomization and friction_randomization must be < 1")
-        self._reset_noise_scale = _check_number("reset_noise_scale", reset_noise_scale)
+        self._reset_noise_scale = check_number("reset_noise_scale", reset_noise_scale)
         self.gait = GaitParams(
-            step_length=_check_number("step_length", step_length, 0, True),
-            lift_height=_check_number(
+            step_length=check_number("step_length", step_length, 0, True),
+            lift_height=check_number(
                 "lift_height", lift_height, 0, True, maximum=GaitParams.ground_z, strict_max=True
             ),
-            n_steps=_check_int("n_steps", n_steps, 1, MAX_N_STEPS),
+            n_steps=check_int("n_steps", n_steps, 1, MAX_N_STEPS),
             shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
         )
         self._prefixes = ("",)
+        self.PLATFORM_JOINT = "rail" if mount == "rail" else None
         super().__init__(
             scene_xml=str(LEG_SCENE_XML),
             control_mode=control_mode,
@@ -344,7 +339,7 @@ class HexapodLegEnv(HybridControlEnv):
             max_tracking_error=max_tracking_error,
             backend=backend,
             controller_kwargs={
-                "contradiction_delay": _check_number("contradiction_delay", contradiction_delay),
+                "contradiction_delay": check_number("contradiction_delay", contradiction_delay),
                 # the welded platform leaves the foot unloaded in support (docs/controller.md)
                 "force_profile": FIXED_MOUNT_FORCE_PROFILE if mount == "fixed" else FORCE_PROFILE,
             },
@@ -354,15 +349,26 @@ class HexapodLegEnv(HybridControlEnv):
             camera_name=camera_name,
             **kwargs,
         )
-        self._nominal_mass = self.model.body_mass.copy()
-        self._nominal_inertia = self.model.body_inertia.copy()
-        self._nominal_friction = self.model.geom_friction.copy()
-        self._segment_bodies = np.array([self.model.body(n).id for n in ("coxa", "femur", "tibia")])
-        self._foot_geom = self.model.geom("foot").id
-        self._push_body = self.model.body("tibia" if push_target == "foot" else "mount").id
-        self._push_left = 0
-        self._push = np.zeros(6)
         self._check_workspace()
+
+    # --- the scenario's view of the leg ----------------------------------------------------------
+    @property
+    def terrain(self) -> str:
+        return self.scenario.terrain
+
+    @property
+    def terrain_params(self):
+        return self.scenario.terrain_params
+
+    @property
+    def contact(self):
+        return self.scenario.contact
+
+    def _segment_bodies(self) -> list[int]:
+        return [self.model.body(n).id for n in ("coxa", "femur", "tibia")]
+
+    def _foot_geoms(self) -> list[int]:
+        return [self.model.geom("foot").id]
 
     # --- argument checks against the leg's workspace ---------------------------------------------
     def _joint_ranges(self) -> np.ndarray:
@@ -447,8 +453,9 @@ class HexapodLegEnv(HybridControlEnv):
 
     # --- model and episode ---------------------------------------------------------------------
     def _build_model(self) -> mujoco.MjModel:
-        spec = leg_spec(self.leg_params, self.contact, self.mount, self.payload_kg)
-        add_terrain(spec, self.terrain, self.terrain_params)
+        scenario = self.scenario
+        spec = leg_spec(self.leg_params, scenario.contact, self.mount, self.payload_kg)
+        add_terrain(spec, scenario.terrain, scenario.terrain_params)
         return spec.compile()
 
     def _episode_duration(self) -> float:
@@ -460,60 +467,16 @@ class HexapodLegEnv(HybridControlEnv):
         return RailSupport(carried_mass=self.payload_kg + self.leg_params.total_mass)
 
     def _episode_setup(self):
-        rng = self.np_random
-        model = self.model
-        # domain randomisation (the controller keeps the nominal model)
-        model.body_mass[:] = self._nominal_mass
-        model.body_inertia[:] = self._nominal_inertia
-        model.geom_friction[:] = self._nominal_friction
-        if self._mass_randomization > 0:
-            r = self._mass_randomization
-            scale = rng.uniform(1 - r, 1 + r, size=len(self._segment_bodies))
-            model.body_mass[self._segment_bodies] *= scale
-            model.body_inertia[self._segment_bodies] *= scale[:, None]
-        if self._friction_randomization > 0:
-            r = self._friction_randomization
-            model.geom_friction[self._foot_geom, 0] *= rng.uniform(1 - r, 1 + r)
-        if self.terrain != "flat":
-            randomize_terrain(model, self.terrain, rng, self.terrain_params)
-            self._upload_terrain()
+        """The start (the scenario's randomisation has run): joint noise drawn from the reset
+        generator, and the foot reference homing from where the foot is."""
         start = np.array([0.0, 0.0, self.gait.ground_z - self.gait.lift_height])
         noise = self._reset_noise_scale
-        q0 = inverse_kinematics(start, self.leg_params) + rng.uniform(-noise, noise, size=3)
+        q0 = inverse_kinematics(start, self.leg_params) + self.np_random.uniform(
+            -noise, noise, size=3
+        )
         reference = FootReference(self.gait, start=forward_kinematics(q0, self.leg_params))
         qpos = q0 if self.mount == "fixed" else np.r_[0.0, 0.0, q0]
-        self._push_left = 0
-        self.data.xfrc_applied[:] = 0.0
-        return qpos, np.zeros(model.nv), [reference]
-
-    def _upload_terrain(self) -> None:
-        """Tell live render contexts that the heightfield changed."""
-        if self.terrain != "rough":
-            return
-        hid = self.model.hfield("terrain").id
-        for viewer in getattr(self.mujoco_renderer, "_viewers", {}).values():
-            con = getattr(viewer, "con", None)
-            if con is not None:
-                mujoco.mjr_uploadHField(self.model, con, hid)
-
-    def _before_step(self) -> None:
-        if self._push_force <= 0:
-            return
-        if self._push_left <= 0 and self.np_random.uniform() < self._push_probability * self.dt:
-            angle = self.np_random.uniform(0, 2 * np.pi)  # in the leg's x-z plane
-            self._push = np.array([np.cos(angle), 0.0, np.sin(angle), 0, 0, 0]) * self._push_force
-            self._push_left = max(1, round(self._push_duration / self.dt))
-        if self._push_left > 0:
-            self.data.xfrc_applied[self._push_body] = self._push
-            self._push_left -= 1
-        else:
-            self.data.xfrc_applied[self._push_body] = 0.0
-
-    def _extra_info(self) -> dict:
-        info = {"push": self._push_left > 0}
-        if self.mount == "rail":
-            info["platform_height"] = float(self.data.qpos[self.model.joint("rail").qposadr[0]])
-        return info
+        return qpos, np.zeros(self.model.nv), [reference]
 
 
 def _allowed(name: str, largest: float, given: str) -> str:
