@@ -24,7 +24,9 @@ heat map of the mean 3-D foot error (controllers x scenarios) ``law_study_error.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
+import io
 import json
 import math
 from pathlib import Path
@@ -116,21 +118,47 @@ def tuned_path(controller: str, scenario: str, folder: Path = TUNED_DIR) -> Path
     return Path(folder) / f"{controller}-{scenario}.yaml"
 
 
+def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
+    """The tuned baseline of a controller for a scenario: its own file, else the factors tuned on
+    the ``readme`` scenario (where the agents are trained) run in this scenario; with the
+    scenario it was tuned on (None if neither file exists)."""
+    from baselines.tuned import TunedBaseline, load_tuned
+
+    own = tuned_path(controller, scenario, tuned_dir)
+    if own.exists():
+        return load_tuned(own), scenario
+    source = tuned_path(controller, "readme", tuned_dir)
+    if not source.exists():
+        return None, None
+    tuned = load_tuned(source)
+    moved = TunedBaseline(
+        name=f"{tuned.name}@{scenario}",
+        env_id=tuned.env_id,
+        env_kwargs=controller_env_kwargs(controller, scenario),
+        gain_factors=tuned.gain_factors,
+        search=tuned.search,
+        validation={},
+        provenance={**tuned.provenance, "transferred_from": str(source)},
+    )
+    return moved, "readme"
+
+
 def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]:
     """Flattened metrics of each episode of one policy (``eval.evaluate`` conventions)."""
     from eval.evaluate import evaluate
     from eval.scoring import flat_summary
 
-    result = evaluate(
-        ENV_ID,
-        (spec,),
-        episodes=len(seeds),
-        seed=seeds[0],
-        env_kwargs=env_kwargs,
-        out=None,
-        progress=False,
-        plots=False,
-    )
+    with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
+        result = evaluate(
+            ENV_ID,
+            (spec,),
+            episodes=len(seeds),
+            seed=seeds[0],
+            env_kwargs=env_kwargs,
+            out=None,
+            progress=False,
+            plots=False,
+        )
     (summary,) = result["policies"].values()
     return [flat_summary(m) for m in summary["per_episode"]]
 
@@ -161,10 +189,17 @@ def run_study(
         models: trained model files grouped into configurations by their folder's name with the
             trailing ``_s<seed>`` removed (``runs/ppo_gains_s3/best/model.zip`` -> ``ppo_gains``).
         episodes, seed: the test seeds ``seed .. seed + episodes - 1`` of every scenario.
-        tuned_dir: folder of the tuned-baseline files (missing ones are left out, with a note).
+        tuned_dir: folder of the tuned-baseline files; a controller without a file for a
+            scenario runs the factors tuned on ``readme`` (noted as ``tuned_on``); one with
+            neither is left out, with a note.
         reps: bootstrap replications.
         keys: metrics to estimate (default: every metric every entry has).
     """
+    import tempfile
+
+    from baselines.tuned import save_tuned
+
+    scratch = Path(tempfile.mkdtemp(prefix="law_study_"))
     seeds = [seed + k for k in range(episodes)]
     groups: dict[str, list[str]] = {}
     for path in models:
@@ -181,16 +216,14 @@ def run_study(
             {"kind": "built-in controller, nominal gains"},
         )
         for controller in CONTROLLERS:
-            path = tuned_path(controller, scenario, tuned_dir)
-            if not path.exists():
-                print(f"note: no tuned file {path}; {controller} left out of {scenario}")
+            tuned, origin = _tuned_for(controller, scenario, tuned_dir, scratch)
+            if tuned is None:
+                print(f"note: no tuned file for {controller}; left out of {scenario}")
                 continue
-            from baselines.tuned import load_tuned
-
-            tuned = load_tuned(path)
+            path = save_tuned(tuned, scratch / f"{controller}-{scenario}.yaml")
             runs_of[f"{controller} (tuned)"] = (
-                [_episode_scores(dict(base), f"tuned:{path}", seeds)],
-                {"kind": "tuned fixed gains", "file": str(path), "factors": tuned.gain_factors},
+                [_episode_scores({}, f"tuned:{path}", seeds)],
+                {"kind": "tuned fixed gains", "tuned_on": origin, "factors": tuned.gain_factors},
             )
         for label, paths in groups.items():
             runs = [_episode_scores(dict(base), p, seeds) for p in paths]
