@@ -26,6 +26,8 @@ import hexapod_env  # noqa: F401  (registers the bare id in this process)
 
 ROOT = Path(__file__).resolve().parents[1]
 PREFIXED_ID = "hexapod_env:HexapodLeg-v1"
+_SINGLE = gym.make("HexapodLeg-v1")
+OBS_SHAPE, ACTION_SHAPE = _SINGLE.observation_space.shape, _SINGLE.action_space.shape
 
 # the client table of docs/clients.md, verbatim
 SB3_DUMMY = 'make_vec_env("hexapod_env:HexapodLeg-v1", n_envs=2, vec_env_cls=DummyVecEnv)'
@@ -111,7 +113,7 @@ def test_gymnasium_has_no_plugin_entry_points():
 def test_sb3_dummy_vec_env(spelling):
     line = SB3_DUMMY if spelling == "prefixed" else _bare(SB3_DUMMY)
     obs = _run_sb3(line)
-    assert obs.shape == (3, 2, 21)
+    assert obs.shape == (3, 2, *OBS_SHAPE)
     assert np.all(np.isfinite(obs))
 
 
@@ -147,7 +149,7 @@ def test_sb3_subproc_vec_env_with_the_bare_id_fails_in_the_workers():
 def test_gymnasium_make_vec_sync(spelling):
     line = GYM_SYNC if spelling == "prefixed" else _bare(GYM_SYNC)
     obs = _run_gym_vector(line)
-    assert obs.shape == (3, 2, 21)
+    assert obs.shape == (3, 2, *OBS_SHAPE)
     assert np.all(np.isfinite(obs))
 
 
@@ -229,8 +231,8 @@ def test_skrl_ppo_trains_a_few_hundred_steps(line):
     torch.set_num_threads(1)  # docs/clients.md, Threads: default threads are slower on 2 cores
     try:
         env = eval(line, {"gym": gym, "wrap_env": wrap_env})
-        assert env.observation_space.shape == (21,)
-        assert env.action_space.shape == (9,)
+        assert env.observation_space.shape == OBS_SHAPE
+        assert env.action_space.shape == ACTION_SHAPE
         before, after = _skrl_ppo(env, timesteps=300, rollouts=64)
         env.close()
     finally:
