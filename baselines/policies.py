@@ -205,15 +205,21 @@ class ThresholdSwitchPolicy(_OwnControllerPolicy):
 
     The "simple trigger" of the paper's Sec. 4 ("a simple control switch cannot decide between
     options when the information received is inaccurate"); the default threshold is the
-    force sensor's DSmT threshold X.
+    force sensor's DSmT threshold X of the env's controller (X = 0 N on the fixed mount, 5 N on
+    the rail; ``FORCE_PROFILE``'s 5 N for envs in other processes), the same trigger as the
+    env's ``law="threshold"``.
     """
 
     name = "threshold"
     supported_modes = ("switch", "torque")
 
-    def __init__(self, env, threshold: float = FORCE_PROFILE.threshold):
-        self.threshold = float(threshold)
+    def __init__(self, env, threshold: float | None = None):
         super().__init__(env)
+        if threshold is None:
+            controller = getattr(self._envs[0], "controller", None) if self._envs else None
+            profile = controller.force_profile if controller is not None else FORCE_PROFILE
+            threshold = profile.threshold
+        self.threshold = float(threshold)
 
     def _act(self, obs, index):
         weight = (obs[:, _FORCE] > self.threshold).astype(float)

@@ -308,6 +308,53 @@ def test_forced_law_compiled_equals_reference_and_reports_the_decision(variant, 
     assert fast.diagnostics["switches"].sum() == 0
 
 
+@pytest.mark.parametrize("variant", ["paper", "improved"])
+def test_threshold_law_is_dynamic_exactly_while_the_force_exceeds_x(variant, rng):
+    from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE
+
+    n = 3
+    for profile in (None, FIXED_MOUNT_FORCE_PROFILE):
+        extra = {} if profile is None else {"force_profile": profile}
+        fast = HybridController(variant=variant, law="threshold", n_legs=n, **extra)
+        slow = HybridController(
+            variant=variant, law="threshold", n_legs=n, backend="numpy", **extra
+        )
+        threshold = fast.force_profile.threshold
+        weights = set()
+        for k in range(300):
+            q, qd, force, gap, ref = _random_inputs(rng, n, k)
+            force = np.where(rng.uniform(size=n) < 0.5, threshold + 1e-9, threshold)
+            if k % 7 == 0:
+                force[0] = threshold + rng.normal(0, 5)
+            a = fast.tick(q, qd, force, gap, ref)
+            b = slow.tick(q, qd, force, gap, ref)
+            assert np.abs(a - b).max() < 1e-10
+            np.testing.assert_allclose(fast.state, slow.state, atol=1e-9, equal_nan=True)
+            # homing included: the trigger alone picks the law (at X itself: kinematic)
+            np.testing.assert_array_equal(fast.diagnostics["blend"], (force > threshold) * 1.0)
+            weights.update(fast.diagnostics["blend"].tolist())
+        assert weights == {0.0, 1.0} and fast.diagnostics["switches"].sum() > 0
+
+
+def test_threshold_law_takes_over_bumplessly_where_the_paper_hybrid_restarts():
+    """The trigger switches with the improved variant's integrator handling whatever the
+    variant: the dynamic law keeps its integral across an air phase (the paper hybrid
+    restarts it at touchdown) and the kinematic law takes over the applied torque."""
+    trigger = HybridController(variant="paper", law="threshold")
+    q = HOME + 0.03
+    for k in range(600):
+        sensors = AIR if 200 <= k < 400 else CONTACT
+        tau = trigger.tick(q, np.zeros(3), [sensors[0]], [sensors[1]], _ref(1))
+        if k == 199:
+            before = tau.copy()
+        if k == 200:  # lift-off: the kinematic law starts from the applied torque
+            np.testing.assert_allclose(tau, before, atol=1e-9)
+        if k == 400:  # touchdown: the dynamic integral kept its 200 ticks of contact
+            integral = trigger.state[0, kernel.S_SMC_INT : kernel.S_SMC_INT + 3]
+            np.testing.assert_allclose(integral, (HOME - q) * trigger.dt * 201)
+    assert trigger.diagnostics["switches"][0] == 2
+
+
 def test_law_decide_is_the_default_hybrid_bit_for_bit(rng):
     default = HybridController(variant="improved")
     decide = HybridController(variant="improved", law="decide")

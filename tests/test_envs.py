@@ -356,3 +356,37 @@ def test_physics_readouts_match_the_raw_state(env_id):
     np.testing.assert_array_equal(physics.torque_limit(), env.controller.torque_limit[None])
     assert info["platform_height"] == physics.platform_height() == env.data.qpos[0]
     assert gym.make(env_id).unwrapped.physics.platform_height() is None  # fixed mount
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize("law", ["kinematic", "dynamic", "threshold"])
+def test_a_forced_law_runs_throughout_and_decided_law_reports_the_decision(env_id, law):
+    env = gym.make(env_id, control_mode="residual", law=law, mount="rail")
+    assert env.unwrapped.controller.forced_law == law
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    applied, decided = [], []
+    for _ in range(450):  # homing, swing and the first support
+        info = env.step(zero)[-1]
+        ticks = env.unwrapped.last_step_ticks()
+        applied.append(ticks["dynamic"][:, 0])
+        decided.append(ticks["law"][:, 0])
+        if law == "threshold":
+            threshold = env.unwrapped.controller.force_profile.threshold
+            np.testing.assert_array_equal(ticks["dynamic"][:, 0], ticks["force"][:, 0] > threshold)
+    applied, decided = np.concatenate(applied), np.concatenate(decided)
+    if law != "threshold":
+        assert np.all(applied == float(law == "dynamic"))
+    else:
+        assert set(np.unique(applied)) == {0.0, 1.0} and info["switches"] > 0
+    assert set(np.unique(decided)) == {0.0, 1.0}  # the decision kept running
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_forced_law_is_refused_where_the_action_replaces_the_controller(env_id):
+    for mode in ("switch", "torque"):
+        with pytest.raises(ValueError, match="law='decide'"):
+            gym.make(env_id, control_mode=mode, law="dynamic")
+        gym.make(env_id, control_mode=mode, law="decide")
+    with pytest.raises(ValueError, match=r"law must be one of \('decide', 'kinematic', 'dyn"):
+        gym.make(env_id, law="sliding")

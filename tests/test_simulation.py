@@ -95,6 +95,22 @@ def test_controller_and_model_rates_must_match():
         LegSimulation(load_leg(), [""], HybridController(dt=0.002))
 
 
+def test_the_threshold_law_follows_the_measured_force_in_the_loop():
+    noise = np.random.default_rng(2).standard_normal((6000, 1, 2))
+    logs = []
+    for backend in ("numba", "python"):
+        sim = _sim(backend, "improved", "rail", payload=8.0, law="threshold")
+        ticks, status, log = sim.advance(6000, noise)  # homing, swing, touchdown and support
+        assert (ticks, status) == (6000, "ok")
+        logs.append(log)
+    np.testing.assert_allclose(logs[0], logs[1], atol=1e-9)
+    log = logs[0][:, 0]
+    threshold = sim.controller.force_profile.threshold
+    # the law of each tick is the trigger on the force the controller measured at that tick
+    np.testing.assert_array_equal(log[:, kernel.L_BLEND], log[:, kernel.L_FORCE] > threshold)
+    assert set(np.unique(log[:, kernel.L_BLEND])) == {0.0, 1.0}
+
+
 @pytest.mark.parametrize("law", ["kinematic", "dynamic"])
 def test_a_forced_law_is_applied_throughout_and_the_log_reports_the_decision(law):
     noise = np.random.default_rng(2).standard_normal((3000, 1, 2))

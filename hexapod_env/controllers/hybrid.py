@@ -30,7 +30,10 @@ Variants:
   smooth reference shape is chosen by the caller (:class:`hexapod_env.reference.GaitParams`).
 
 Forced law: ``law="kinematic"`` or ``"dynamic"`` runs that law at every tick instead of the
-decided one (for comparing the laws alone; ``"decide"``, the default, is the hybrid). The
+decided one (for comparing the laws alone; ``"decide"``, the default, is the hybrid);
+``law="threshold"`` runs the dynamic law while the measured foot force exceeds the force
+profile's threshold X and the kinematic law otherwise (the "simple control switch" of the
+paper's Sec. 4, with the same integrator handling). The
 decision still runs and is reported (:attr:`HybridController.law`, ``state[:, S_LAW]``); the
 applied law is ``state[:, S_BLEND]``. A forced law gets the ``improved`` variant's integrator
 handling whatever ``variant`` says (see docs/controller.md, "Forced law"); its feed-forwards
@@ -85,7 +88,7 @@ __all__ = [
 ]
 
 VARIANTS = ("paper", "improved")
-LAWS = kernel.LAWS  # ("decide", "kinematic", "dynamic"): the ``law`` option
+LAWS = kernel.LAWS  # ("decide", "kinematic", "dynamic", "threshold"): the ``law`` option
 # "numba": the compiled kernel; "python" and "numpy" (synonyms): this module's numpy reference
 # (the simulation's and the envs' "python" backend runs it in the Python loop)
 BACKENDS = ("numba", "python", "numpy")
@@ -178,8 +181,11 @@ class HybridController:
         backend: ``"numba"`` (compiled) or ``"numpy"`` (reference; ``"python"`` is a synonym,
             stored as ``"python"``).
         law: ``"decide"`` (the decision picks the law, the hybrid), ``"kinematic"`` or
-            ``"dynamic"`` (that law at every tick, the decision only reported); stored as
-            :attr:`forced_law` (the :attr:`law` property is the decided law).
+            ``"dynamic"`` (that law at every tick, the decision only reported), or
+            ``"threshold"`` (the dynamic law while the measured foot force exceeds the force
+            profile's threshold X, the kinematic law otherwise: the simple trigger of the
+            paper's Sec. 4); stored as :attr:`forced_law` (the :attr:`law` property is the
+            decided law).
 
     State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
     by the ``kernel.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
@@ -436,6 +442,8 @@ class HybridController:
             return
         if mode == kernel.MODE_BLEND:
             w = blend
+        elif self._forced == kernel.FORCED_THRESHOLD:
+            w = (force > self.force_profile.threshold) * 1.0
         elif self._forced >= 0:
             w = np.full(self.n_legs, float(self._forced))
         else:

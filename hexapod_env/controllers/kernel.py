@@ -180,7 +180,8 @@ __all__ = ["LAWS", "controller_tick", "make_config", "mj_step_function", "reset_
 
 
 # the ``law`` option; index - 1 is C_FORCED_LAW
-LAWS = ("decide", "kinematic", "dynamic")
+LAWS = ("decide", "kinematic", "dynamic", "threshold")
+FORCED_THRESHOLD = 2  # C_FORCED_LAW of "threshold": dynamic while the foot force exceeds X
 
 MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
 
@@ -213,7 +214,9 @@ def make_config(
     """Pack the controller's constants into the ``config`` vector of the kernel.
 
     ``forced_law``: -1 lets the decision pick the law, 0 / 1 runs the kinematic / dynamic law at
-    every tick in ``MODE_DECIDE`` (see ``HybridController(law=...)``).
+    every tick in ``MODE_DECIDE``, 2 the dynamic law while the measured foot force exceeds the
+    force profile's threshold X and the kinematic law otherwise (see
+    ``HybridController(law=...)``).
     """
     c = np.zeros(CONFIG_SIZE)
     c[C_L1 : C_G + 1] = [
@@ -245,8 +248,8 @@ def make_config(
         (m[2], m[1], m[0]) for m in (params.inertia(1), params.inertia(2), params.inertia(3))
     )
     c[C_INERTIA : C_INERTIA + 7] = [iax1, iax2, ih2, io2, iax3, ih3, io3]
-    if forced_law not in (-1, 0, 1):
-        raise ValueError(f"forced_law must be -1, 0 or 1, got {forced_law!r}")
+    if forced_law not in (-1, 0, 1, FORCED_THRESHOLD):
+        raise ValueError(f"forced_law must be -1, 0, 1 or 2, got {forced_law!r}")
     c[C_FORCED_LAW] = forced_law
     for col, prof in ((C_FORCE, force_profile), (C_PROX, proximity_profile)):
         c[col : col + 6] = [prof.threshold, prof.band, float(prof.contact_above), *prof.masses]
@@ -551,6 +554,8 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     forced = cfg[C_FORCED_LAW]
     if mode == MODE_BLEND:
         w = blend
+    elif forced == FORCED_THRESHOLD:  # the simple trigger the paper argues against (Sec. 4)
+        w = 1.0 if force > cfg[C_FORCE + P_THRESHOLD] else 0.0
     elif forced >= 0.0:
         w = forced  # the decision above still runs: S_LAW reports what it would pick
     else:

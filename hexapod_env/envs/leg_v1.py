@@ -12,6 +12,7 @@ import numpy as np
 from gymnasium import utils
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
+from hexapod_env.controllers import LAWS
 from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
 from hexapod_env.envs.base import HybridControlEnv
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
@@ -78,7 +79,7 @@ class HexapodLegEnv(HybridControlEnv):
     | 14 | foot proximity sensor: foot-ground gap with the paper's sinusoidal error and noise | -0.5 | 2.5 | m |
     | 15-18 | fused DSmT masses m(D), m(C), m(D u C), m(D n C) | 0 | 1 | - |
     | 19 | law the built-in decision selects (0 kinematic, 1 dynamic) | 0 | 1 | - |
-    | 20 | applied dynamic-law weight (the decision, or the `switch` action; the decision in `torque` mode) | 0 | 1 | - |
+    | 20 | applied dynamic-law weight (the decision, the forced `law`, or the `switch` action; the decision in `torque` mode) | 0 | 1 | - |
 
     Sensor values are those the controller saw at the last tick; they lag the joints by one
     1 ms tick, as MuJoCo computes sensors inside the step.
@@ -156,6 +157,7 @@ class HexapodLegEnv(HybridControlEnv):
     | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
     | `max_tracking_error` | float | 0.5 | m, foot error that ends the episode |
     | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
+    | `law` | str | `"decide"` | `"decide"` (the DSmT decision), `"kinematic"`, `"dynamic"` or `"threshold"` (dynamic while the foot force exceeds X): that law at every tick, with the improved variant's integrator handling; `decided_law` still reports the decision |
     | `backend` | str | `"numba"` | `"numba"` (the compiled loop and controller) or `"python"` (the Python loop with the numpy reference controller, ~100x slower; `"numpy"` is a synonym); the two agree to float rounding |
     | `render_mode` | str or None | None | `"human"` (needs a display), `"rgb_array"` or `"depth_array"` (headless with `MUJOCO_GL=egl`) |
     | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv`: width and height ints in [1, 8192], `camera_name` one of the model's cameras (`"side"`, the default, `"perspective"`) or None (the free camera) |
@@ -190,8 +192,9 @@ class HexapodLegEnv(HybridControlEnv):
       ``FIXED_MOUNT_FORCE_PROFILE`` (force threshold X = 0 N: an unloaded foot is uncertain and
       the proximity sensor decides; the rail keeps X = 5 N), so fixed-mount trajectories follow
       ``eval.reproduce_paper``'s; ``backend="python"`` runs the numpy reference controller
-      too (v0: the compiled controller inside the Python loop). Apart from that, zero-action
-      trajectories and the returns of episodes that do not terminate are unchanged.
+      too (v0: the compiled controller inside the Python loop); new kwarg `law` (a forced
+      kinematic, dynamic or force-threshold law, in ``gains`` / ``residual``). Apart from that,
+      zero-action trajectories and the returns of episodes that do not terminate are unchanged.
     * v0: first version.
     """
 
@@ -233,6 +236,7 @@ class HexapodLegEnv(HybridControlEnv):
         residual_fraction: float = 0.2,
         max_tracking_error: float = 0.5,
         contradiction_delay: float = 0.02,
+        law: str = "decide",
         backend: str = "numba",
         camera_name: str | None = "side",
         default_camera_config: dict | None = None,
@@ -273,6 +277,7 @@ class HexapodLegEnv(HybridControlEnv):
             residual_fraction,
             max_tracking_error,
             contradiction_delay,
+            law,
             backend,
             camera_name,
             default_camera_config,
@@ -296,6 +301,13 @@ class HexapodLegEnv(HybridControlEnv):
             mass_randomization=mass_randomization,
             friction_randomization=friction_randomization,
         )
+        check_choice("law", law, LAWS)
+        if law != "decide" and control_mode in ("switch", "torque"):
+            raise ValueError(
+                f"law={law!r} forces the law of the built-in controller, which control_mode="
+                f"{control_mode!r} replaces (switch: the action blends the laws; torque: no "
+                "controller): use law='decide' there, or control_mode 'gains' or 'residual'"
+            )
         # the leg's own arguments
         check_choice("mount", mount, MOUNTS)
         check_choice("push_target", push_target, tuple(self.PUSH_TARGETS))
@@ -342,6 +354,7 @@ class HexapodLegEnv(HybridControlEnv):
                 "contradiction_delay": check_number("contradiction_delay", contradiction_delay),
                 # the welded platform leaves the foot unloaded in support (docs/controller.md)
                 "force_profile": FIXED_MOUNT_FORCE_PROFILE if mount == "fixed" else FORCE_PROFILE,
+                "law": law,
             },
             default_camera_config=default_camera_config
             if default_camera_config is not None or camera_name is not None
