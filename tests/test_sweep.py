@@ -27,10 +27,11 @@ from train.sweep import SweepError, load_sweep, main, parse_sweep
 ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = ROOT / "train" / "sweeps"
 LOOPBACK = ("127.0.0.1", "::ffff:127.0.0.1", "::1")
+_STARTED: list[int] = []  # process groups of the drivers a test started
 
 
 @pytest.fixture
-def ray_env(monkeypatch, tmp_path) -> dict:
+def ray_env(monkeypatch):
     """The environment of a Ray driver or head: loopback only, no usage stats."""
     monkeypatch.setenv("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
     env = dict(os.environ)
@@ -42,7 +43,17 @@ def ray_env(monkeypatch, tmp_path) -> dict:
         MUJOCO_GL="egl",
     )
     env.pop("RAY_ADDRESS", None)
-    return env
+    _STARTED.clear()
+    yield env
+    leftovers = []
+    for pgid in _STARTED:  # every driver the test started, with the Ray runtime it started
+        deadline = time.monotonic() + 20.0  # ray.shutdown's processes take a moment to exit
+        while _group(pgid) and time.monotonic() < deadline:
+            time.sleep(0.5)
+        if _group(pgid):
+            leftovers.append(pgid)
+            _stop_group(pgid)
+    assert not leftovers, f"process groups {leftovers} outlived their sweep"
 
 
 # --- helpers --------------------------------------------------------------------------------------
@@ -83,14 +94,17 @@ def _host(address: str) -> str:
 
 def _driver(args: list[str], env: dict, log: Path) -> subprocess.Popen:
     """``python -m train.sweep ARGS`` in its own session (its Ray runtime in its group)."""
-    return subprocess.Popen(
-        [sys.executable, "-m", "train.sweep", *args],
-        cwd=ROOT,
-        env=env,
-        stdout=open(log, "w"),
-        stderr=subprocess.STDOUT,
-        start_new_session=True,
-    )
+    with open(log, "w") as fh:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "train.sweep", *args],
+            cwd=ROOT,
+            env=env,
+            stdout=fh,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+    _STARTED.append(proc.pid)
+    return proc
 
 
 def _wait(proc: subprocess.Popen, log: Path, timeout: float) -> int:
@@ -379,21 +393,33 @@ def test_killed_driver_resumes_without_retraining_finished_trials(tmp_path, ray_
     config = _sweep_file(
         tmp_path,
         "resume",
-        space={"control_mode": {"grid_search": ["gains", "switch"]}},
+        space={"control_mode": {"grid_search": ["gains", "switch"]}, "timesteps": 3072},
         max_concurrent=1,
     )
     out = tmp_path / "resume"
     log = tmp_path / "resume.log"
     proc = _driver(["--config", str(config), "--out", str(out), "--no-aggregate"], ray_env, log)
 
-    def second_trial_started():
-        done = [p.parent.name for p in (out / "trials").glob("*/done.json")]
-        results = _results(out)
-        running = [t for t, lines in results.items() if t not in done and lines]
+    def state():
+        """Trial id -> (status, last reported timesteps) in Tune's saved experiment state."""
+        found = {}
+        for path in (out / "tune").glob("experiment_state-*.json"):
+            try:
+                for trial, runtime in json.loads(path.read_text())["trial_data"]:
+                    trial, runtime = json.loads(trial), json.loads(runtime)
+                    steps = (runtime.get("last_result") or {}).get("timesteps", 0)
+                    found[trial["trial_id"]] = (trial["status"], steps)
+            except (OSError, ValueError, KeyError):
+                return {}  # being written
+        return found
+
+    def one_finished_one_checkpointed():
+        s = state()
+        done = [t for t, (status, _) in s.items() if status == "TERMINATED"]
+        running = [t for t, (status, steps) in s.items() if status == "RUNNING" and steps >= 1024]
         return (done, running) if done and running else None
 
-    finished, running = _until(second_trial_started, proc, log, 300, "trial 2's first result")
-    time.sleep(2.5)  # the experiment state (saved every second here) records trial 1 as done
+    finished, running = _until(one_finished_one_checkpointed, proc, log, 300, "saved state")
     _stop_group(proc.pid)  # the driver and the Ray runtime it started
     assert proc.wait(timeout=10) != 0
     log2 = tmp_path / "resume2.log"
@@ -403,7 +429,7 @@ def test_killed_driver_resumes_without_retraining_finished_trials(tmp_path, ray_
     assert len(starts[finished[0]]) == 1  # the finished trial did not run again
     assert len(starts[running[0]]) == 2 and starts[running[0]][1]["restored_timesteps"] >= 1024
     for trial in starts:
-        assert json.loads((out / "trials" / trial / "done.json").read_text())["timesteps"] == 2048
+        assert json.loads((out / "trials" / trial / "done.json").read_text())["timesteps"] == 3072
 
 
 def _free_port() -> int:
@@ -494,6 +520,8 @@ def test_search_algorithms_and_scheduler_are_tunes_and_optunas():
         assert isinstance(search, OptunaSearch) and isinstance(search._sampler, sampler)
     grid = parse_sweep(_train(seed={"grid_search": [1, 2]}))
     assert isinstance(_search_alg(grid), BasicVariantGenerator) and _scheduler(grid) is None
+    limited = parse_sweep({**_train(seed={"grid_search": [1, 2]}), "max_concurrent": 1})
+    assert _search_alg(limited).max_concurrent == 1  # Tune would not apply it to a generator
     asha = parse_sweep(
         {**_train(timesteps=4000), "scheduler": {"type": "asha", "reduction_factor": 3}}
     )

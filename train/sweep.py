@@ -662,7 +662,8 @@ def _search_alg(sweep: Sweep):
     if algorithm in ("grid", "random"):
         from ray.tune.search.basic_variant import BasicVariantGenerator
 
-        return BasicVariantGenerator(random_state=seed)
+        # Tune applies max_concurrent_trials to a Searcher only, not to a generator passed in
+        return BasicVariantGenerator(random_state=seed, max_concurrent=sweep.max_concurrent or 0)
     import optuna
     from ray.tune.search.optuna import OptunaSearch
 
