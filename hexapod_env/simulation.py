@@ -332,9 +332,23 @@ class LegSimulation:
         return self.table[min(tick, self.n_ticks - 1)]
 
     def joint_readings(self) -> tuple[np.ndarray, np.ndarray]:
-        """Joint angles and speeds (n_legs, 3) as of now, rad and rad/s."""
+        """Joint angles and speeds (n_legs, 3), rad and rad/s, as the controller will read them
+        at the next tick: the state now, quantised to the encoder resolution, or with a sensor
+        latency of L ticks the reading taken L ticks before that tick (the first reading
+        until one is that old). With the ideal chain: the true state now."""
         d = self.data
-        return d.qpos[self.qpos_adr], d.qvel[self.dof_adr]
+        latency = self.signal_chain["sensor_latency_ticks"]
+        source = max(self.tick - latency, 0)
+        if source < self.tick:  # a reading the latency line already holds
+            old = self._sensor_buffer[source % len(self._sensor_buffer)]
+            return old[:, layout.READING.slice("q")].copy(), old[
+                :, layout.READING.slice("qd")
+            ].copy()
+        q, qd = d.qpos[self.qpos_adr], d.qvel[self.dof_adr]
+        resolution = self.signal_chain["encoder_resolution"]
+        if resolution > 0.0:
+            q = resolution * np.floor(q / resolution + 0.5)
+        return q, qd
 
     # --- stepping --------------------------------------------------------------------------------
     def advance(

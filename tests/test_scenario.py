@@ -20,8 +20,6 @@ def test_every_scenario_kwarg_is_an_env_kwarg_with_the_same_default(env_id):
     parameters = inspect.signature(ENTRY_CLASSES[env_id]).parameters
     defaults = Scenario().to_kwargs()
     for name, default in defaults.items():
-        if name in REALISM_KWARGS:  # not env kwargs yet
-            continue
         assert name in parameters, name
         assert parameters[name].default == default, name
     env = gym.make(env_id).unwrapped
@@ -81,3 +79,141 @@ def test_an_off_scenario_draws_nothing_and_an_on_one_draws_from_the_seed():
     np.testing.assert_array_equal(noisy.model.body_mass, first)
     noisy.reset(seed=1)
     assert not np.array_equal(noisy.model.body_mass, first)
+
+
+# --- model error and realism as env kwargs ------------------------------------------------------
+ON = {
+    "mass_error": 0.2,
+    "inertia_error": 0.3,
+    "length_error": 0.05,
+    "payload_range": (1.0, 2.0),
+    "joint_friction": (1.0, 2.0),
+    "joint_damping": (1.0, 2.0),
+    "actuator_lag": 0.01,
+    "actuator_delay_ticks": 3,
+    "sensor_latency_ticks": 3,
+    "encoder_resolution": 0.002,
+    "ground_stiffness_range": (2000.0, 3000.0),
+    "ground_damping_range": (50.0, 80.0),
+}
+
+
+def _feet(env_id, steps=300, **kwargs):
+    """Foot positions over homing, swing and touchdown (6 s) with the built-in controller."""
+    env = gym.make(env_id, frame_skip=20, **kwargs)
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    return np.array([env.step(zero)[-1]["foot_position"] for _ in range(steps)])
+
+
+@pytest.fixture(scope="module")
+def default_feet():
+    return {env_id: _feet(env_id) for env_id in hexapod_env.ENV_IDS}
+
+
+def test_on_values_cover_every_realism_kwarg():
+    assert set(ON) == set(REALISM_KWARGS)
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize("name", sorted(ON))
+def test_each_realism_kwarg_changes_the_trajectory_and_reports_its_draw(env_id, name, default_feet):
+    feet = _feet(env_id, **{name: ON[name]})
+    assert np.abs(feet - default_feet[env_id]).max() > 1e-6, name
+    _, info = gym.make(env_id, **{name: ON[name]}).reset(seed=0)
+    assert "realism" in info
+    off = {k: v for k, v in Scenario().to_kwargs().items() if k in REALISM_KWARGS}
+    _, plain = gym.make(env_id, **off).reset(seed=0)
+    assert "realism" not in plain  # the defaults, even spelled out: the ideal env
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_realism_zero_defaults_spelled_out_are_bitwise_the_plain_env(env_id, default_feet):
+    off = {k: v for k, v in Scenario().to_kwargs().items() if k in REALISM_KWARGS}
+    np.testing.assert_array_equal(_feet(env_id, **off), default_feet[env_id])
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_realism_leaves_the_seed_world_and_start_as_they_were(env_id):
+    plain = gym.make(env_id, terrain="rough", mass_randomization=0.2).unwrapped
+    real = gym.make(env_id, terrain="rough", mass_randomization=0.2, **ON).unwrapped
+    _, a = plain.reset(seed=5)
+    _, b = real.reset(seed=5)
+    np.testing.assert_array_equal(plain.model.hfield_data, real.model.hfield_data)
+    np.testing.assert_array_equal(plain.data.qpos, real.data.qpos)
+    segments = plain._segment_bodies()
+    np.testing.assert_array_equal(
+        plain.model.body_mass[segments[:2]], real.model.body_mass[segments[:2]]
+    )  # the shank also carries the payload
+    assert b["realism"]["payload_kg"][0] >= 1.0 and a["foot_position"] == pytest.approx(
+        b["foot_position"], abs=0.1
+    )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"payload_range": (5.0, 1.0)}, r"payload_range must be a pair \(lo, hi\) with 0.0 <= lo"),
+        ({"payload_range": 3.0}, "payload_range must be a pair"),
+        ({"ground_stiffness_range": (0.0, 10.0)}, "ground_stiffness_range must be a pair"),
+        ({"ground_damping_range": (1.0, 1e9)}, "ground_damping_range must be a pair"),
+        ({"mass_error": -0.1}, r"mass_error must be a number in \[0, 0.5\]"),
+        ({"length_error": 0.5}, r"length_error must be a number in \[0, 0.1\]"),
+        ({"actuator_lag": 1.0}, r"actuator_lag must be a number in \[0, 0.1\]"),
+        ({"encoder_resolution": True}, "encoder_resolution must be a number"),
+        ({"sensor_latency_ticks": 2.0}, r"sensor_latency_ticks must be an int in \[0, 100\]"),
+        ({"actuator_delay_ticks": 101}, r"actuator_delay_ticks must be an int in \[0, 100\]"),
+        ({"joint_friction": (0.0, 60.0)}, "joint_friction must be a pair"),
+    ],
+)
+def test_bad_realism_kwargs_name_the_allowed_range(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("HexapodLeg-v1", **kwargs)
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_every_kwarg_round_trips_through_pickle(env_id):
+    import pickle
+
+    parameters = [
+        p
+        for p in inspect.signature(ENTRY_CLASSES[env_id]).parameters.values()
+        if p.kind != p.VAR_KEYWORD
+    ]
+    kwargs = dict(ON, mount="rail", law="threshold", terrain="step", push_force=5.0)
+    env = gym.make(env_id, **kwargs).unwrapped
+    assert set(env._ezpickle_kwargs) >= {p.name for p in parameters}
+    clone = pickle.loads(pickle.dumps(env))
+    for p in parameters:
+        assert clone._ezpickle_kwargs[p.name] == env._ezpickle_kwargs[p.name], p.name
+    assert clone.scenario == env.scenario and clone.controller.forced_law == "threshold"
+    zero = np.zeros(env.action_space.shape, np.float32)
+    for e in (env, clone):
+        e.reset(seed=1)
+    for _ in range(30):
+        np.testing.assert_array_equal(env.step(zero)[0], clone.step(zero)[0])
+
+
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize(
+    "chain",
+    [{"encoder_resolution": 0.004}, {"sensor_latency_ticks": 7}, {"sensor_latency_ticks": 25}],
+    ids=["encoder", "latency7", "latency25"],
+)
+def test_observed_joints_are_what_the_controller_reads_next(env_id, chain):
+    env = gym.make(env_id, frame_skip=20, reset_noise_scale=0.05, **chain).unwrapped
+    obs, _ = env.reset(seed=3)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    differs = False
+    for _ in range(60):
+        q_obs = obs.reshape(env.n_legs, -1)[:, :3]
+        true_q = env.physics.joint_angles().astype(np.float32)
+        obs = env.step(zero)[0]
+        seen = env.last_step_ticks()["joint_angles"][0]  # first tick of this step
+        np.testing.assert_array_equal(q_obs, seen.astype(np.float32))
+        differs = differs or not np.array_equal(q_obs, true_q)
+    assert differs  # and that is not the true state
+    if "encoder_resolution" in chain:
+        steps = env.physics.joint_angles() / 0.004
+        q_obs = obs.reshape(env.n_legs, -1)[:, :3]
+        np.testing.assert_allclose(q_obs, (np.floor(steps + 0.5) * 0.004).astype(np.float32))

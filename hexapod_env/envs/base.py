@@ -337,7 +337,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return log
 
     def _get_reset_info(self) -> dict:
-        return self._info(dict.fromkeys(REWARD_TERMS, 0.0))
+        info = self._info(dict.fromkeys(REWARD_TERMS, 0.0))
+        if not self.scenario.realism.is_ideal:  # what this episode drew (JSON-friendly)
+            info["realism"] = self.scenario_runtime.episode_realism.as_dict()
+        return info
 
     @property
     def episode_steps(self) -> int:
@@ -463,7 +466,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         Arrays over (ticks, n_legs, ...): ``time`` (ticks,) s; ``reference`` and ``foot`` (3) m,
         paper frame; ``phase`` (ground truth); ``dynamic`` the applied dynamic-law weight (NaN in
         ``torque`` mode); ``law`` the decided law; ``masses`` (4) fused DSmT masses; ``torque``
-        (3) N m; ``power`` W; ``force`` N and ``gap`` m as the controller measured them.
+        (3) N m; ``power`` W; ``force`` N, ``gap`` m and ``joint_angles`` (3) rad as the
+        controller measured them (after the encoder's quantisation and the sensor latency).
         """
         n = self._last_step_ticks if self._episode_ticks else 0
         log = self._last_log[len(self._last_log) - n :]
@@ -481,6 +485,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "power": log[:, :, layout.L_POWER],
             "force": log[:, :, layout.L_FORCE],
             "gap": log[:, :, layout.L_GAP],
+            "joint_angles": log[:, :, layout.LOG.slice("q")],
         }
 
     # --- info ----------------------------------------------------------------------------------

@@ -82,7 +82,10 @@ class HexapodLegEnv(HybridControlEnv):
     | 20 | applied dynamic-law weight (the decision, the forced `law`, or the `switch` action; the decision in `torque` mode) | 0 | 1 | - |
 
     Sensor values are those the controller saw at the last tick; they lag the joints by one
-    1 ms tick, as MuJoCo computes sensors inside the step.
+    1 ms tick, as MuJoCo computes sensors inside the step. Joint angles and speeds are what the
+    controller will read at the next tick: the true state unless `encoder_resolution` (angles
+    quantised) or `sensor_latency_ticks` (the reading of that many ticks before) is on, so an
+    agent never sees more than the controller's encoders do (the log's ``L_Q``, one tick on).
 
     ## Rewards
     ``reward = reward_tracking + reward_energy + reward_switch + reward_termination``, each in
@@ -109,7 +112,11 @@ class HexapodLegEnv(HybridControlEnv):
     Joint angles that put the foot 10 cm above the ground below the hip, plus
     U(-`reset_noise_scale`, `reset_noise_scale`) per joint, at rest. The reference homes from the
     actual foot position. With randomisation on, masses, friction, the terrain and pushes are
-    drawn from the reset seed.
+    drawn from the reset seed (:class:`hexapod_env.scenario.ScenarioRuntime`), then the start,
+    then model error and realism (:mod:`hexapod_env.realism`): effects that are off draw
+    nothing, so turning realism on leaves a seed's terrain, masses and start unchanged. With
+    any realism kwarg on, the reset's ``info["realism"]`` holds the episode's drawn values
+    (the controller's model, payload, friction, damping, ground solref, signal chain).
 
     ## Episode End
     - Truncation: at the end of the reference, i.e. where the experiment ends: homing 2 s +
@@ -158,6 +165,15 @@ class HexapodLegEnv(HybridControlEnv):
     | `max_tracking_error` | float | 0.5 | m, foot error that ends the episode |
     | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
     | `law` | str | `"decide"` | `"decide"` (the DSmT decision), `"kinematic"`, `"dynamic"` or `"threshold"` (dynamic while the foot force exceeds X): that law at every tick, with the improved variant's integrator handling; `decided_law` still reports the decision |
+    | `mass_error`, `inertia_error` | float | 0.0 | model error: the controller's link masses / bar moments x (1 + U(-e, e)) per link and episode, e in [0, 0.5]; the plant keeps the true ones |
+    | `length_error` | float | 0.0 | the controller's l_i, r_i x (1 + U(-e, e)) (FK, Jacobian, the reference's IK, f_hat), e in [0, 0.1] |
+    | `payload_range` | (lo, hi) | (0, 0) | kg, a point mass U(lo, hi) at the foot, in the plant only (unknown to the controller), 0 <= lo <= hi <= 20 |
+    | `joint_friction`, `joint_damping` | (lo, hi) | (0, 0) | MuJoCo `frictionloss` (N m) / `damping` (N m s/rad) += U(lo, hi) per joint and episode, up to 50 |
+    | `actuator_lag` | float | 0.0 | s, first-order lag time constant on the applied torque, in [0, 0.1] |
+    | `actuator_delay_ticks` | int | 0 | dead time on the torque, 1 ms ticks, 0 to 100 |
+    | `sensor_latency_ticks` | int | 0 | the controller reads the joints, force and proximity of that many ticks ago, 0 to 100 |
+    | `encoder_resolution` | float | 0.0 | rad, joint angles measured rounded to this step, in [0, 0.01] |
+    | `ground_stiffness_range`, `ground_damping_range` | (lo, hi) or None | None | foot-ground contact stiffness (1/s^2, up to 1e6) / damping (1/s, up to 1e4) drawn U(lo, hi) per episode, 0 < lo; None: `ground_stiffness` / `ground_damping` |
     | `backend` | str | `"numba"` | `"numba"` (the compiled loop and controller) or `"python"` (the Python loop with the numpy reference controller, ~100x slower; `"numpy"` is a synonym); the two agree to float rounding |
     | `render_mode` | str or None | None | `"human"` (needs a display), `"rgb_array"` or `"depth_array"` (headless with `MUJOCO_GL=egl`) |
     | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv`: width and height ints in [1, 8192], `camera_name` one of the model's cameras (`"side"`, the default, `"perspective"`) or None (the free camera) |
@@ -193,7 +209,9 @@ class HexapodLegEnv(HybridControlEnv):
       the proximity sensor decides; the rail keeps X = 5 N), so fixed-mount trajectories follow
       ``eval.reproduce_paper``'s; ``backend="python"`` runs the numpy reference controller
       too (v0: the compiled controller inside the Python loop); new kwarg `law` (a forced
-      kinematic, dynamic or force-threshold law, in ``gains`` / ``residual``). Apart from that,
+      kinematic, dynamic or force-threshold law, in ``gains`` / ``residual``); model error and
+      realism kwargs (`mass_error` ... `ground_damping_range`, all off by default: bitwise the
+      v1 env without them); every kwarg is pickled by name. Apart from that,
       zero-action trajectories and the returns of episodes that do not terminate are unchanged.
     * v0: first version.
     """
@@ -237,70 +255,28 @@ class HexapodLegEnv(HybridControlEnv):
         max_tracking_error: float = 0.5,
         contradiction_delay: float = 0.02,
         law: str = "decide",
+        mass_error: float = 0.0,
+        inertia_error: float = 0.0,
+        length_error: float = 0.0,
+        payload_range: tuple[float, float] = (0.0, 0.0),
+        joint_friction: tuple[float, float] = (0.0, 0.0),
+        joint_damping: tuple[float, float] = (0.0, 0.0),
+        actuator_lag: float = 0.0,
+        actuator_delay_ticks: int = 0,
+        sensor_latency_ticks: int = 0,
+        encoder_resolution: float = 0.0,
+        ground_stiffness_range: tuple[float, float] | None = None,
+        ground_damping_range: tuple[float, float] | None = None,
         backend: str = "numba",
         camera_name: str | None = "side",
         default_camera_config: dict | None = None,
         **kwargs,
     ):
-        utils.EzPickle.__init__(
-            self,
-            control_mode,
-            variant,
-            reference_shape,
-            switching_rule,
-            frame_skip,
-            mount,
-            payload_kg,
-            terrain,
-            roughness,
-            step_height,
-            ground_stiffness,
-            ground_damping,
-            ground_friction,
-            force_noise_std,
-            proximity_noise_std,
-            proximity_error_amplitude,
-            push_force,
-            push_probability,
-            push_duration,
-            push_target,
-            mass_randomization,
-            friction_randomization,
-            reset_noise_scale,
-            step_length,
-            lift_height,
-            n_steps,
-            tracking_weight,
-            energy_weight,
-            switch_weight,
-            gain_range,
-            residual_fraction,
-            max_tracking_error,
-            contradiction_delay,
-            law,
-            backend,
-            camera_name,
-            default_camera_config,
-            **kwargs,
-        )
+        # every argument, by name, so pickling rebuilds the same env whatever the kwargs
+        arguments = {k: v for k, v in locals().items() if k not in ("self", "kwargs", "__class__")}
+        utils.EzPickle.__init__(self, **arguments, **kwargs)
         # the robot-agnostic scenario, checked by Scenario
-        self.scenario = Scenario(
-            terrain=terrain,
-            roughness=roughness,
-            step_height=step_height,
-            ground_stiffness=ground_stiffness,
-            ground_damping=ground_damping,
-            ground_friction=ground_friction,
-            force_noise_std=force_noise_std,
-            proximity_noise_std=proximity_noise_std,
-            proximity_error_amplitude=proximity_error_amplitude,
-            push_force=push_force,
-            push_probability=push_probability,
-            push_duration=push_duration,
-            push_target=push_target,
-            mass_randomization=mass_randomization,
-            friction_randomization=friction_randomization,
-        )
+        self.scenario = Scenario.from_kwargs({k: arguments[k] for k in Scenario.names()})
         check_choice("law", law, LAWS)
         if law != "decide" and control_mode in ("switch", "torque"):
             raise ValueError(
