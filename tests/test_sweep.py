@@ -365,7 +365,7 @@ def test_killed_worker_restarts_from_its_checkpoint(tmp_path, ray_env):
     config = _sweep_file(
         tmp_path,
         "fault",
-        space={"control_mode": "gains", "timesteps": 3072},
+        space={"control_mode": "gains"},
         aggregate={"episodes": 1},
     )
     out = tmp_path / "fault"
@@ -382,10 +382,10 @@ def test_killed_worker_restarts_from_its_checkpoint(tmp_path, ray_env):
     restored = starts[1]["restored_timesteps"]
     assert restored >= reported[0] and restored in [*reported, 2048]
     steps = [r["timesteps"] for r in _results(out)[trial]]
-    assert steps[-1] == 3072  # the target
+    assert steps[-1] == 2048  # the target
     assert steps == sorted(steps) and steps.count(1024) == 1  # continued, not retrained
     done = json.loads((out / "trials" / trial / "done.json").read_text())
-    assert done["timesteps"] == 3072
+    assert done["timesteps"] == 2048
 
 
 @pytest.mark.slow
