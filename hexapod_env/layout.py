@@ -16,6 +16,7 @@ from here (``hexapod_env.controllers.kernel`` re-exports them under the same nam
 * ``LOG`` (``L_*``): per-tick log, (ticks, n_legs, LOG_SIZE);
 * ``CHAIN`` (``X_*``): signal chain (:mod:`hexapod_env.realism`); ``READING`` (``B_*``): one
   sensor reading in the latency ring;
+* ``NOISE`` (``N_*``): the pre-drawn standard-normal sensor noise of a tick;
 * ``ACCUMULATOR`` (``A_*``): per-call sums for the env's reward;
 * ``WORK`` (``W_*``): the kernel's scratch vector (a tick allocates nothing);
 * ``GAINS`` (``G_*``): rows of the effective gains (``GAIN_NAMES`` is built from it);
@@ -40,6 +41,7 @@ __all__ = [
     "GAINS",
     "LAYOUTS",
     "LOG",
+    "NOISE",
     "OBSERVATION",
     "RAIL",
     "READING",
@@ -375,6 +377,18 @@ B_FORCE = READING.offset("force")
 B_GAP = READING.offset("gap")
 READING_SIZE = READING.size
 
+# --- pre-drawn sensor noise (per tick and leg): standard-normal samples ---------------------------
+NOISE = Layout(
+    "noise",
+    (
+        ("force", 1, "of the force sensor's white noise"),
+        ("proximity", 1, "of the proximity sensor's white noise"),
+    ),
+)
+N_FORCE = NOISE.offset("force")
+N_PROXIMITY = NOISE.offset("proximity")
+NOISE_SIZE = NOISE.size
+
 # --- per-call accumulators (per leg) ------------------------------------------------------------
 ACCUMULATOR = Layout(
     "accumulator",
@@ -472,6 +486,7 @@ LAYOUTS = (
     LOG,
     CHAIN,
     READING,
+    NOISE,
     ACCUMULATOR,
     WORK,
     GAINS,

@@ -438,14 +438,17 @@ class LegSimulation:
                 q = resolution * np.floor(q / resolution + 0.5)
             force = np.array(
                 [
-                    self.force.measure(leg.foot_force(d), noise[k, i, 0])
+                    self.force.measure(leg.foot_force(d), noise[k, i, layout.N_FORCE])
                     for i, leg in enumerate(self.legs)
                 ]
             )
             gap = np.array(
                 [
                     self.proximity.measure(
-                        leg.proximity_range(d), leg.proximity_cos_down(d), t, noise[k, i, 1]
+                        leg.proximity_range(d),
+                        leg.proximity_cos_down(d),
+                        t,
+                        noise[k, i, layout.N_PROXIMITY],
                     )
                     for i, leg in enumerate(self.legs)
                 ]

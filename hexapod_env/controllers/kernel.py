@@ -89,6 +89,9 @@ from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. st
     L_Q,
     L_TAU,
     LOG_SIZE,
+    N_FORCE,
+    N_PROXIMITY,
+    NOISE_SIZE,
     O_APPLIED,
     O_DECIDED,
     O_ERROR,
@@ -729,7 +732,7 @@ def simulate(
                 qd[leg, j] = qvel[dof_adr[leg, j]]
                 if resolution > 0.0:
                     q[leg, j] = resolution * math.floor(q[leg, j] / resolution + 0.5)
-            f = sensordata[force_adr[leg]] + sensor_cfg[K_FORCE_NOISE] * noise[k, leg, 0]
+            f = sensordata[force_adr[leg]] + sensor_cfg[K_FORCE_NOISE] * noise[k, leg, N_FORCE]
             force[leg] = min(max(f, -sensor_cfg[K_FORCE_MAX]), sensor_cfg[K_FORCE_MAX])
             raw = sensordata[range_adr[leg]]
             cos_down = -site_xmat[prox_site[leg], 8]
@@ -740,7 +743,7 @@ def simulate(
             g += sensor_cfg[K_PROX_AMPLITUDE] * math.sin(
                 2.0 * math.pi * sensor_cfg[K_PROX_FREQUENCY] * t + sensor_cfg[K_PROX_PHASE]
             )
-            gap[leg] = g + sensor_cfg[K_PROX_NOISE] * noise[k, leg, 1]
+            gap[leg] = g + sensor_cfg[K_PROX_NOISE] * noise[k, leg, N_PROXIMITY]
         if latency > 0:
             tick = tick0 + k
             slot = tick % sensor_buffer.shape[0]

@@ -353,7 +353,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         mode, blend, command, gain_scale = self._decode_action(action)
         self.scenario_runtime.before_step(self.np_random, self.dt)
         self._before_step()
-        noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, 2))
+        noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, layout.NOISE_SIZE))
         switches_before = self.controller.state[:, layout.S_SWITCHES].copy()
         ticks, status, log = self.sim.advance(
             self.frame_skip, noise, mode, blend, command, gain_scale
