@@ -128,3 +128,32 @@ def test_constant_action_policy():
         make_policy("constant:0.1,0.2", env)
     with pytest.raises(ValueError, match="numbers"):
         make_policy("constant:fast", env)
+
+
+class _AppendBodyEntries(gym.ObservationWrapper):
+    """Appends entries after the per-leg blocks, as the hexapod's body observation does."""
+
+    def __init__(self, env, extra=21):
+        super().__init__(env)
+        low, high = env.observation_space.low, env.observation_space.high
+        self.extra = extra
+        self.observation_space = gym.spaces.Box(
+            np.r_[low, np.full(extra, -1.0, np.float32)], np.r_[high, np.ones(extra, np.float32)]
+        )
+
+    def observation(self, observation):
+        return np.r_[observation, np.zeros(self.extra, np.float32)]
+
+
+@pytest.mark.parametrize("vec", [False, True], ids=["env", "DummyVecEnv"])
+def test_baselines_take_the_number_of_legs_from_the_env(vec):
+    def make():
+        return _AppendBodyEntries(gym.make("HexapodLeg-v1", control_mode="switch"))
+
+    env = DummyVecEnv([make]) if vec else make()
+    obs = env.reset() if vec else env.reset(seed=0)[0]
+    for name in ("paper", "threshold", "kinematic"):
+        policy = make_policy(name, env)
+        assert policy.n_legs == 1  # not (21 + 21) // 21
+        action, _ = policy.predict(obs)
+        assert np.shape(action)[-1] == 1
