@@ -649,7 +649,7 @@ class PostureParams:
     kd_pitch: float = 0.0  # s
     kp_roll: float = 0.0
     ki_roll: float = 0.0  # 1/s
-    kd_roll: float = 0.05  # s
+    kd_roll: float = 0.1  # s
     max_shift: float = 0.1  # m
 
     def __post_init__(self) -> None:
