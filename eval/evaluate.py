@@ -78,7 +78,32 @@ ENV_FLAGS = {
     "--frame-skip": ("frame_skip", int),
     "--reset-noise-scale": ("reset_noise_scale", float),
     "--n-steps": ("n_steps", int),
+    "--law": ("law", str),
+    "--mass-error": ("mass_error", float),
+    "--inertia-error": ("inertia_error", float),
+    "--length-error": ("length_error", float),
+    "--payload-range": ("payload_range", "range"),
+    "--joint-friction": ("joint_friction", "range"),
+    "--joint-damping": ("joint_damping", "range"),
+    "--actuator-lag": ("actuator_lag", float),
+    "--actuator-delay-ticks": ("actuator_delay_ticks", int),
+    "--sensor-latency-ticks": ("sensor_latency_ticks", int),
+    "--encoder-resolution": ("encoder_resolution", float),
+    "--ground-stiffness-range": ("ground_stiffness_range", "range"),
+    "--ground-damping-range": ("ground_damping_range", "range"),
 }
+
+
+def _value_range(text: str) -> tuple[float, float]:
+    """``"lo,hi"`` -> (lo, hi), for the range-valued realism flags."""
+    parts = text.split(",")
+    try:
+        lo, hi = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"needs two numbers 'lo,hi', got {text!r}") from None
+    return lo, hi
+
+
 BUILTIN = "builtin"  # the built-in controller: gains mode, zero action
 BASELINE_MODE = {
     "kinematic": "switch",
@@ -571,7 +596,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--no-plots", action="store_true")
     parser.add_argument("--no-progress", action="store_true")
     for flag, (_, kind) in ENV_FLAGS.items():
-        parser.add_argument(flag, type=kind)
+        parser.add_argument(flag, type=_value_range if kind == "range" else kind)
     parser.add_argument(
         "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="any env kwarg"
     )

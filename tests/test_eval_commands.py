@@ -160,3 +160,17 @@ def test_tuned_baseline_file_runs_with_its_env_kwargs(tmp_path, capsys):
     assert "acts in 'gains' mode" in _exit2(
         ["--policy", f"tuned:{path}", "--control-mode", "switch"], capsys
     )
+
+
+def test_law_and_realism_flags_reach_the_env():
+    from eval.evaluate import main
+
+    flags = "--policy builtin --law dynamic --mount rail --joint-friction 1,2"
+    flags += " --actuator-delay-ticks 2 --max-steps 2 --no-plots --no-progress"
+    result = main(flags.split())
+    assert result["env_kwargs"]["law"] == "dynamic"
+    assert result["env_kwargs"]["joint_friction"] == (1.0, 2.0)
+    assert result["env_kwargs"]["actuator_delay_ticks"] == 2
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--joint-friction", "1", "--max-steps", "2"])
+    assert exit_info.value.code == 2
