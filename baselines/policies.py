@@ -241,7 +241,10 @@ class ConstantActionPolicy(EnvPolicy):
             values = np.full(shape, values.item())
         if values.shape != shape or not np.all(np.isfinite(values)):
             raise ValueError(f"a constant action for this env has shape {shape}, got {action!r}")
-        self.action = np.clip(values, -1.0, 1.0)
+        if np.any(np.abs(values) > 1.0):
+            # the env would clip it: say so instead of running another action than asked
+            raise ValueError(f"a constant action lies in [-1, 1], got {action!r}")
+        self.action = values
         super().__init__(env)
 
     def _act(self, obs, index):

@@ -128,6 +128,8 @@ def test_constant_action_policy():
         make_policy("constant:0.1,0.2", env)
     with pytest.raises(ValueError, match="numbers"):
         make_policy("constant:fast", env)
+    with pytest.raises(ValueError, match=r"\[-1, 1\]"):
+        make_policy("constant:1.5", env)
 
 
 class _AppendBodyEntries(gym.ObservationWrapper):
