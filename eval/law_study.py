@@ -187,7 +187,8 @@ def run_study(
     Args:
         scenarios: names of :data:`SCENARIOS`.
         models: trained model files grouped into configurations by their folder's name with the
-            trailing ``_s<seed>`` removed (``runs/ppo_gains_s3/best/model.zip`` -> ``ppo_gains``).
+            trailing ``_s<seed>`` removed (``runs/ppo_gains_s3/best/model.zip`` and
+            ``baselines/trained/ppo_gains_s3/model.zip`` -> ``ppo_gains``).
         episodes, seed: the test seeds ``seed .. seed + episodes - 1`` of every scenario.
         tuned_dir: folder of the tuned-baseline files; a controller without a file for a
             scenario runs the factors tuned on ``readme`` (noted as ``tuned_on``); one with
@@ -203,7 +204,8 @@ def run_study(
     seeds = [seed + k for k in range(episodes)]
     groups: dict[str, list[str]] = {}
     for path in models:
-        run = Path(path).resolve().parent.parent.name
+        folder = Path(path).resolve().parent
+        run = folder.parent.name if folder.name in ("best", "final") else folder.name
         label = run.rsplit("_s", 1)[0] if "_s" in run else run
         groups.setdefault(label, []).append(str(path))
     report: dict = {"env_id": ENV_ID, "scenarios": scenarios, "seeds": seeds, "entries": {}}
