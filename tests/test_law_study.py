@@ -1,0 +1,61 @@
+"""The law study's grid and drivers (eval.law_study, train.tune_baselines)."""
+
+import gymnasium as gym
+import pytest
+
+import hexapod_env  # noqa: F401
+from baselines.tuned import TunedBaseline, save_tuned
+from eval.law_study import (
+    CONTROLLERS,
+    SCENARIOS,
+    controller_env_kwargs,
+    run_study,
+    scenario_env_kwargs,
+    tuned_path,
+)
+from hexapod_env.controllers import GAIN_NAMES
+from train.sweep import parse_sweep
+from train.tune_baselines import sweep_file
+
+
+@pytest.mark.parametrize("scenario", list(SCENARIOS))
+def test_every_scenario_and_controller_builds_its_env(scenario):
+    for controller in CONTROLLERS:
+        env = gym.make("HexapodLeg-v1", **controller_env_kwargs(controller, scenario))
+        assert env.unwrapped.control_mode == "gains"
+        env.close()
+    with pytest.raises(ValueError, match="unknown scenario"):
+        scenario_env_kwargs("moon")
+
+
+def test_tuning_sweeps_search_only_the_controllers_own_gains():
+    for controller, spec in CONTROLLERS.items():
+        sweep = parse_sweep(sweep_file(controller, "nominal", trials=5))
+        factors = sweep.space["gain_factors"]
+        searched = {n for n in GAIN_NAMES if isinstance(factors[n], dict)}
+        assert searched == set(spec["gains"])
+        assert all(factors[n] == 1.0 for n in GAIN_NAMES if n not in searched)
+        assert sweep.num_samples == 5 and sweep.trainable == "gains"
+
+
+def _nominal_file(folder, controller, scenario):
+    kwargs = controller_env_kwargs(controller, scenario)
+    tuned = TunedBaseline(
+        name=f"{controller}-{scenario}",
+        env_id="HexapodLeg-v1",
+        env_kwargs=kwargs,
+        gain_factors={n: 1.0 for n in GAIN_NAMES},
+    )
+    return save_tuned(tuned, tuned_path(controller, scenario, folder))
+
+
+def test_nominal_factors_of_the_paper_hybrid_score_as_the_builtin_controller(tmp_path):
+    _nominal_file(tmp_path, "paper", "readme")  # only readme: nominal runs the transferred one
+    report = run_study(["nominal"], [], episodes=2, tuned_dir=tmp_path, reps=50)
+    entries = report["entries"]["nominal"]
+    assert set(entries) == {"builtin (untuned)", "paper (tuned)"}
+    assert entries["paper (tuned)"]["tuned_on"] == "readme"
+    # factors 1 are action 0: the built-in controller, episode for episode
+    assert entries["paper (tuned)"]["scores"] == entries["builtin (untuned)"]["scores"]
+    est = entries["builtin (untuned)"]["estimates"]["error_3d_mean_mm"]
+    assert est["ci_low"] <= est["iqm"] <= est["ci_high"]
