@@ -181,6 +181,7 @@ def run_study(
     tuned_dir: Path = TUNED_DIR,
     reps: int = 2000,
     keys: tuple[str, ...] | None = None,
+    jobs: int = 1,
 ) -> dict:
     """Run the grid; returns ``{"scenarios", "seeds", "entries": {scenario: {label: {...}}}}``.
 
@@ -195,12 +196,8 @@ def run_study(
             neither is left out, with a note.
         reps: bootstrap replications.
         keys: metrics to estimate (default: every metric every entry has).
+        jobs: scenarios run in parallel processes.
     """
-    import tempfile
-
-    from baselines.tuned import save_tuned
-
-    scratch = Path(tempfile.mkdtemp(prefix="law_study_"))
     seeds = [seed + k for k in range(episodes)]
     groups: dict[str, list[str]] = {}
     for path in models:
@@ -209,47 +206,73 @@ def run_study(
         label = run.rsplit("_s", 1)[0] if "_s" in run else run
         groups.setdefault(label, []).append(str(path))
     report: dict = {"env_id": ENV_ID, "scenarios": scenarios, "seeds": seeds, "entries": {}}
-    for scenario in scenarios:
-        base = scenario_env_kwargs(scenario)
-        entries: dict[str, dict] = {}
-        runs_of: dict[str, tuple[list[list[dict]], dict]] = {}
-        runs_of["builtin (untuned)"] = (
-            [_episode_scores({**base, "control_mode": "gains"}, "builtin", seeds)],
-            {"kind": "built-in controller, nominal gains"},
-        )
-        for controller in CONTROLLERS:
-            tuned, origin = _tuned_for(controller, scenario, tuned_dir, scratch)
-            if tuned is None:
-                print(f"note: no tuned file for {controller}; left out of {scenario}")
-                continue
-            path = save_tuned(tuned, scratch / f"{controller}-{scenario}.yaml")
-            runs_of[f"{controller} (tuned)"] = (
-                [_episode_scores({}, f"tuned:{path}", seeds)],
-                {"kind": "tuned fixed gains", "tuned_on": origin, "factors": tuned.gain_factors},
-            )
-        for label, paths in groups.items():
-            runs = [_episode_scores(dict(base), p, seeds) for p in paths]
-            runs_of[label] = (runs, {"kind": "learned", "models": paths})
-        for label, (runs, meta) in runs_of.items():
-            names = keys or sorted(set.intersection(*(set(ep) for r in runs for ep in r)))
-            entries[label] = {
-                **meta,
-                "estimates": _estimates(runs, names, reps),
-                "scores": runs,
-            }
-            err = entries[label]["estimates"]["error_3d_mean_mm"]
-            print(
-                f"{scenario:<18} {label:<22} error {err['iqm']:7.2f} mm "
-                f"[{err['ci_low']:.2f}, {err['ci_high']:.2f}]  "
-                f"return {entries[label]['estimates']['return']['iqm']:9.1f}"
-            )
+    args = [(scenario, groups, seeds, Path(tuned_dir), reps, keys) for scenario in scenarios]
+    if jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            results = list(pool.map(_study_scenario, *zip(*args, strict=True)))
+    else:
+        results = [_study_scenario(*a) for a in args]
+    for scenario, entries in zip(scenarios, results, strict=True):
         report["entries"][scenario] = entries
     return report
 
 
+def _study_scenario(scenario, groups, seeds, tuned_dir, reps, keys) -> dict:
+    """Every controller of one scenario: ``{label: {kind, ..., estimates, scores}}``."""
+    import tempfile
+
+    from baselines.tuned import save_tuned
+
+    scratch = Path(tempfile.mkdtemp(prefix="law_study_"))
+    base = scenario_env_kwargs(scenario)
+    runs_of: dict[str, tuple[list[list[dict]], dict]] = {}
+    runs_of["builtin (untuned)"] = (
+        [_episode_scores({**base, "control_mode": "gains"}, "builtin", seeds)],
+        {"kind": "built-in controller, nominal gains"},
+    )
+    for controller in CONTROLLERS:
+        tuned, origin = _tuned_for(controller, scenario, tuned_dir, scratch)
+        if tuned is None:
+            print(f"note: no tuned file for {controller}; left out of {scenario}")
+            continue
+        path = save_tuned(tuned, scratch / f"{controller}-{scenario}.yaml")
+        runs_of[f"{controller} (tuned)"] = (
+            [_episode_scores({}, f"tuned:{path}", seeds)],
+            {"kind": "tuned fixed gains", "tuned_on": origin, "factors": tuned.gain_factors},
+        )
+    for label, paths in groups.items():
+        runs = [_episode_scores(dict(base), p, seeds) for p in paths]
+        runs_of[label] = (runs, {"kind": "learned", "models": paths})
+    entries: dict[str, dict] = {}
+    for label, (runs, meta) in runs_of.items():
+        names = keys or sorted(set.intersection(*(set(ep) for r in runs for ep in r)))
+        entries[label] = {**meta, "estimates": _estimates(runs, names, reps), "scores": runs}
+        err = entries[label]["estimates"]["error_3d_mean_mm"]
+        print(
+            f"{scenario:<18} {label:<22} error {err['iqm']:7.2f} mm "
+            f"[{err['ci_low']:.2f}, {err['ci_high']:.2f}]  "
+            f"return {entries[label]['estimates']['return']['iqm']:9.1f}",
+            flush=True,
+        )
+    return entries
+
+
+def _finite(value):
+    """NaN / inf -> None, recursively (strict JSON)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def _write(out: Path, report: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "law_study.json").write_text(json.dumps(report, indent=1, allow_nan=False, default=_nan))
+    (out / "law_study.json").write_text(json.dumps(_finite(report), indent=1, allow_nan=False))
     keys = [*HEADLINE, "return", "switches", "phases/swing/x/mean_mm", "phases/support/z/mean_mm"]
     with open(out / "law_study.csv", "w", newline="") as fh:
         writer = csv.writer(fh)
@@ -261,10 +284,6 @@ def _write(out: Path, report: dict) -> None:
                     if e is not None:
                         writer.writerow([scenario, label, key, e["iqm"], e["ci_low"], e["ci_high"]])
     _heat_map(out / "law_study_error.png", report)
-
-
-def _nan(value):
-    return None
 
 
 def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
@@ -320,6 +339,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--seed", type=int, default=TEST_SEED)
     parser.add_argument("--tuned-dir", type=Path, default=TUNED_DIR)
     parser.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
+    parser.add_argument("--jobs", type=int, default=1, help="scenarios in parallel processes")
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
     if args.episodes < 2:
@@ -334,6 +354,7 @@ def main(argv: list[str] | None = None) -> dict:
         args.seed,
         args.tuned_dir,
         args.reps,
+        jobs=max(1, args.jobs),
     )
     _write(args.out, report)
     return report
