@@ -2,6 +2,7 @@
 
     python -m eval.law_study --out docs/results/law_study
     python -m eval.law_study --scenario readme --scenario friction --episodes 20 --out runs/study
+    python -m eval.law_study --out docs/results/law_study --tables   # tables from the JSON
 
 Does switching between the paper's two laws buy anything, and where? Every controller of
 :data:`CONTROLLERS` (kinematic only, dynamic only, the paper's hybrid, the improved hybrid, the
@@ -18,7 +19,8 @@ return), the interquartile mean over the score matrix (runs x test episodes: a t
 configuration's runs are its training seeds; a fixed controller is one run) with its 95 %
 stratified bootstrap interval (:func:`eval.aggregate.interval_estimates`, episodes resampled
 too). It writes ``law_study.json`` (estimates and per-episode scores), ``law_study.csv`` and a
-heat map of the mean 3-D foot error (controllers x scenarios) ``law_study_error.png``.
+heat map of the mean 3-D foot error (controllers x scenarios) ``law_study_error.png`` and
+the README's tables ``law_study.md``.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ __all__ = [
     "TUNED_DIR",
     "controller_env_kwargs",
     "main",
+    "markdown_tables",
     "run_study",
     "scenario_env_kwargs",
     "tuned_path",
@@ -284,6 +287,61 @@ def _write(out: Path, report: dict) -> None:
                     if e is not None:
                         writer.writerow([scenario, label, key, e["iqm"], e["ci_low"], e["ci_high"]])
     _heat_map(out / "law_study_error.png", report)
+    (out / "law_study.md").write_text(markdown_tables(report))
+
+
+TABLE_METRICS = (
+    ("error_3d_mean_mm", "3-D error mean mm", 2),
+    ("x/mean_mm", "OX mean", 2),
+    ("x/max_mm", "OX max (episode)", 1),
+    ("z/mean_mm", "OZ mean", 2),
+    ("z/max_mm", "OZ max (episode)", 1),
+    ("switches", "switches", 1),
+    ("energy_J", "energy J", 1),
+    ("return", "return", 0),
+)
+
+
+def _cell(estimate: dict | None, digits: int) -> str:
+    if estimate is None or not math.isfinite(estimate["iqm"]):
+        return "—"
+    iqm, lo, hi = estimate["iqm"], estimate["ci_low"], estimate["ci_high"]
+    return f"{iqm:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def markdown_tables(report: dict, detail: str = "readme") -> str:
+    """The README's tables: every entry of one scenario (IQM [95 % CI] of each metric), and the
+    mean 3-D error of every entry in every scenario."""
+    lines = []
+    if detail in report["entries"]:
+        lines += [
+            f"Scenario `{detail}`, test seeds {report['seeds'][0]}-{report['seeds'][-1]}, "
+            "IQM [95 % CI]:",
+            "",
+            "| controller | " + " | ".join(name for _, name, _ in TABLE_METRICS) + " |",
+            "| --- |" + " ---: |" * len(TABLE_METRICS),
+        ]
+        for label, entry in report["entries"][detail].items():
+            cells = [_cell(entry["estimates"].get(k), d) for k, _, d in TABLE_METRICS]
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines.append("")
+    scenarios = report["scenarios"]
+    labels: list[str] = []
+    for entries in report["entries"].values():
+        labels += [label for label in entries if label not in labels]
+    lines += [
+        "Mean 3-D foot error, mm, IQM [95 % CI] per scenario:",
+        "",
+        "| controller | " + " | ".join(scenarios) + " |",
+        "| --- |" + " ---: |" * len(scenarios),
+    ]
+    for label in labels:
+        cells = []
+        for scenario in scenarios:
+            entry = report["entries"][scenario].get(label)
+            cells.append(_cell(entry["estimates"].get("error_3d_mean_mm") if entry else None, 2))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
@@ -341,7 +399,19 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--reps", type=int, default=2000, help="bootstrap replications")
     parser.add_argument("--jobs", type=int, default=1, help="scenarios in parallel processes")
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument(
+        "--tables", action="store_true", help="only rewrite the tables and figure of --out"
+    )
     args = parser.parse_args(argv)
+    if args.tables:
+        source = args.out / "law_study.json"
+        if not source.is_file():
+            parser.error(f"--tables: no {source}")
+        report = json.loads(source.read_text())
+        _heat_map(args.out / "law_study_error.png", report)
+        (args.out / "law_study.md").write_text(markdown_tables(report))
+        print(markdown_tables(report))
+        return report
     if args.episodes < 2:
         parser.error("--episodes must be >= 2 (intervals need several episodes)")
     for model in args.model:
