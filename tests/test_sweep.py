@@ -442,9 +442,11 @@ def _free_port() -> int:
 def test_sweep_attaches_to_a_head_started_by_the_test(tmp_path, ray_env):
     port = _free_port()
     temp = Path("/tmp") / f"ray-test-{os.getpid()}-{port}"  # unix socket paths must stay short
+    # the ray CLI of this interpreter's environment (PATH may not hold the venv's bin)
+    ray_cli = Path(sys.executable).with_name("ray")
     head = subprocess.Popen(
         [
-            "ray",
+            str(ray_cli) if ray_cli.exists() else "ray",
             "start",
             "--head",
             f"--port={port}",
