@@ -724,8 +724,9 @@ def simulate(
     resolution = chain[X_RESOLUTION]
     pl1, pl2, pl3 = chain[X_PLANT], chain[X_PLANT + 1], chain[X_PLANT + 2]
     for k in range(n_ticks):
-        row = min(tick0 + k, last_row)
-        t = (tick0 + k) * dt
+        tick = tick0 + k  # the episode tick: reference row and the signal chain's rings
+        row = min(tick, last_row)
+        t = tick * dt
         for leg in range(n_legs):
             for j in range(3):
                 q[leg, j] = qpos[qpos_adr[leg, j]]
@@ -745,7 +746,6 @@ def simulate(
             )
             gap[leg] = g + sensor_cfg[K_PROX_NOISE] * noise[k, leg, N_PROXIMITY]
         if latency > 0:
-            tick = tick0 + k
             slot = tick % sensor_buffer.shape[0]
             old = max(tick - latency, 0) % sensor_buffer.shape[0]
             for leg in range(n_legs):
@@ -769,7 +769,6 @@ def simulate(
             for j in range(3):
                 u = tau[leg, j]
                 if dead > 0:
-                    tick = tick0 + k
                     torque_buffer[tick % torque_buffer.shape[0], leg, j] = u
                     if tick >= dead:
                         u = torque_buffer[(tick - dead) % torque_buffer.shape[0], leg, j]
