@@ -35,6 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
+from eval.metrics import jsonable
+
 __all__ = [
     "BASE_SCENARIO",
     "CONTROLLERS",
@@ -149,7 +151,7 @@ def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
 def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]:
     """Flattened metrics of each episode of one policy (``eval.evaluate`` conventions)."""
     from eval.evaluate import evaluate
-    from eval.scoring import flat_summary
+    from eval.metrics import flatten_metrics
 
     with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
         result = evaluate(
@@ -163,7 +165,7 @@ def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]
             plots=False,
         )
     (summary,) = result["policies"].values()
-    return [flat_summary(m) for m in summary["per_episode"]]
+    return [flatten_metrics(m) for m in summary["per_episode"]]
 
 
 def _estimates(runs: list[list[dict]], keys, reps: int) -> dict:
@@ -262,20 +264,9 @@ def _study_scenario(scenario, groups, seeds, tuned_dir, reps, keys) -> dict:
     return entries
 
 
-def _finite(value):
-    """NaN / inf -> None, recursively (strict JSON)."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _write(out: Path, report: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "law_study.json").write_text(json.dumps(_finite(report), indent=1, allow_nan=False))
+    (out / "law_study.json").write_text(json.dumps(jsonable(report), indent=1, allow_nan=False))
     keys = [*HEADLINE, "return", "switches", "phases/swing/x/mean_mm", "phases/support/z/mean_mm"]
     with open(out / "law_study.csv", "w", newline="") as fh:
         writer = csv.writer(fh)

@@ -13,27 +13,13 @@ from __future__ import annotations
 import math
 
 import gymnasium as gym
-import numpy as np
 
 from baselines.policies import ConstantActionPolicy
 from baselines.tuned import gains_action
 from eval.evaluate import aggregate_metrics, episode_metrics, run_episode
+from eval.metrics import flatten_metrics
 
-__all__ = ["flat_summary", "score_gain_factors"]
-
-
-def flat_summary(summary: dict, prefix: str = "") -> dict[str, float]:
-    """A metrics summary (nested dicts of numbers) as ``{"a/b/c": float}``; lists are skipped."""
-    out: dict[str, float] = {}
-    for key, value in summary.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            out.update(flat_summary(value, name + "/"))
-        elif isinstance(value, (bool, np.bool_)):
-            out[name] = float(value)
-        elif isinstance(value, (int, float, np.integer, np.floating)):
-            out[name] = float(value)
-    return out
+__all__ = ["score_gain_factors"]
 
 
 def score_gain_factors(
@@ -71,4 +57,4 @@ def score_gain_factors(
     finally:
         env.close()
     summary = aggregate_metrics(per_episode)
-    return {k: v for k, v in flat_summary(summary).items() if math.isfinite(v)}
+    return {k: v for k, v in flatten_metrics(summary).items() if math.isfinite(v)}

@@ -13,7 +13,7 @@ from baselines.tuned import (
     load_tuned,
     save_tuned,
 )
-from eval.scoring import flat_summary, score_gain_factors
+from eval.scoring import score_gain_factors
 from hexapod_env.controllers import GAIN_NAMES
 
 ENV = "HexapodLeg-v1"
@@ -108,11 +108,3 @@ def test_nominal_factors_score_like_the_builtin_controller():
     stiff = score_gain_factors(ENV, kwargs, {n: 3.0 for n in GAIN_NAMES}, [3], max_steps=40)
     assert stiff["return"] != nominal["return"]
     assert "phases/homing/x/mean_mm" in nominal
-
-
-def test_flat_summary_joins_nested_keys():
-    assert flat_summary({"a": {"b": 1, "c": {"d": 2.5}}, "e": True, "l": [1]}) == {
-        "a/b": 1.0,
-        "a/c/d": 2.5,
-        "e": 1.0,
-    }
