@@ -55,6 +55,7 @@ __all__ = [
     "LEG_NAMES",
     "MIN_DUTY_FACTOR",
     "R_BODY_TO_LEG",
+    "BodyPlan",
     "FootTargets",
     "GaitGenerator",
     "PostureController",
@@ -67,6 +68,7 @@ __all__ = [
     "hip_positions",
     "leg_to_body",
     "nominal_body_height",
+    "plan_walk",
     "planar_flow",
     "robot_weight",
     "share_load",
@@ -755,3 +757,96 @@ def share_load(weight: float, load_weight, feet_xy, com_xy=(0.0, 0.0)) -> np.nda
         forces = np.clip(forces, 0.0, None)
         forces *= weight / forces.sum()
     return forces
+
+
+# --- the open-loop plan of an episode -------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class BodyPlan:
+    """The open-loop part of the body layer over an episode, one row per 1 kHz tick.
+
+    Row k is the plan at time ``k dt`` (row 0: the feet at their neutral points, standing). The
+    closed loops (posture from the IMU and the joints, IK into each leg's frame, the reference
+    row the controller tracks) run per tick in the simulation on top of it
+    (:class:`hexapod_env.simulation.BodyLayer`). Arrays are read-only; T = ``n_ticks``.
+
+    Attributes:
+        position, velocity, acceleration: (T, 6, 3) planned feet in the body frame (m, m/s,
+            m/s^2), legs in :data:`LEG_NAMES` order.
+        stance: (T, 6) bool, the foot is planned on the ground.
+        cycle_phase: (T, 6) in [0, 1), 0 at lift-off.
+        load: (T, 6) planned vertical force on each foot, N (:func:`share_load` of the
+            generator's load weights; sums to ``weight`` at every tick).
+        command: (T, 3) the ramped body velocity (vx m/s, vy m/s, yaw rate rad/s) in the body
+            frame.
+        dt: tick, s.
+        nominal_height: the posture loop's target torso height above the support, m
+            (:func:`nominal_body_height` of the walk's ``foot_depth``).
+        weight: the weight the feet carry together, N (:func:`robot_weight`, with the payload).
+        walk: the :class:`WalkParams` planned.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    stance: np.ndarray
+    cycle_phase: np.ndarray
+    load: np.ndarray
+    command: np.ndarray
+    dt: float
+    nominal_height: float
+    weight: float
+    walk: WalkParams
+
+    @property
+    def n_ticks(self) -> int:
+        return self.position.shape[0]
+
+
+def plan_walk(
+    walk: WalkParams,
+    n_ticks: int,
+    dt: float,
+    body: BodyParams = BodyParams(),
+    leg: LegParams = LegParams(),
+    payload_kg: float = 0.0,
+) -> BodyPlan:
+    """The body plan of ``n_ticks`` ticks of ``walk``: :class:`GaitGenerator` stepped by ``dt``
+    from its reset (row k after k steps) and :func:`share_load` of ``robot_weight(body, leg,
+    payload_kg)`` over its load weights at every tick.
+
+    Raises ValueError for ``n_ticks`` < 1, ``dt`` not finite and > 0, or a bad ``payload_kg``.
+    """
+    if not (isinstance(n_ticks, (int, np.integer)) and n_ticks >= 1):
+        raise ValueError(f"n_ticks must be an int >= 1, got {n_ticks!r}")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be finite and > 0, got {dt!r}")
+    weight = robot_weight(body, leg, payload_kg)
+    gen = GaitGenerator(walk, body, leg)
+    n = int(n_ticks)
+    position = np.empty((n, N_LEGS, 3))
+    velocity = np.empty((n, N_LEGS, 3))
+    acceleration = np.empty((n, N_LEGS, 3))
+    stance = np.empty((n, N_LEGS), dtype=bool)
+    cycle = np.empty((n, N_LEGS))
+    load = np.empty((n, N_LEGS))
+    command = np.empty((n, 3))
+    for k in range(n):
+        if k > 0:
+            gen.step(dt)
+        position[k] = gen.foot
+        velocity[k] = gen.foot_vel
+        acceleration[k] = gen.foot_acc
+        stance[k] = ~gen.swinging
+        cycle[k] = gen.phase
+        load[k] = share_load(weight, gen.load_weight(), gen.foot[:, :2])
+        command[k] = gen.speed
+    arrays = (position, velocity, acceleration, stance, cycle, load, command)
+    for a in arrays:
+        a.flags.writeable = False
+    return BodyPlan(
+        *arrays,
+        dt=float(dt),
+        nominal_height=nominal_body_height(walk.foot_depth, body, leg),
+        weight=weight,
+        walk=walk,
+    )

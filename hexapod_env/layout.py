@@ -20,7 +20,10 @@ from here (``hexapod_env.controllers.kernel`` re-exports them under the same nam
 * ``ACCUMULATOR`` (``A_*``): per-call sums for the env's reward;
 * ``WORK`` (``W_*``): the kernel's scratch vector (a tick allocates nothing);
 * ``GAINS`` (``G_*``): rows of the effective gains (``GAIN_NAMES`` is built from it);
-* ``OBSERVATION`` (``O_*``): the envs' per-leg observation, with its bounds.
+* ``OBSERVATION`` (``O_*``): the envs' per-leg observation, with its bounds;
+* ``PLAN`` (``PL_*``), ``BODY_CONFIG`` (``BC_*``), ``BODY_STATE`` (``BS_*``): the hexapod's body
+  layer in the compiled loop: the packed per-tick body plan (:class:`hexapod_env.gait.BodyPlan`),
+  its constants (posture gains, IMU addresses, hips) and its persistent state.
 
 The compiled kernel caches its machine code keyed on its own source file, and numba freezes
 these offsets into it as constants: :data:`FINGERPRINT` (a hash of every table) lets the kernel
@@ -35,6 +38,8 @@ from dataclasses import dataclass
 
 __all__ = [
     "ACCUMULATOR",
+    "BODY_CONFIG",
+    "BODY_STATE",
     "CHAIN",
     "CONFIG",
     "FINGERPRINT",
@@ -43,6 +48,7 @@ __all__ = [
     "LOG",
     "NOISE",
     "OBSERVATION",
+    "PLAN",
     "RAIL",
     "READING",
     "REFERENCE",
@@ -183,6 +189,8 @@ REFERENCE = Layout(
         ("qdd", 3, "joint acceleration reference (rad/s^2)"),
         ("phase", 1, "Phase (0 homing, 1 swing, 2 support)"),
         ("cycle", 1, "position in the step cycle, [0, 1) (not used by the controller)"),
+        ("load", 1, "planned vertical foot force (N): the dynamic law's feed-forward in mode 2"),
+        ("shift", 1, "posture shift added to the foot's paper z (m; body layer, else 0)"),
     ),
 )
 R_POS = REFERENCE.offset("pos")
@@ -191,6 +199,8 @@ R_QD = REFERENCE.offset("qd")
 R_QDD = REFERENCE.offset("qdd")
 R_PHASE = REFERENCE.offset("phase")
 R_CYCLE = REFERENCE.offset("cycle")
+R_LOAD = REFERENCE.offset("load")
+R_SHIFT = REFERENCE.offset("shift")
 REF_SIZE = REFERENCE.size
 
 # --- controller constants -----------------------------------------------------------------------
@@ -225,6 +235,12 @@ CONFIG = Layout(
         ("decay", 1, "per-tick decay factor of the bumpless offset, exp(-dt / blend_time)"),
         ("inertia", 7, "bar moments I_ax1, I_ax2, I_hinge2, I_out2, I_ax3, I_hinge3, I_out3"),
         ("forced_law", 1, "-1: decide; 0 kinematic, 1 dynamic, 2 threshold at every tick"),
+        (
+            "feed_forward",
+            1,
+            "load the dynamic law feeds forward as J^T (0, 0, F): 0 none, 1 the measured foot "
+            "force, 2 the reference's planned load R_LOAD",
+        ),
     ),
 )
 C_L1, C_L2, C_L3 = (CONFIG.offset(n) for n in ("l1", "l2", "l3"))
@@ -247,6 +263,7 @@ C_MIN_DWELL = CONFIG.offset("min_dwell")
 C_DECAY = CONFIG.offset("decay")
 C_INERTIA = CONFIG.offset("inertia")
 C_FORCED_LAW = CONFIG.offset("forced_law")
+C_FEED_FORWARD = CONFIG.offset("feed_forward")
 CONFIG_SIZE = CONFIG.size
 # offsets inside a belief profile (C_FORCE, C_PROX)
 P_THRESHOLD, P_BAND, P_ABOVE, P_MASSES = 0, 1, 2, 3
@@ -476,6 +493,76 @@ O_DECIDED = OBSERVATION.offset("decided_law")
 O_APPLIED = OBSERVATION.offset("applied_law")
 OBSERVATION_SIZE = OBSERVATION.size
 
+# --- the hexapod's body layer (hexapod_env.gait in the compiled loop) ---------------------------
+PLAN = Layout(
+    "body plan",
+    (
+        ("pos", 3, "planned foot position, body frame (m)"),
+        ("vel", 3, "planned foot velocity, body frame (m/s)"),
+        ("acc", 3, "planned foot acceleration, body frame (m/s^2)"),
+        ("stance", 1, "1: the foot is planned on the ground"),
+        ("cycle", 1, "cycle phase, [0, 1), 0 at lift-off"),
+        ("load", 1, "planned vertical foot force (N)"),
+    ),
+)
+PL_POS = PLAN.offset("pos")
+PL_VEL = PLAN.offset("vel")
+PL_ACC = PLAN.offset("acc")
+PL_STANCE = PLAN.offset("stance")
+PL_CYCLE = PLAN.offset("cycle")
+PL_LOAD = PLAN.offset("load")
+PLAN_SIZE = PLAN.size
+BODY_CONFIG = Layout(
+    "body config",
+    (
+        ("enabled", 1, "1: the body layer computes each tick's reference row (0: the leg's table)"),
+        ("quat_adr", 1, "sensordata address of the IMU's framequat (w, x, y, z)"),
+        ("gyro_adr", 1, "sensordata address of the IMU's gyro (rad/s, body frame)"),
+        ("nominal_height", 1, "target torso height above the support (m)"),
+        ("kp_height", 1, "posture gains (hexapod_env.gait.PostureParams)"),
+        ("ki_height", 1, "1/s"),
+        ("kp_pitch", 1, ""),
+        ("ki_pitch", 1, "1/s"),
+        ("kd_pitch", 1, "s"),
+        ("kp_roll", 1, ""),
+        ("ki_roll", 1, "1/s"),
+        ("kd_roll", 1, "s"),
+        ("max_shift", 1, "m, clip of the posture shift"),
+        ("foot_radius", 1, "m, the height estimate's sole offset"),
+        ("hips", 18, "hip (joint 1) positions in the body frame, 6 x 3 (m)"),
+    ),
+)
+BC_ENABLED = BODY_CONFIG.offset("enabled")
+BC_QUAT = BODY_CONFIG.offset("quat_adr")
+BC_GYRO = BODY_CONFIG.offset("gyro_adr")
+BC_NOMINAL_HEIGHT = BODY_CONFIG.offset("nominal_height")
+BC_KP_HEIGHT = BODY_CONFIG.offset("kp_height")
+BC_KI_HEIGHT = BODY_CONFIG.offset("ki_height")
+BC_KP_PITCH = BODY_CONFIG.offset("kp_pitch")
+BC_KI_PITCH = BODY_CONFIG.offset("ki_pitch")
+BC_KD_PITCH = BODY_CONFIG.offset("kd_pitch")
+BC_KP_ROLL = BODY_CONFIG.offset("kp_roll")
+BC_KI_ROLL = BODY_CONFIG.offset("ki_roll")
+BC_KD_ROLL = BODY_CONFIG.offset("kd_roll")
+BC_MAX_SHIFT = BODY_CONFIG.offset("max_shift")
+BC_FOOT_RADIUS = BODY_CONFIG.offset("foot_radius")
+BC_HIPS = BODY_CONFIG.offset("hips")
+BODY_CONFIG_SIZE = BODY_CONFIG.size
+BODY_STATE = Layout(
+    "body state",
+    (
+        ("integral", 3, "posture integrators (height m s, roll rad s, pitch rad s)"),
+        ("height", 1, "torso height estimate from the stance feet (m; NaN: no stance leg)"),
+        ("roll", 1, "IMU roll (rad)"),
+        ("pitch", 1, "IMU pitch (rad)"),
+    ),
+)
+BS_INTEGRAL = BODY_STATE.offset("integral")
+BS_HEIGHT = BODY_STATE.offset("height")
+BS_ROLL = BODY_STATE.offset("roll")
+BS_PITCH = BODY_STATE.offset("pitch")
+BODY_STATE_SIZE = BODY_STATE.size
+
 LAYOUTS = (
     STATE,
     REFERENCE,
@@ -491,6 +578,9 @@ LAYOUTS = (
     WORK,
     GAINS,
     OBSERVATION,
+    PLAN,
+    BODY_CONFIG,
+    BODY_STATE,
 )
 FINGERPRINT = zlib.crc32(
     repr([(t.name, [(f.name, f.offset, f.size) for f in t]) for t in LAYOUTS]).encode()

@@ -18,7 +18,7 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -27,17 +27,38 @@ from hexapod_env import layout
 from hexapod_env.controllers import kernel
 from hexapod_env.controllers.hybrid import (
     BACKENDS,
+    FEED_FORWARDS,
     HybridController,
     JointReference,
     canonical_backend,
 )
-from hexapod_env.kinematics import forward_kinematics, joint_space_reference
+from hexapod_env.gait import (
+    N_LEGS,
+    BodyPlan,
+    PostureController,
+    PostureParams,
+    attitude_from_quaternion,
+    body_height_from_feet,
+    hip_positions,
+)
+from hexapod_env.kinematics import (
+    UnreachableTargetError,
+    forward_kinematics,
+    joint_space_reference,
+)
 from hexapod_env.readouts import LegReadout
 from hexapod_env.reference import FootReference, Phase
-from hexapod_env.robot import GRAVITY, LegParams
+from hexapod_env.robot import GRAVITY, BodyParams, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 
-__all__ = ["SIM_BACKENDS", "LegSimulation", "RailSupport", "load_share", "reference_table"]
+__all__ = [
+    "SIM_BACKENDS",
+    "BodyLayer",
+    "LegSimulation",
+    "RailSupport",
+    "load_share",
+    "reference_table",
+]
 
 SIM_BACKENDS = BACKENDS  # "numba", "python" ("numpy" is its synonym)
 _STATUS_TEXT = {
@@ -52,7 +73,7 @@ def _rows(reference: FootReference, t: np.ndarray, params: LegParams, knee: int)
     q, qd, qdd = joint_space_reference(
         sample.position, sample.velocity, sample.acceleration, params, knee
     )
-    rows = np.empty((len(t), layout.REF_SIZE))
+    rows = np.zeros((len(t), layout.REF_SIZE))  # R_LOAD, R_SHIFT: 0 (no body layer)
     rows[:, layout.R_POS : layout.R_POS + 3] = sample.position
     rows[:, layout.R_Q : layout.R_Q + 3] = q
     rows[:, layout.R_QD : layout.R_QD + 3] = qd
@@ -114,6 +135,26 @@ def load_share(phase: np.ndarray, dt: float, ramp_in: float, ramp_out: float) ->
     return np.where(support, up * down, 0.0)
 
 
+def _check_reach(plan: BodyPlan, hips: np.ndarray, max_shift: float, params: LegParams) -> None:
+    """Every planned foot, shifted along its leg's z by up to ``max_shift``, is reachable."""
+    pos = (np.asarray(plan.position) - hips) * np.array([1.0, -1.0, -1.0])  # paper frames
+    rho = np.hypot(pos[..., 0], pos[..., 1])
+    hz_lo = pos[..., 2] - max_shift - params.l1
+    hz_hi = pos[..., 2] + max_shift - params.l1
+    far = np.hypot(rho, np.maximum(np.abs(hz_lo), np.abs(hz_hi)))
+    near_hz = np.where((hz_lo <= 0.0) & (hz_hi >= 0.0), 0.0, np.minimum(abs(hz_lo), abs(hz_hi)))
+    near = np.hypot(rho, near_hz)
+    lo, hi = params.reach
+    bad = (far > hi) | (near < lo)
+    if np.any(bad):
+        k, leg = np.argwhere(bad)[0]
+        raise UnreachableTargetError(
+            f"plan tick {k}, leg {leg}: the foot at {pos[k, leg].tolist()} (paper frame) with a "
+            f"posture shift of up to +-{max_shift} m leaves the leg's reach [{lo:.4f}, "
+            f"{hi:.4f}] m from joint 2 (lower the speed, lift or max_shift)"
+        )
+
+
 @dataclass(frozen=True)
 class RailSupport:
     """How the rest of the robot holds and moves the platform on a rail mount.
@@ -137,6 +178,47 @@ class RailSupport:
     ramp_out: float = 0.2  # s
 
 
+@dataclass(frozen=True)
+class BodyLayer:
+    """The hexapod's body layer in the 1 kHz loop: what turns a :class:`hexapod_env.gait.BodyPlan`
+    into each tick's reference row (``LegSimulation(..., body=BodyLayer())``).
+
+    Per tick, before the controller: roll and pitch from the IMU quaternion (sensordata
+    ``imu_quat``) and their rates from the gyro (``imu_gyro``), the torso height from the
+    forward kinematics of the planned stance legs (the controller's joint readings and leg
+    model, :func:`hexapod_env.gait.body_height_from_feet`), the posture PI/D
+    (:class:`hexapod_env.gait.PostureController`) -> a shift along each leg's z; the planned
+    foot (body frame) into the leg's paper frame plus the shift, analytic IK
+    (:func:`hexapod_env.kinematics.joint_space_reference`, the controller's leg model) -> the
+    row ``sim.table[tick]`` (``R_POS``, ``R_Q``, ``R_QD``, ``R_QDD``, ``R_PHASE`` SUPPORT when
+    planned in stance else SWING, ``R_CYCLE``, ``R_LOAD`` the planned vertical force, ``R_SHIFT``
+    the shift), written in place.
+
+    Args:
+        posture: posture gains and limits.
+        body: body geometry (the hips); the plan must come from the same (``plan_walk(...,
+            body=...)``).
+        load_feed_forward: the load the dynamic law feeds forward as ``J^T (0, 0, F)``:
+            ``"plan"`` (the planned share ``R_LOAD``), ``"measured"`` (the foot force sensor, the
+            ``improved`` variant's own choice) or ``"none"`` (the ``paper`` variant's own). The
+            simulation sets it on its controller (:meth:`HybridController.set_feed_forward`).
+    """
+
+    posture: PostureParams = field(default_factory=PostureParams)
+    body: BodyParams = field(default_factory=BodyParams)
+    load_feed_forward: str = "plan"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.posture, PostureParams):
+            raise TypeError(f"posture must be a PostureParams, got {type(self.posture).__name__}")
+        if not isinstance(self.body, BodyParams):
+            raise TypeError(f"body must be a BodyParams, got {type(self.body).__name__}")
+        if self.load_feed_forward not in FEED_FORWARDS:
+            raise ValueError(
+                f"load_feed_forward must be one of {FEED_FORWARDS}, got {self.load_feed_forward!r}"
+            )
+
+
 class LegSimulation:
     """Legs of a compiled model driven by a :class:`HybridController` at every physics tick.
 
@@ -153,6 +235,11 @@ class LegSimulation:
         backend: ``"numba"`` (the compiled loop) or ``"python"`` (the Python loop; ``"numpy"``
             is a synonym); the controller keeps its own backend (the envs give it the same).
         check_inputs: validate ``gain_scale`` in :meth:`advance` (the envs pass checked ones).
+        body: the hexapod's body layer (six legs in ``hexapod_env.gait.LEG_NAMES`` order, a
+            model with the ``imu_quat`` and ``imu_gyro`` sensors, no rail), or None (the legs
+            track a precomputed reference table). With a body layer :meth:`reset` takes a
+            :class:`hexapod_env.gait.BodyPlan` and each tick computes its own reference row
+            (:class:`BodyLayer`); the controller's feed-forward is set to the layer's.
     """
 
     def __init__(
@@ -166,6 +253,7 @@ class LegSimulation:
         rail: RailSupport | None = None,
         backend: str = "numba",
         check_inputs: bool = True,
+        body: BodyLayer | None = None,
     ):
         self._check_inputs = check_inputs
         backend = canonical_backend(backend)
@@ -238,7 +326,57 @@ class LegSimulation:
         self._zero_blend = np.zeros(self.n_legs)
         self._zero_command = np.zeros((self.n_legs, 3))
         self.tick = 0
+        self._setup_body(body)
         self.set_signal_chain()
+
+    def _setup_body(self, body: BodyLayer | None) -> None:
+        self.body = body
+        self._body_cfg = np.zeros(layout.BODY_CONFIG_SIZE)
+        self._body_state = np.zeros(layout.BODY_STATE_SIZE)
+        self._plan = np.zeros((1, self.n_legs, layout.PLAN_SIZE))
+        self.plan: BodyPlan | None = None
+        if body is None:
+            return
+        if not isinstance(body, BodyLayer):
+            raise TypeError(f"body must be a BodyLayer or None, got {type(body).__name__}")
+        if self.n_legs != N_LEGS:
+            raise ValueError(f"the body layer drives six legs, got {self.n_legs} prefixes")
+        if self.rail is not None:
+            raise ValueError("the body layer walks a free body: rail must be None")
+        adr = {}
+        for name in ("imu_quat", "imu_gyro"):
+            try:
+                adr[name] = int(self.model.sensor(name).adr[0])
+            except KeyError:
+                raise ValueError(
+                    f"the body layer needs the model's {name!r} sensor (hexapod_env.assets."
+                    "load_hexapod has it)"
+                ) from None
+        if self.backend == "numba":
+            raise NotImplementedError(
+                "the compiled body layer is not built yet: use backend='python' for now"
+            )
+        self.controller.set_feed_forward(body.load_feed_forward)
+        self._hips = hip_positions(body.body)
+        cfg = self._body_cfg
+        cfg[layout.BC_ENABLED] = 1.0
+        cfg[layout.BC_QUAT] = adr["imu_quat"]
+        cfg[layout.BC_GYRO] = adr["imu_gyro"]
+        p = body.posture
+        for col, value in (
+            (layout.BC_KP_HEIGHT, p.kp_height),
+            (layout.BC_KI_HEIGHT, p.ki_height),
+            (layout.BC_KP_PITCH, p.kp_pitch),
+            (layout.BC_KI_PITCH, p.ki_pitch),
+            (layout.BC_KD_PITCH, p.kd_pitch),
+            (layout.BC_KP_ROLL, p.kp_roll),
+            (layout.BC_KI_ROLL, p.ki_roll),
+            (layout.BC_KD_ROLL, p.kd_roll),
+            (layout.BC_MAX_SHIFT, p.max_shift),
+        ):
+            cfg[col] = value
+        cfg[layout.BODY_CONFIG.slice("hips")] = self._hips.ravel()
+        self._posture = PostureController(p, self._hips, 0.0)
 
     def set_signal_chain(
         self,
@@ -293,12 +431,36 @@ class LegSimulation:
         self._actuator = np.zeros((self.n_legs, 3))
 
     # --- episode ---------------------------------------------------------------------------------
-    def reset(self, qpos: np.ndarray, qvel: np.ndarray, references: list[FootReference]) -> None:
-        """Start an episode from (qpos, qvel) with one foot reference per leg."""
+    def reset(
+        self, qpos: np.ndarray, qvel: np.ndarray, references: list[FootReference] | BodyPlan
+    ) -> None:
+        """Start an episode from (qpos, qvel) with one foot reference per leg, or, with a body
+        layer, the episode's :class:`hexapod_env.gait.BodyPlan` (the table then has one row per
+        plan row, each computed by its tick; rows of ticks not yet run are 0, except the next
+        tick's, which holds the plan with the current posture shift until its tick replaces it).
+
+        Raises ``UnreachableTargetError`` when a planned foot, shifted by up to the posture's
+        ``max_shift``, is out of the leg's reach (checked here so no tick can fail)."""
+        if self.body is not None:
+            if not isinstance(references, BodyPlan):
+                raise TypeError(
+                    "a simulation with a body layer resets from a hexapod_env.gait.BodyPlan, got "
+                    f"{type(references).__name__}"
+                )
+        elif isinstance(references, BodyPlan):
+            raise TypeError("a BodyPlan needs LegSimulation(..., body=BodyLayer())")
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = qpos
         self.data.qvel[:] = qvel
         mujoco.mj_forward(self.model, self.data)
+        self.controller.reset()
+        self._sensor_buffer[:] = 0.0
+        self._torque_buffer[:] = 0.0
+        self._actuator[:] = 0.0
+        self.tick = 0
+        if self.body is not None:
+            self._reset_body(references)
+            return
         self.table = reference_table(references, self.controller.params, self.dt)
         phase = self.table[:, 0, layout.R_PHASE]
         self.rail_schedule = np.zeros((len(phase), layout.SCHEDULE_SIZE))
@@ -311,11 +473,107 @@ class LegSimulation:
             body_x = np.concatenate([[0.0], np.cumsum(0.5 * (body_speed[1:] + body_speed[:-1]))])
             self.rail_schedule[:, layout.SCHED_X] = body_x * self.dt
             self.rail_schedule[:, layout.SCHED_XD] = body_speed
-        self.controller.reset()
-        self._sensor_buffer[:] = 0.0
-        self._torque_buffer[:] = 0.0
-        self._actuator[:] = 0.0
-        self.tick = 0
+
+    def _reset_body(self, plan: BodyPlan) -> None:
+        if abs(plan.dt - self.dt) > 1e-12:
+            raise ValueError(f"the plan ticks every {plan.dt} s but the simulation {self.dt} s")
+        if plan.position.shape[1:] != (N_LEGS, 3):
+            raise ValueError(f"plan.position must be (T, 6, 3), got {plan.position.shape}")
+        _check_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
+        n = plan.n_ticks
+        packed = np.empty((n, N_LEGS, layout.PLAN_SIZE))
+        packed[..., layout.PL_POS : layout.PL_POS + 3] = plan.position
+        packed[..., layout.PL_VEL : layout.PL_VEL + 3] = plan.velocity
+        packed[..., layout.PL_ACC : layout.PL_ACC + 3] = plan.acceleration
+        packed[..., layout.PL_STANCE] = plan.stance
+        packed[..., layout.PL_CYCLE] = plan.cycle_phase
+        packed[..., layout.PL_LOAD] = plan.load
+        self.plan = plan
+        self._plan = packed
+        self._body_cfg[layout.BC_NOMINAL_HEIGHT] = plan.nominal_height
+        self._body_cfg[layout.BC_FOOT_RADIUS] = self.controller.params.foot_radius
+        self._posture = PostureController(self.body.posture, self._hips, plan.nominal_height)
+        self.table = np.zeros((n, N_LEGS, layout.REF_SIZE))
+        self.rail_schedule = np.zeros((n, layout.SCHEDULE_SIZE))
+        state = self._body_state
+        state[:] = 0.0
+        # the readout before the first tick: the estimates of the initial state
+        q, _ = self.joint_readings()
+        height, roll, pitch, _, _ = self._body_estimates(q, 0)
+        state[layout.BS_HEIGHT], state[layout.BS_ROLL], state[layout.BS_PITCH] = height, roll, pitch
+        self._body_row(0, np.zeros(N_LEGS))
+
+    def _body_estimates(self, q: np.ndarray, plan_row: int):
+        """(height, roll, pitch, roll rate, pitch rate) from the joint readings and the IMU."""
+        sd = self.data.sensordata
+        quat = int(self._body_cfg[layout.BC_QUAT])
+        gyro = int(self._body_cfg[layout.BC_GYRO])
+        roll, pitch, _ = attitude_from_quaternion(sd[quat : quat + 4])
+        height = body_height_from_feet(
+            forward_kinematics(q, self.controller.params),
+            self.plan.stance[plan_row],
+            roll,
+            pitch,
+            self._hips,
+            self.controller.params.foot_radius,
+        )
+        return height, roll, pitch, sd[gyro], sd[gyro + 1]
+
+    def _body_row(self, tick: int, shift: np.ndarray) -> np.ndarray:
+        """Write the reference row of ``tick`` from the plan and the posture ``shift`` (6,)."""
+        k = min(tick, self.plan.n_ticks - 1)
+        plan = self._plan[k]
+        flip = np.array([1.0, -1.0, -1.0])
+        pos = (plan[:, layout.PL_POS : layout.PL_POS + 3] - self._hips) * flip
+        pos[:, 2] += shift
+        vel = plan[:, layout.PL_VEL : layout.PL_VEL + 3] * flip
+        acc = plan[:, layout.PL_ACC : layout.PL_ACC + 3] * flip
+        q, qd, qdd = joint_space_reference(pos, vel, acc, self.controller.params)
+        row = self.table[min(tick, self.n_ticks - 1)]
+        row[:, layout.R_POS : layout.R_POS + 3] = pos
+        row[:, layout.R_Q : layout.R_Q + 3] = q
+        row[:, layout.R_QD : layout.R_QD + 3] = qd
+        row[:, layout.R_QDD : layout.R_QDD + 3] = qdd
+        row[:, layout.R_PHASE] = np.where(
+            plan[:, layout.PL_STANCE] > 0.5, float(Phase.SUPPORT), float(Phase.SWING)
+        )
+        row[:, layout.R_CYCLE] = plan[:, layout.PL_CYCLE]
+        row[:, layout.R_LOAD] = plan[:, layout.PL_LOAD]
+        row[:, layout.R_SHIFT] = shift
+        return row
+
+    def _body_tick(self, tick: int, q: np.ndarray) -> None:
+        """The body layer's part of a tick (Python loop): posture update and the row."""
+        k = min(tick, self.plan.n_ticks - 1)
+        height, roll, pitch, roll_rate, pitch_rate = self._body_estimates(q, k)
+        shift = self._posture.update(self.dt, height, roll, pitch, roll_rate, pitch_rate)
+        state = self._body_state
+        state[layout.BODY_STATE.slice("integral")] = self._posture.integral
+        state[layout.BS_HEIGHT], state[layout.BS_ROLL], state[layout.BS_PITCH] = height, roll, pitch
+        self._body_row(tick, shift)
+
+    def body_readout(self) -> dict:
+        """The body layer at the last tick run (after a reset: the initial state, no shift).
+
+        ``height``: the torso height estimate from the planned stance feet, m (NaN when none);
+        ``roll``, ``pitch``: from the IMU, rad; ``shift`` (6,): the posture shift along each
+        leg's paper z, m; ``load`` (6,): the planned vertical foot forces, N; ``command`` (3,):
+        the planned body velocity (vx, vy, yaw rate). Raises RuntimeError without a body layer
+        or before the first reset.
+        """
+        if self.body is None or self.plan is None:
+            raise RuntimeError("body_readout needs a body layer and a reset with a BodyPlan")
+        last = max(self.tick - 1, 0)
+        row = self.table[min(last, self.n_ticks - 1)]
+        state = self._body_state
+        return {
+            "height": float(state[layout.BS_HEIGHT]),
+            "roll": float(state[layout.BS_ROLL]),
+            "pitch": float(state[layout.BS_PITCH]),
+            "shift": row[:, layout.R_SHIFT].copy(),
+            "load": row[:, layout.R_LOAD].copy(),
+            "command": self.plan.command[min(last, self.plan.n_ticks - 1)].copy(),
+        }
 
     @property
     def n_ticks(self) -> int:
@@ -415,6 +673,11 @@ class LegSimulation:
                 n_ticks, noise, mode, blend, command, gain_scale, log
             )
         self.tick += ticks
+        if self.body is not None and self.backend == "python":
+            # preview of the next tick's row: the plan with the current shift
+            last = self.table[min(self.tick - 1, self.n_ticks - 1)] if ticks else None
+            if last is not None and self.tick < self.n_ticks:
+                self._body_row(self.tick, last[:, layout.R_SHIFT].copy())
         return ticks, _STATUS_TEXT[status], log[:ticks]
 
     def _advance_python(self, n_ticks, noise, mode, blend, command, gain_scale, log):
@@ -464,8 +727,10 @@ class LegSimulation:
                 q = old[:, layout.READING.slice("q")].copy()
                 qd = old[:, layout.READING.slice("qd")].copy()
                 force, gap = old[:, layout.B_FORCE].copy(), old[:, layout.B_GAP].copy()
+            if self.body is not None:
+                self._body_tick(tick, q)
             ref = JointReference.from_rows(row)
-            kwargs = {"gain_scale": gain_scale}
+            kwargs = {"gain_scale": gain_scale, "load": row[:, layout.R_LOAD]}
             if mode == kernel.MODE_TORQUE:
                 kwargs["torque"] = command
             else:

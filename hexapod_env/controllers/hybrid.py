@@ -79,6 +79,7 @@ from hexapod_env.robot import LegParams
 
 __all__ = [
     "BACKENDS",
+    "FEED_FORWARDS",
     "LAWS",
     "VARIANTS",
     "HybridController",
@@ -88,6 +89,8 @@ __all__ = [
 ]
 
 VARIANTS = ("paper", "improved")
+# the load the dynamic law feeds forward as J^T (0, 0, F): index = kernel.FEED_FORWARD_*
+FEED_FORWARDS = ("none", "measured", "plan")
 LAWS = kernel.LAWS  # ("decide", "kinematic", "dynamic", "threshold"): the ``law`` option
 # "numba": the compiled kernel; "python" and "numpy" (synonyms): this module's numpy reference
 # (the simulation's and the envs' "python" backend runs it in the Python loop)
@@ -146,6 +149,11 @@ class JointReference:
         )
 
 
+def _check_feed_forward(feed_forward) -> None:
+    if feed_forward not in FEED_FORWARDS:
+        raise ValueError(f"feed_forward must be one of {FEED_FORWARDS}, got {feed_forward!r}")
+
+
 def _vector(value, n: int, name: str, width: int | None = None) -> np.ndarray:
     shape = (n,) if width is None else (n, width)
     arr = np.asarray(value, dtype=float)
@@ -186,6 +194,11 @@ class HybridController:
             profile's threshold X, the kinematic law otherwise: the simple trigger of the
             paper's Sec. 4); stored as :attr:`forced_law` (the :attr:`law` property is the
             decided law).
+        feed_forward: the load F the dynamic law feeds forward as ``J^T (0, 0, F)``: ``"none"``,
+            ``"measured"`` (the foot force sensor's reading) or ``"plan"`` (the planned load,
+            :meth:`tick`'s ``load``: in the simulation the reference row's ``R_LOAD``, written by
+            the hexapod's body layer); None (default): the
+            variant's, ``"measured"`` for ``improved``, ``"none"`` for ``paper``.
 
     State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
     by the ``kernel.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
@@ -209,6 +222,7 @@ class HybridController:
         law_map: tuple[Law, Law] | None = None,
         backend: str = "numba",
         law: str = "decide",
+        feed_forward: str | None = None,
     ):
         if law not in LAWS:
             raise ValueError(f"law must be one of {LAWS}, got {law!r}")
@@ -251,6 +265,10 @@ class HybridController:
         self.backend = backend
         self.forced_law = law
         self._forced = LAWS.index(law) - 1  # -1 decide, 0 kinematic, 1 dynamic
+        if feed_forward is None:
+            feed_forward = "measured" if variant == "improved" else "none"
+        _check_feed_forward(feed_forward)
+        self.feed_forward = feed_forward
         self._config_kwargs = dict(
             torque_limit=self.torque_limit,
             dt=self.dt,
@@ -265,6 +283,7 @@ class HybridController:
             proximity_profile=proximity_profile,
             min_dwell=self.min_dwell,
             forced_law=self._forced,
+            feed_forward=FEED_FORWARDS.index(feed_forward),
         )
         self.config = kernel.make_config(params=params, **self._config_kwargs)
         self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
@@ -290,6 +309,14 @@ class HybridController:
         self.params = params
         self._kinematic.params = params
         self._sliding.params = params
+
+    def set_feed_forward(self, feed_forward: str) -> None:
+        """Change the dynamic law's load feed-forward (see the ``feed_forward`` argument), in
+        place (the compiled kernel reads it from :attr:`config`)."""
+        _check_feed_forward(feed_forward)
+        self._config_kwargs["feed_forward"] = FEED_FORWARDS.index(feed_forward)
+        self.config[layout.C_FEED_FORWARD] = FEED_FORWARDS.index(feed_forward)
+        self.feed_forward = feed_forward
 
     # --- state ---------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -343,6 +370,7 @@ class HybridController:
         residual=None,
         gain_scale=None,
         torque=None,
+        load=None,
     ) -> np.ndarray:
         """One control tick; returns the joint torques (n_legs, 3), N m.
 
@@ -356,18 +384,22 @@ class HybridController:
             residual: optional (n_legs, 3) torque added to the controller's output.
             gain_scale: optional (n_legs, 9) factors on the gains (order ``GAIN_NAMES``).
             torque: optional (n_legs, 3) torque applied instead of the laws' output.
+            load: optional (n_legs,) planned vertical foot force, N: what the dynamic law feeds
+                forward with ``feed_forward="plan"`` (None: 0; the reference row's ``R_LOAD``).
         """
         n = self.n_legs
         q = _vector(q, n, "q", 3)
         qd = _vector(qd, n, "qd", 3)
         force = np.asarray(force, dtype=float).reshape(n)
         gap = np.asarray(gap, dtype=float).reshape(n)
-        ref = np.empty((n, layout.REF_SIZE))
+        ref = np.zeros((n, layout.REF_SIZE))
         ref[:, layout.R_POS : layout.R_POS + 3] = reference.position
         ref[:, layout.R_Q : layout.R_Q + 3] = reference.q
         ref[:, layout.R_QD : layout.R_QD + 3] = reference.qd
         ref[:, layout.R_QDD : layout.R_QDD + 3] = reference.qdd
         ref[:, layout.R_PHASE] = reference.phase
+        if load is not None:
+            ref[:, layout.R_LOAD] = _vector(load, n, "load")
         mode = kernel.MODE_DECIDE
         command = np.zeros((n, 3))
         blend_arr = np.zeros(n)
@@ -487,7 +519,7 @@ class HybridController:
             dt,
             scale=scale[:, 4:9, 0],
             update=dyn_on,
-            foot_force=force if improved else None,
+            foot_force=self._feed_forward_force(force, ref),
         )
         tau_law = (1.0 - w)[:, None] * np.where(kin_on[:, None], tau_kin, 0.0) + w[
             :, None
@@ -506,6 +538,13 @@ class HybridController:
         s[:, layout.S_TAU_PREV : layout.S_TAU_PREV + 3] = out
         self._sync_state_from_laws()
         tau[:] = out
+
+    def _feed_forward_force(self, force, ref):
+        if self.feed_forward == "measured":
+            return force
+        if self.feed_forward == "plan":
+            return ref[:, layout.R_LOAD]
+        return None
 
     def _sync_laws_from_state(self) -> None:
         s = self.state

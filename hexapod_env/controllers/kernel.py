@@ -37,6 +37,7 @@ from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. st
     C_DECAY,
     C_DELAY,
     C_DT,
+    C_FEED_FORWARD,
     C_FORCE,
     C_FORCED_LAW,
     C_G,
@@ -108,11 +109,13 @@ from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. st
     P_MASSES,
     P_THRESHOLD,
     R_CYCLE,
+    R_LOAD,
     R_PHASE,
     R_POS,
     R_Q,
     R_QD,
     R_QDD,
+    R_SHIFT,
     RAIL_ACTUATOR,
     RAIL_CARRIAGE_ACTUATOR,
     RAIL_CARRIAGE_DOF,
@@ -187,6 +190,8 @@ LAWS = ("decide", "kinematic", "dynamic", "threshold")
 FORCED_THRESHOLD = 2  # C_FORCED_LAW of "threshold": dynamic while the foot force exceeds X
 
 MODE_DECIDE, MODE_BLEND, MODE_TORQUE = 0, 1, 2
+# C_FEED_FORWARD: the load the dynamic law feeds forward as J^T (0, 0, F)
+FEED_FORWARD_NONE, FEED_FORWARD_MEASURED, FEED_FORWARD_PLAN = 0, 1, 2
 
 _TIME_TOLERANCE = 1e-12  # decision timer margin, as in hexapod_env.decision.neutrosophic
 _FUZZY_MIN = 50.0
@@ -213,13 +218,17 @@ def make_config(
     proximity_profile,
     min_dwell=0.0,
     forced_law=-1,
+    feed_forward=None,
 ) -> np.ndarray:
     """Pack the controller's constants into the ``config`` vector of the kernel.
 
     ``forced_law``: -1 lets the decision pick the law, 0 / 1 runs the kinematic / dynamic law at
     every tick in ``MODE_DECIDE``, 2 the dynamic law while the measured foot force exceeds the
     force profile's threshold X and the kinematic law otherwise (see
-    ``HybridController(law=...)``).
+    ``HybridController(law=...)``). ``feed_forward``: the load F the dynamic law feeds forward
+    as ``J^T (0, 0, F)``: ``FEED_FORWARD_NONE`` (0), ``FEED_FORWARD_MEASURED`` (1, the measured
+    foot force) or ``FEED_FORWARD_PLAN`` (2, the reference row's planned load ``R_LOAD``); None:
+    measured for the improved variant, none for the paper's.
     """
     c = np.zeros(CONFIG_SIZE)
     c[C_L1 : C_G + 1] = [
@@ -254,6 +263,11 @@ def make_config(
     if forced_law not in (-1, 0, 1, FORCED_THRESHOLD):
         raise ValueError(f"forced_law must be -1, 0, 1 or 2, got {forced_law!r}")
     c[C_FORCED_LAW] = forced_law
+    if feed_forward is None:
+        feed_forward = FEED_FORWARD_MEASURED if improved else FEED_FORWARD_NONE
+    if feed_forward not in (FEED_FORWARD_NONE, FEED_FORWARD_MEASURED, FEED_FORWARD_PLAN):
+        raise ValueError(f"feed_forward must be 0, 1 or 2 (or None), got {feed_forward!r}")
+    c[C_FEED_FORWARD] = feed_forward
     for col, prof in ((C_FORCE, force_profile), (C_PROX, proximity_profile)):
         c[col : col + 6] = [prof.threshold, prof.band, float(prof.contact_above), *prof.masses]
     return c
@@ -589,7 +603,13 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
         track = bumpless and kin_new and had_prev and w == 0.0
         _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin, work)
     if dyn_on:
-        foot_force = force if improved else 0.0
+        feed_forward = cfg[C_FEED_FORWARD]
+        if feed_forward == FEED_FORWARD_MEASURED:
+            foot_force = force
+        elif feed_forward == FEED_FORWARD_PLAN:
+            foot_force = ref[R_LOAD]
+        else:
+            foot_force = 0.0
         _sliding_mode_law(cfg, gains, st, q, qd, ref, True, foot_force, tau_dyn, work)
     takeover = bumpless and had_prev and (kin_new or dyn_new)
     decay = cfg[C_DECAY]

@@ -1,0 +1,244 @@
+"""The hexapod's body layer in the 1 kHz loop: the episode plan (gait.plan_walk), the per-tick
+posture + IK + load rows (simulation.BodyLayer), both backends, and the walk they give."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from hexapod_env import layout
+from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, load_hexapod, load_leg
+from hexapod_env.controllers import HybridController
+from hexapod_env.controllers.hybrid import JointReference
+from hexapod_env.gait import (
+    BodyPlan,
+    GaitGenerator,
+    WalkParams,
+    body_to_leg,
+    hip_positions,
+    plan_walk,
+    robot_weight,
+    share_load,
+)
+from hexapod_env.kinematics import UnreachableTargetError, joint_space_reference
+from hexapod_env.reference import FootReference, GaitParams, Phase
+from hexapod_env.robot import LegParams
+from hexapod_env.simulation import BodyLayer, LegSimulation
+
+DT = 0.001
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_hexapod()
+
+
+def _walk(variant: str) -> WalkParams:
+    return WalkParams(shape="smooth" if variant == "improved" else "paper")
+
+
+def _sim(model, variant="improved", backend="python", ff="measured", controller_backend="numba"):
+    ctl = HybridController(n_legs=6, variant=variant, backend=controller_backend)
+    return LegSimulation(
+        model,
+        list(HEXAPOD_LEG_PREFIXES),
+        ctl,
+        backend=backend,
+        body=BodyLayer(load_feed_forward=ff),
+    )
+
+
+def _start(model, seed=0):
+    rng = np.random.default_rng(seed)
+    qpos = model.key_qpos[0].copy()
+    qpos[7:] += rng.normal(0.0, 0.01, 18)
+    return qpos, rng.normal(0.0, 0.01, model.nv)
+
+
+def _tilt_deg(quat) -> float:
+    _, x, y, _ = quat
+    return math.degrees(math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y)))))
+
+
+# --- the plan ------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "walk",
+    [WalkParams(), WalkParams(shape="paper", yaw_rate=0.1, stand_time=0.3), WalkParams("ripple")],
+)
+def test_plan_walk_is_the_gait_generator_stepped_and_its_load_shared(walk):
+    n = 1500
+    plan = plan_walk(walk, n, DT, payload_kg=3.0)
+    gen = GaitGenerator(walk)
+    weight = robot_weight(payload_kg=3.0)
+    for k in range(n):
+        if k:
+            targets = gen.step(DT)
+            np.testing.assert_array_equal(plan.stance[k], targets.stance)
+            np.testing.assert_array_equal(plan.cycle_phase[k], targets.cycle_phase)
+            np.testing.assert_array_equal(plan.command[k], targets.speed)
+            np.testing.assert_array_equal(
+                plan.load[k], share_load(weight, targets.load_weight, targets.position_body[:, :2])
+            )
+        np.testing.assert_array_equal(plan.position[k], gen.foot)
+        np.testing.assert_array_equal(plan.velocity[k], gen.foot_vel)
+        np.testing.assert_array_equal(plan.acceleration[k], gen.foot_acc)
+    np.testing.assert_allclose(plan.load.sum(axis=1), weight, rtol=1e-12)
+    assert plan.weight == weight and plan.n_ticks == n and plan.dt == DT
+    assert plan.nominal_height == pytest.approx(1.15)
+    with pytest.raises(ValueError):
+        plan.load[0, 0] = 1.0  # read-only
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"n_ticks": 0}, "n_ticks"),
+        ({"n_ticks": 1.5}, "n_ticks"),
+        ({"dt": 0.0}, "dt"),
+        ({"dt": math.nan}, "dt"),
+        ({"payload_kg": -1.0}, "payload_kg"),
+    ],
+)
+def test_plan_walk_rejects_bad_arguments(kwargs, match):
+    args = {"n_ticks": 10, "dt": DT} | kwargs
+    with pytest.raises(ValueError, match=match):
+        plan_walk(WalkParams(), **args)
+
+
+# --- the simulation with a body layer ------------------------------------------------------------
+def test_body_layer_arguments_are_checked(model):
+    with pytest.raises(ValueError, match="load_feed_forward must be one of"):
+        BodyLayer(load_feed_forward="planned")
+    with pytest.raises(TypeError, match="PostureParams"):
+        BodyLayer(posture=0.5)
+    ctl = HybridController(n_legs=2)
+    with pytest.raises(ValueError, match="six legs"):
+        LegSimulation(model, list(HEXAPOD_LEG_PREFIXES[:2]), ctl, body=BodyLayer())
+    leg = load_leg()
+    with pytest.raises(ValueError, match="six legs"):
+        LegSimulation(leg, [""], HybridController(), body=BodyLayer())
+
+
+def test_reset_takes_a_plan_with_a_body_layer_and_references_without(model):
+    qpos, qvel = _start(model)
+    sim = _sim(model, backend="python")
+    with pytest.raises(TypeError, match="BodyPlan"):
+        sim.reset(qpos, qvel, [FootReference(GaitParams())] * 6)
+    plain = LegSimulation(model, list(HEXAPOD_LEG_PREFIXES), HybridController(n_legs=6))
+    plan = plan_walk(WalkParams(), 10, DT)
+    with pytest.raises(TypeError, match="body=BodyLayer"):
+        plain.reset(qpos, qvel, plan)
+    with pytest.raises(ValueError, match="ticks every"):
+        sim.reset(qpos, qvel, plan_walk(WalkParams(), 10, 0.002))
+    with pytest.raises(RuntimeError, match="reset with a BodyPlan"):
+        sim.body_readout()
+
+
+def test_a_plan_out_of_reach_is_refused_at_reset(model):
+    qpos, qvel = _start(model)
+    sim = _sim(model, backend="python")
+    too_deep = plan_walk(WalkParams(foot_depth=1.22), 10, DT)  # 1.22 + 0.1 shift > 1.3 reach
+    with pytest.raises(UnreachableTargetError, match="reach"):
+        sim.reset(qpos, qvel, too_deep)
+    sim.reset(qpos, qvel, plan_walk(WalkParams(foot_depth=1.19), 10, DT))  # 1.29: inside
+
+
+def test_the_layer_sets_the_controllers_feed_forward(model):
+    for ff in ("plan", "measured", "none"):
+        sim = _sim(model, variant="paper", ff=ff, backend="python")
+        assert sim.controller.feed_forward == ff
+        assert sim.controller.config[layout.C_FEED_FORWARD] == ("none", "measured", "plan").index(
+            ff
+        )
+
+
+def test_each_tick_writes_its_row_from_the_plan_and_the_posture(model):
+    """Row k: the planned foot in the leg frame plus the posture shift on z, its IK, the
+    planned phase, cycle and load; the next tick's row previews the plan with the last shift."""
+    qpos, qvel = _start(model)
+    sim = _sim(model, backend="python")
+    plan = plan_walk(WalkParams(stand_time=0.2), 400, DT)
+    sim.reset(qpos, qvel, plan)
+    start = sim.body_readout()
+    assert start["height"] == pytest.approx(1.15, abs=2e-3)
+    np.testing.assert_array_equal(start["shift"], 0.0)
+    ticks, status, _ = sim.advance(300, np.zeros((300, 6, 2)))
+    assert (ticks, status) == (300, "ok")
+    hips = hip_positions()
+    params = sim.controller.params
+    for k in (0, 150, 299):
+        row = sim.table[k]
+        pos = body_to_leg(plan.position[k], hips)
+        pos[:, 2] += row[:, layout.R_SHIFT]
+        np.testing.assert_allclose(row[:, layout.R_POS : layout.R_POS + 3], pos, atol=1e-15)
+        q, qd, qdd = joint_space_reference(
+            pos, plan.velocity[k] * [1, -1, -1], plan.acceleration[k] * [1, -1, -1], params
+        )
+        np.testing.assert_allclose(row[:, layout.R_Q : layout.R_Q + 3], q, atol=1e-12)
+        np.testing.assert_allclose(row[:, layout.R_QD : layout.R_QD + 3], qd, atol=1e-9)
+        np.testing.assert_allclose(row[:, layout.R_QDD : layout.R_QDD + 3], qdd, atol=1e-6)
+        phase = np.where(plan.stance[k], Phase.SUPPORT, Phase.SWING)
+        np.testing.assert_array_equal(row[:, layout.R_PHASE], phase)
+        np.testing.assert_array_equal(row[:, layout.R_CYCLE], plan.cycle_phase[k])
+        np.testing.assert_array_equal(row[:, layout.R_LOAD], plan.load[k])
+    assert np.any(~plan.stance[299])  # the walk has started: some feet swing
+    readout = sim.body_readout()
+    np.testing.assert_array_equal(readout["shift"], sim.table[299, :, layout.R_SHIFT])
+    np.testing.assert_array_equal(readout["load"], plan.load[299])
+    np.testing.assert_array_equal(readout["command"], plan.command[299])
+    assert np.any(readout["shift"] != 0.0)
+    assert abs(readout["roll"]) < 0.01 and abs(readout["pitch"]) < 0.01
+    preview = sim.table[300]
+    np.testing.assert_array_equal(preview[:, layout.R_SHIFT], readout["shift"])
+    np.testing.assert_array_equal(preview[:, layout.R_LOAD], plan.load[300])
+    assert np.all(sim.table[301:] == 0.0)  # not run yet
+
+
+def test_planned_feed_forward_is_the_same_in_both_controller_backends():
+    """feed_forward="plan" adds J^T (0, 0, R_LOAD) in the numpy reference and the kernel."""
+    rng = np.random.default_rng(3)
+    q = np.array([[0.1, 0.3, 0.5], [-0.1, 0.2, 0.7]])
+    qd = rng.normal(0, 0.1, (2, 3))
+    rows = np.zeros((2, layout.REF_SIZE))
+    rows[:, layout.R_Q : layout.R_Q + 3] = q + 0.01
+    rows[:, layout.R_POS : layout.R_POS + 3] = [[0.1, 0.0, 1.1], [0.0, 0.0, 1.1]]
+    rows[:, layout.R_PHASE] = Phase.SUPPORT
+    rows[:, layout.R_LOAD] = [100.0, 40.0]  # JointReference has no load: the kwarg carries it
+    taus = {}
+    for ff in ("plan", "none"):
+        for backend in ("numba", "numpy"):
+            ctl = HybridController(n_legs=2, backend=backend, feed_forward=ff)
+            ref = JointReference.from_rows(rows)
+            taus[ff, backend] = ctl.tick(
+                q, qd, [300.0, 300.0], [0.0, 0.0], ref, blend=[1.0, 1.0], load=[100.0, 40.0]
+            )
+    np.testing.assert_allclose(taus["plan", "numba"], taus["plan", "numpy"], atol=1e-9)
+    np.testing.assert_allclose(taus["none", "numba"], taus["none", "numpy"], atol=1e-9)
+    diff = taus["plan", "numpy"] - taus["none", "numpy"]
+    s23 = np.sin(q[:, 1] + q[:, 2])
+    leg = LegParams()
+    rho = leg.l2 * np.sin(q[:, 1]) + leg.l3 * s23
+    np.testing.assert_allclose(diff[:, 1], -rho * rows[:, layout.R_LOAD], rtol=1e-9)
+    np.testing.assert_allclose(diff[:, 2], -leg.l3 * s23 * rows[:, layout.R_LOAD], rtol=1e-9)
+    with pytest.raises(ValueError, match="feed_forward must be one of"):
+        HybridController(feed_forward="planned")
+
+
+@pytest.mark.slow
+def test_python_backend_walks_like_the_prototype(model):
+    """improved, nominal gains, measured feed-forward, seed 0 (docs/hexapod_walking.md §3):
+    walks forward at the ramped 0.1 m/s, torso within 2 cm of 1.15 m, tilt small."""
+    sim = _sim(model, backend="python")
+    walk = _walk("improved")
+    n = round((walk.stand_time + 2.0) / DT) + 1
+    sim.reset(*_start(model), plan_walk(walk, n, DT))
+    x0 = sim.data.qpos[0]
+    ticks, status, _ = sim.advance(n - 1, np.zeros((n - 1, 6, 2)))
+    assert (ticks, status) == (n - 1, "ok")
+    # 2 s of walking with the 1 s ramp at 0.1 m/s^2 from standing: 0.15 m ideal
+    assert 0.12 < sim.data.qpos[0] - x0 < 0.18
+    assert abs(sim.data.qpos[2] - 1.15) < 0.02
+    assert _tilt_deg(sim.data.qpos[3:7]) < 2.0
+    assert isinstance(sim.plan, BodyPlan)
