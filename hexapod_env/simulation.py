@@ -352,10 +352,6 @@ class LegSimulation:
                     f"the body layer needs the model's {name!r} sensor (hexapod_env.assets."
                     "load_hexapod has it)"
                 ) from None
-        if self.backend == "numba":
-            raise NotImplementedError(
-                "the compiled body layer is not built yet: use backend='python' for now"
-            )
         self.controller.set_feed_forward(body.load_feed_forward)
         self._hips = hip_positions(body.body)
         cfg = self._body_cfg
@@ -667,17 +663,25 @@ class LegSimulation:
                 self._sensor_buffer,
                 self._torque_buffer,
                 self._actuator,
+                self._body_cfg,
+                self._body_state,
+                self._plan,
             )
         else:
             ticks, status = self._advance_python(
                 n_ticks, noise, mode, blend, command, gain_scale, log
             )
         self.tick += ticks
-        if self.body is not None and self.backend == "python":
+        if self.body is not None and ticks and self.tick < self.n_ticks:
             # preview of the next tick's row: the plan with the current shift
-            last = self.table[min(self.tick - 1, self.n_ticks - 1)] if ticks else None
-            if last is not None and self.tick < self.n_ticks:
-                self._body_row(self.tick, last[:, layout.R_SHIFT].copy())
+            shift = self.table[self.tick - 1, :, layout.R_SHIFT].copy()
+            if self.backend == "numba":
+                plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
+                kernel.body_row(
+                    self.controller.config, self._body_cfg, plan_row, shift, self.table[self.tick]
+                )
+            else:
+                self._body_row(self.tick, shift)
         return ticks, _STATUS_TEXT[status], log[:ticks]
 
     def _advance_python(self, n_ticks, noise, mode, blend, command, gain_scale, log):

@@ -22,7 +22,11 @@ from hexapod_env.gait import (
     robot_weight,
     share_load,
 )
-from hexapod_env.kinematics import UnreachableTargetError, joint_space_reference
+from hexapod_env.kinematics import (
+    UnreachableTargetError,
+    forward_kinematics,
+    joint_space_reference,
+)
 from hexapod_env.reference import FootReference, GaitParams, Phase
 from hexapod_env.robot import LegParams
 from hexapod_env.simulation import BodyLayer, LegSimulation
@@ -39,7 +43,7 @@ def _walk(variant: str) -> WalkParams:
     return WalkParams(shape="smooth" if variant == "improved" else "paper")
 
 
-def _sim(model, variant="improved", backend="python", ff="measured", controller_backend="numba"):
+def _sim(model, variant="improved", backend="numba", ff="measured", controller_backend="numba"):
     ctl = HybridController(n_legs=6, variant=variant, backend=controller_backend)
     return LegSimulation(
         model,
@@ -65,25 +69,31 @@ def _tilt_deg(quat) -> float:
 # --- the plan ------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
     "walk",
-    [WalkParams(), WalkParams(shape="paper", yaw_rate=0.1, stand_time=0.3), WalkParams("ripple")],
+    [
+        WalkParams(),
+        WalkParams(shape="paper", yaw_rate=0.1, stand_time=0.3),
+        WalkParams("ripple"),
+        WalkParams("wave", load_ramp=0.0, lateral_speed=0.05, stand_time=0.0),
+    ],
 )
 def test_plan_walk_is_the_gait_generator_stepped_and_its_load_shared(walk):
+    """The compiled plan equals GaitGenerator.step + share_load (the numpy reference)."""
     n = 1500
     plan = plan_walk(walk, n, DT, payload_kg=3.0)
     gen = GaitGenerator(walk)
     weight = robot_weight(payload_kg=3.0)
     for k in range(n):
         if k:
-            targets = gen.step(DT)
-            np.testing.assert_array_equal(plan.stance[k], targets.stance)
-            np.testing.assert_array_equal(plan.cycle_phase[k], targets.cycle_phase)
-            np.testing.assert_array_equal(plan.command[k], targets.speed)
-            np.testing.assert_array_equal(
-                plan.load[k], share_load(weight, targets.load_weight, targets.position_body[:, :2])
-            )
-        np.testing.assert_array_equal(plan.position[k], gen.foot)
-        np.testing.assert_array_equal(plan.velocity[k], gen.foot_vel)
-        np.testing.assert_array_equal(plan.acceleration[k], gen.foot_acc)
+            gen.step(DT)
+        np.testing.assert_allclose(plan.position[k], gen.foot, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plan.velocity[k], gen.foot_vel, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plan.acceleration[k], gen.foot_acc, rtol=0, atol=1e-10)
+        np.testing.assert_array_equal(plan.stance[k], ~gen.swinging)
+        np.testing.assert_allclose(plan.cycle_phase[k], gen.phase, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plan.command[k], gen.speed, rtol=0, atol=1e-12)
+        shared = share_load(weight, gen.load_weight(), gen.foot[:, :2])
+        np.testing.assert_allclose(plan.load[k], shared, rtol=0, atol=1e-9)
+    assert np.any(~plan.stance) and np.any(plan.stance[-1])
     np.testing.assert_allclose(plan.load.sum(axis=1), weight, rtol=1e-12)
     assert plan.weight == weight and plan.n_ticks == n and plan.dt == DT
     assert plan.nominal_height == pytest.approx(1.15)
@@ -147,7 +157,7 @@ def test_a_plan_out_of_reach_is_refused_at_reset(model):
 
 def test_the_layer_sets_the_controllers_feed_forward(model):
     for ff in ("plan", "measured", "none"):
-        sim = _sim(model, variant="paper", ff=ff, backend="python")
+        sim = _sim(model, variant="paper", ff=ff)
         assert sim.controller.feed_forward == ff
         assert sim.controller.config[layout.C_FEED_FORWARD] == ("none", "measured", "plan").index(
             ff
@@ -196,32 +206,35 @@ def test_each_tick_writes_its_row_from_the_plan_and_the_posture(model):
     assert np.all(sim.table[301:] == 0.0)  # not run yet
 
 
-def test_planned_feed_forward_is_the_same_in_both_controller_backends():
-    """feed_forward="plan" adds J^T (0, 0, R_LOAD) in the numpy reference and the kernel."""
+@pytest.mark.parametrize("blend", [1.0, 0.0])
+def test_planned_feed_forward_is_the_same_in_both_controller_backends(blend):
+    """feed_forward="plan" adds J^T (0, 0, load) to the output of whichever law runs, in the
+    numpy reference and the kernel alike."""
     rng = np.random.default_rng(3)
     q = np.array([[0.1, 0.3, 0.5], [-0.1, 0.2, 0.7]])
     qd = rng.normal(0, 0.1, (2, 3))
     rows = np.zeros((2, layout.REF_SIZE))
-    rows[:, layout.R_Q : layout.R_Q + 3] = q + 0.01
-    rows[:, layout.R_POS : layout.R_POS + 3] = [[0.1, 0.0, 1.1], [0.0, 0.0, 1.1]]
+    rows[:, layout.R_Q : layout.R_Q + 3] = q + 0.001  # small errors: no torque at its limit
+    rows[:, layout.R_POS : layout.R_POS + 3] = forward_kinematics(q + 0.001)
     rows[:, layout.R_PHASE] = Phase.SUPPORT
-    rows[:, layout.R_LOAD] = [100.0, 40.0]  # JointReference has no load: the kwarg carries it
+    load = np.array([100.0, 40.0])
     taus = {}
     for ff in ("plan", "none"):
         for backend in ("numba", "numpy"):
             ctl = HybridController(n_legs=2, backend=backend, feed_forward=ff)
-            ref = JointReference.from_rows(rows)
+            ref = JointReference.from_rows(rows)  # the load comes as a kwarg (R_LOAD)
             taus[ff, backend] = ctl.tick(
-                q, qd, [300.0, 300.0], [0.0, 0.0], ref, blend=[1.0, 1.0], load=[100.0, 40.0]
+                q, qd, [300.0, 300.0], [0.0, 0.0], ref, blend=[blend, blend], load=load
             )
     np.testing.assert_allclose(taus["plan", "numba"], taus["plan", "numpy"], atol=1e-9)
     np.testing.assert_allclose(taus["none", "numba"], taus["none", "numpy"], atol=1e-9)
     diff = taus["plan", "numpy"] - taus["none", "numpy"]
-    s23 = np.sin(q[:, 1] + q[:, 2])
     leg = LegParams()
+    s23 = np.sin(q[:, 1] + q[:, 2])
     rho = leg.l2 * np.sin(q[:, 1]) + leg.l3 * s23
-    np.testing.assert_allclose(diff[:, 1], -rho * rows[:, layout.R_LOAD], rtol=1e-9)
-    np.testing.assert_allclose(diff[:, 2], -leg.l3 * s23 * rows[:, layout.R_LOAD], rtol=1e-9)
+    np.testing.assert_allclose(diff[:, 0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(diff[:, 1], -rho * load, rtol=1e-9)
+    np.testing.assert_allclose(diff[:, 2], -leg.l3 * s23 * load, rtol=1e-9)
     with pytest.raises(ValueError, match="feed_forward must be one of"):
         HybridController(feed_forward="planned")
 
@@ -242,3 +255,81 @@ def test_python_backend_walks_like_the_prototype(model):
     assert abs(sim.data.qpos[2] - 1.15) < 0.02
     assert _tilt_deg(sim.data.qpos[3:7]) < 2.0
     assert isinstance(sim.plan, BodyPlan)
+
+
+# --- the compiled body layer ---------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("variant", "ff"),
+    [("improved", "measured"), ("paper", "plan"), ("improved", "plan"), ("paper", "none")],
+)
+def test_compiled_and_python_body_layers_agree(model, variant, ff):
+    """400 ticks of walking (after a 0.1 s stand): posture, IK, rows, log and state agree."""
+    plan = plan_walk(
+        WalkParams(shape="paper" if variant == "paper" else "smooth", stand_time=0.1), 500, DT
+    )
+    noise = np.random.default_rng(1).standard_normal((400, 6, 2))
+    gains = np.full((6, 9), 2.0) if variant == "paper" else None
+    runs = []
+    for backend in ("numba", "python"):
+        sim = _sim(
+            model,
+            variant,
+            backend,
+            ff,
+            controller_backend="numba" if backend == "numba" else "numpy",
+        )
+        sim.reset(*_start(model), plan)
+        ticks, status, log = sim.advance(400, noise, gain_scale=gains)
+        assert (ticks, status) == (400, "ok")
+        runs.append((log, sim.table[:401].copy(), sim.data.qpos.copy(), sim.body_readout()))
+    (log_c, table_c, qpos_c, body_c), (log_p, table_p, qpos_p, body_p) = runs
+    assert np.any(table_c[399, :, layout.R_PHASE] == Phase.SWING)  # walking
+    np.testing.assert_allclose(log_c, log_p, atol=1e-9)
+    np.testing.assert_allclose(table_c, table_p, atol=1e-12)
+    np.testing.assert_allclose(qpos_c, qpos_p, atol=1e-12)
+    for key in body_c:
+        np.testing.assert_allclose(body_c[key], body_p[key], atol=1e-12)
+
+
+def test_compiled_body_layer_in_chunks_equals_one_advance(model):
+    """The preview of the next row (written after each advance) does not change the walk."""
+    plan = plan_walk(WalkParams(stand_time=0.1), 700, DT)
+    noise = np.random.default_rng(2).standard_normal((600, 6, 2))
+    one = _sim(model)
+    one.reset(*_start(model), plan)
+    _, _, log_one = one.advance(600, noise)
+    chunks = _sim(model)
+    chunks.reset(*_start(model), plan)
+    parts = [chunks.advance(20, noise[k : k + 20])[2] for k in range(0, 600, 20)]
+    np.testing.assert_array_equal(np.concatenate(parts), log_one)
+    np.testing.assert_array_equal(chunks.table[:600], one.table[:600])
+    np.testing.assert_array_equal(chunks.data.qpos, one.data.qpos)
+    # the preview of tick 600 is the plan with the shift of tick 599
+    np.testing.assert_array_equal(
+        one.table[600, :, layout.R_SHIFT], one.table[599, :, layout.R_SHIFT]
+    )
+    np.testing.assert_array_equal(one.table[600, :, layout.R_LOAD], plan.load[600])
+
+
+@pytest.mark.parametrize("variant", ["improved", "paper"])
+def test_compiled_walk_stays_up_at_the_commanded_speed(model, variant):
+    """Seed 0, flat ground, 5 s of walking at 0.1 m/s (docs/hexapod_walking.md §3): improved at
+    nominal gains with the measured feed-forward, paper with gains x2 and the planned load."""
+    ff, gains = ("measured", None) if variant == "improved" else ("plan", np.full((6, 9), 2.0))
+    sim = _sim(model, variant, ff=ff)
+    walk = _walk(variant)
+    n = round((walk.stand_time + 5.0) / DT) + 1
+    sim.reset(*_start(model), plan_walk(walk, n, DT))
+    x, height, tilt = [], [], []
+    for _ in range((n - 1) // 100):
+        ticks, status, _ = sim.advance(100, np.zeros((100, 6, 2)), gain_scale=gains)
+        assert (ticks, status) == (100, "ok")
+        x.append(sim.data.qpos[0])
+        height.append(sim.data.qpos[2])
+        tilt.append(_tilt_deg(sim.data.qpos[3:7]))
+    x = np.array(x)
+    walking = slice(20, None)  # the speed ramp ends 2 s in (1 s stand + 1 s ramp)
+    speed = (x[-1] - x[19]) / (0.1 * (len(x) - 20))
+    assert 0.09 < speed < 0.11, speed
+    assert np.max(np.abs(np.array(height)[walking] - 1.15)) < 0.02
+    assert max(tilt) < 5.0

@@ -73,6 +73,7 @@ from hexapod_env.decision.neutrosophic import (
     decide,
     sensor_belief,
 )
+from hexapod_env.kinematics import jacobian
 from hexapod_env.readouts import default_torque_limit
 from hexapod_env.reference import Phase
 from hexapod_env.robot import LegParams
@@ -194,10 +195,12 @@ class HybridController:
             profile's threshold X, the kinematic law otherwise: the simple trigger of the
             paper's Sec. 4); stored as :attr:`forced_law` (the :attr:`law` property is the
             decided law).
-        feed_forward: the load F the dynamic law feeds forward as ``J^T (0, 0, F)``: ``"none"``,
-            ``"measured"`` (the foot force sensor's reading) or ``"plan"`` (the planned load,
-            :meth:`tick`'s ``load``: in the simulation the reference row's ``R_LOAD``, written by
-            the hexapod's body layer); None (default): the
+        feed_forward: the load F fed forward as the torque ``J^T (0, 0, F)``: ``"none"``,
+            ``"measured"`` (the foot force sensor's reading, inside the dynamic law) or
+            ``"plan"`` (the planned load, :meth:`tick`'s ``load``: in the simulation the
+            reference row's ``R_LOAD``, written by the hexapod's body layer; added to the output
+            of whichever law runs, since a support leg must carry its share under the kinematic
+            law too: measured on the hexapod, docs/hexapod_walking.md); None (default): the
             variant's, ``"measured"`` for ``improved``, ``"none"`` for ``paper``.
 
     State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
@@ -519,11 +522,13 @@ class HybridController:
             dt,
             scale=scale[:, 4:9, 0],
             update=dyn_on,
-            foot_force=self._feed_forward_force(force, ref),
+            foot_force=force if self.feed_forward == "measured" else None,
         )
         tau_law = (1.0 - w)[:, None] * np.where(kin_on[:, None], tau_kin, 0.0) + w[
             :, None
         ] * np.where(dyn_on[:, None], tau_dyn, 0.0)
+        if self.feed_forward == "plan":  # the planned load, whichever law runs
+            tau_law = tau_law + jacobian(q, self.params)[:, 2, :] * ref[:, layout.R_LOAD, None]
         offset = s[:, layout.S_OFFSET : layout.S_OFFSET + 3]
         if bumpless:
             takeover = (kin_new | dyn_new) & had_prev
@@ -538,13 +543,6 @@ class HybridController:
         s[:, layout.S_TAU_PREV : layout.S_TAU_PREV + 3] = out
         self._sync_state_from_laws()
         tau[:] = out
-
-    def _feed_forward_force(self, force, ref):
-        if self.feed_forward == "measured":
-            return force
-        if self.feed_forward == "plan":
-            return ref[:, layout.R_LOAD]
-        return None
 
     def _sync_laws_from_state(self) -> None:
         s = self.state

@@ -25,6 +25,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from hexapod_env.kinematics import AXIS_TOLERANCE, AZIMUTH_DAMPING
 from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. stay importable)
     A_ERROR,
     A_WORK,
@@ -33,6 +34,27 @@ from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. st
     B_GAP,
     B_Q,
     B_QD,
+    BC_ENABLED,
+    BC_FOOT_RADIUS,
+    BC_GYRO,
+    BC_HIPS,
+    BC_KD_PITCH,
+    BC_KD_ROLL,
+    BC_KI_HEIGHT,
+    BC_KI_PITCH,
+    BC_KI_ROLL,
+    BC_KP_HEIGHT,
+    BC_KP_PITCH,
+    BC_KP_ROLL,
+    BC_MAX_SHIFT,
+    BC_NOMINAL_HEIGHT,
+    BC_QUAT,
+    BODY_CONFIG_SIZE,
+    BODY_STATE_SIZE,
+    BS_HEIGHT,
+    BS_INTEGRAL,
+    BS_PITCH,
+    BS_ROLL,
     C_BLEND_TIME,
     C_DECAY,
     C_DELAY,
@@ -108,6 +130,13 @@ from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. st
     P_BAND,
     P_MASSES,
     P_THRESHOLD,
+    PL_ACC,
+    PL_CYCLE,
+    PL_LOAD,
+    PL_POS,
+    PL_STANCE,
+    PL_VEL,
+    PLAN_SIZE,
     R_CYCLE,
     R_LOAD,
     R_PHASE,
@@ -182,7 +211,15 @@ from hexapod_env.layout import (  # noqa: F401  (re-exported: kernel.S_* etc. st
 from hexapod_env.layout import FINGERPRINT as _LAYOUT_FINGERPRINT
 from hexapod_env.robot import GRAVITY
 
-__all__ = ["LAWS", "controller_tick", "make_config", "mj_step_function", "reset_state", "simulate"]
+__all__ = [
+    "LAWS",
+    "body_row",
+    "controller_tick",
+    "make_config",
+    "mj_step_function",
+    "reset_state",
+    "simulate",
+]
 
 
 # the ``law`` option; index - 1 is C_FORCED_LAW
@@ -227,8 +264,9 @@ def make_config(
     force profile's threshold X and the kinematic law otherwise (see
     ``HybridController(law=...)``). ``feed_forward``: the load F the dynamic law feeds forward
     as ``J^T (0, 0, F)``: ``FEED_FORWARD_NONE`` (0), ``FEED_FORWARD_MEASURED`` (1, the measured
-    foot force) or ``FEED_FORWARD_PLAN`` (2, the reference row's planned load ``R_LOAD``); None:
-    measured for the improved variant, none for the paper's.
+    foot force, inside the dynamic law) or ``FEED_FORWARD_PLAN`` (2, the reference row's planned
+    load ``R_LOAD``, added to the output of whichever law runs); None: measured for the improved
+    variant, none for the paper's.
     """
     c = np.zeros(CONFIG_SIZE)
     c[C_L1 : C_G + 1] = [
@@ -602,19 +640,23 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     if kin_on:
         track = bumpless and kin_new and had_prev and w == 0.0
         _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin, work)
+    planned = cfg[C_FEED_FORWARD] == FEED_FORWARD_PLAN
     if dyn_on:
-        feed_forward = cfg[C_FEED_FORWARD]
-        if feed_forward == FEED_FORWARD_MEASURED:
-            foot_force = force
-        elif feed_forward == FEED_FORWARD_PLAN:
-            foot_force = ref[R_LOAD]
-        else:
-            foot_force = 0.0
+        foot_force = force if cfg[C_FEED_FORWARD] == FEED_FORWARD_MEASURED else 0.0
         _sliding_mode_law(cfg, gains, st, q, qd, ref, True, foot_force, tau_dyn, work)
+    # the planned load's torque J^T (0, 0, F) carries the leg's share of the body whichever law
+    # runs (J's row z is (0, -rho, -l3 s23)); part of the laws' torque for the bumpless offset
+    ff1, ff2 = 0.0, 0.0
+    if planned and ref[R_LOAD] != 0.0:
+        s23 = math.sin(q[1] + q[2])
+        ff1 = -(cfg[C_L2] * math.sin(q[1]) + cfg[C_L3] * s23) * ref[R_LOAD]
+        ff2 = -cfg[C_L3] * s23 * ref[R_LOAD]
     takeover = bumpless and had_prev and (kin_new or dyn_new)
     decay = cfg[C_DECAY]
     for i in range(3):
         t_law = (1.0 - w) * tau_kin[i] + w * tau_dyn[i]
+        if planned:
+            t_law += ff1 if i == 1 else (ff2 if i == 2 else 0.0)
         if takeover:
             st[S_OFFSET + i] = st[S_TAU_PREV + i] - t_law
         lim = cfg[C_TAU_LIMIT + i]
@@ -647,6 +689,161 @@ def controller_tick(cfg, gains, state, q, qd, force, gap, ref, mode, blend, comm
             tau[leg],
             work,
         )
+
+
+# --- the hexapod's body layer (scalar forms of hexapod_env.gait and kinematics) -----------------
+_SUPPORT, _SWING = 2.0, 1.0  # hexapod_env.reference.Phase
+
+
+@_jit
+def _joint_space_reference(l1, l2, l3, px, py, pz, vx, vy, vz, ax, ay, az, ref):
+    """kinematics.joint_space_reference (knee +1) of one foot reference into ref's R_Q, R_QD,
+    R_QDD (the same operations in the same order). The reach is checked at reset."""
+    if math.hypot(px, py) <= AXIS_TOLERANCE:
+        q1 = 0.0
+    else:
+        q1 = math.atan(py / px)
+    c1, s1 = math.cos(q1), math.sin(q1)
+    rho = c1 * px + s1 * py
+    hz = pz - l1
+    c3 = (rho * rho + hz * hz - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+    c3 = min(max(c3, -1.0), 1.0)
+    s3 = math.sqrt(1.0 - c3 * c3)
+    q3 = math.atan2(s3, c3)
+    a = l2 + l3 * c3
+    b = l3 * s3
+    q2 = math.atan2(a * rho - b * hz, a * hz + b * rho)
+    c2, s2 = math.cos(q2), math.sin(q2)
+    c23, s23 = math.cos(q2 + q3), math.sin(q2 + q3)
+    rho = l2 * s2 + l3 * s23
+    d2 = l2 * c2 + l3 * c23
+    damped_inv_rho = rho / (rho * rho + AZIMUTH_DAMPING * AZIMUTH_DAMPING)
+    tangential = -s1 * vx + c1 * vy
+    rho_rate = c1 * vx + s1 * vy
+    w1 = tangential * damped_inv_rho
+    det = d2 * (-l3 * s23) - (l3 * c23) * (-rho)
+    w2 = ((-l3 * s23) * rho_rate - (l3 * c23) * vz) / det
+    w3 = (rho * rho_rate + d2 * vz) / det
+    tangential_acc = -s1 * ax + c1 * ay
+    rho_acc_cart = c1 * ax + s1 * ay
+    a1 = (tangential_acc - 2.0 * w1 * rho_rate) * damped_inv_rho
+    rho_acc = rho_acc_cart + w1 * w1 * rho
+    w23 = w2 + w3
+    d2_dot = -l2 * s2 * w2 - l3 * s23 * w23
+    rho_dot = l2 * c2 * w2 + l3 * c23 * w23
+    bias_rho = d2_dot * w2 - l3 * s23 * w23 * w3
+    bias_hz = -rho_dot * w2 - l3 * c23 * w23 * w3
+    r0 = rho_acc - bias_rho
+    r1 = az - bias_hz
+    ref[R_Q], ref[R_Q + 1], ref[R_Q + 2] = q1, q2, q3
+    ref[R_QD], ref[R_QD + 1], ref[R_QD + 2] = w1, w2, w3
+    ref[R_QDD] = a1
+    ref[R_QDD + 1] = ((-l3 * s23) * r0 - (l3 * c23) * r1) / det
+    ref[R_QDD + 2] = (rho * r0 + d2 * r1) / det
+
+
+@_jit
+def body_row(cfg, body_cfg, plan_row, shift, ref):
+    """The reference row (n_legs, REF_SIZE) of a tick from its plan row (n_legs, PLAN_SIZE) and
+    the posture shift (n_legs,): the planned foot in each leg's paper frame
+    (``p_leg = diag(1, -1, -1) (p_body - hip)``) plus the shift on z, its IK with the
+    controller's leg model (``cfg``), the planned phase, cycle and load."""
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    for leg in range(ref.shape[0]):
+        pr = plan_row[leg]
+        r = ref[leg]
+        hip = BC_HIPS + 3 * leg
+        px = pr[PL_POS] - body_cfg[hip]
+        py = (pr[PL_POS + 1] - body_cfg[hip + 1]) * -1.0
+        pz = (pr[PL_POS + 2] - body_cfg[hip + 2]) * -1.0 + shift[leg]
+        _joint_space_reference(
+            l1,
+            l2,
+            l3,
+            px,
+            py,
+            pz,
+            pr[PL_VEL],
+            pr[PL_VEL + 1] * -1.0,
+            pr[PL_VEL + 2] * -1.0,
+            pr[PL_ACC],
+            pr[PL_ACC + 1] * -1.0,
+            pr[PL_ACC + 2] * -1.0,
+            r,
+        )
+        r[R_POS], r[R_POS + 1], r[R_POS + 2] = px, py, pz
+        r[R_PHASE] = _SUPPORT if pr[PL_STANCE] > 0.5 else _SWING
+        r[R_CYCLE] = pr[PL_CYCLE]
+        r[R_LOAD] = pr[PL_LOAD]
+        r[R_SHIFT] = shift[leg]
+
+
+@_jit
+def _posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p):
+    """gait.PostureController.update on the IMU (attitude_from_quaternion, gyro) and the height
+    from the stance feet (body_height_from_feet, FK of the joint readings ``q``): writes the
+    per-leg shift (n_legs,) and the body state (integrators, estimates)."""
+    qa = int(body_cfg[BC_QUAT])
+    w, x, y, z = sensordata[qa], sensordata[qa + 1], sensordata[qa + 2], sensordata[qa + 3]
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+    ga = int(body_cfg[BC_GYRO])
+    roll_rate, pitch_rate = sensordata[ga], sensordata[ga + 1]
+    # world z of body-frame vectors: row 2 of Ry(pitch) Rx(roll)
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    up0, up1, up2 = -sp, cp * sr, cp * cr
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    total = 0.0
+    count = 0
+    for leg in range(shift.shape[0]):
+        if plan_row[leg, PL_STANCE] > 0.5:
+            _foot_position(l1, l2, l3, q[leg], p)
+            hip = BC_HIPS + 3 * leg
+            fx = p[0] + body_cfg[hip]
+            fy = p[1] * -1.0 + body_cfg[hip + 1]
+            fz = p[2] * -1.0 + body_cfg[hip + 2]
+            total += fx * up0 + fy * up1 + fz * up2
+            count += 1
+    dt = cfg[C_DT]
+    if count > 0:
+        height = -(total / count) + body_cfg[BC_FOOT_RADIUS]
+        e0 = body_cfg[BC_NOMINAL_HEIGHT] - height
+    else:
+        height = math.nan
+        e0 = 0.0
+    i0 = body_state[BS_INTEGRAL]
+    i1 = body_state[BS_INTEGRAL + 1]
+    i2 = body_state[BS_INTEGRAL + 2]
+    t0, t1, t2 = i0 + e0 * dt, i1 + roll * dt, i2 + pitch * dt
+    kp0, kp1, kp2 = body_cfg[BC_KP_HEIGHT], body_cfg[BC_KP_ROLL], body_cfg[BC_KP_PITCH]
+    ki0, ki1, ki2 = body_cfg[BC_KI_HEIGHT], body_cfg[BC_KI_ROLL], body_cfg[BC_KI_PITCH]
+    d1 = body_cfg[BC_KD_ROLL] * roll_rate
+    d2 = body_cfg[BC_KD_PITCH] * pitch_rate
+    u0 = kp0 * e0 + ki0 * t0 + 0.0
+    u1 = kp1 * roll + ki1 * t1 + d1
+    u2 = kp2 * pitch + ki2 * t2 + d2
+    limit = body_cfg[BC_MAX_SHIFT]
+    inside = True
+    for leg in range(shift.shape[0]):
+        hip = BC_HIPS + 3 * leg
+        shift[leg] = u0 + body_cfg[hip] * u2 - body_cfg[hip + 1] * u1
+        if abs(shift[leg]) > limit:
+            inside = False
+    if inside:
+        body_state[BS_INTEGRAL], body_state[BS_INTEGRAL + 1] = t0, t1
+        body_state[BS_INTEGRAL + 2] = t2
+    else:  # anti-windup: the integrators stay where they were
+        u0 = kp0 * e0 + ki0 * i0 + 0.0
+        u1 = kp1 * roll + ki1 * i1 + d1
+        u2 = kp2 * pitch + ki2 * i2 + d2
+        for leg in range(shift.shape[0]):
+            hip = BC_HIPS + 3 * leg
+            shift[leg] = u0 + body_cfg[hip] * u2 - body_cfg[hip + 1] * u1
+    for leg in range(shift.shape[0]):
+        shift[leg] = min(max(shift[leg], -limit), limit)
+    body_state[BS_HEIGHT] = height
+    body_state[BS_ROLL] = roll
+    body_state[BS_PITCH] = pitch
 
 
 # --- the physics loop ---------------------------------------------------------------------------
@@ -707,6 +904,9 @@ def simulate(
     sensor_buffer,
     torque_buffer,
     actuator,
+    body_cfg,
+    body_state,
+    plan,
 ):
     """Run ``n_ticks`` physics steps with the controller in the loop; returns (ticks, status).
 
@@ -726,6 +926,12 @@ def simulate(
     (dead + 1, n_legs, 3); zero torque before the first command arrives) and a first-order lag
     (state ``actuator`` (n_legs, 3)). The log holds the applied torque, the power from the true
     joint speeds and the true foot position (true joints, the plant's lengths ``X_PLANT``).
+
+    Body layer (``body_cfg[BC_ENABLED]`` 1; 0 leaves the leg's path as it was): before the
+    controller, each tick computes its own reference row ``ref_table[tick0 + k]`` in place:
+    :func:`_posture_tick` (IMU ``sensordata`` at ``BC_QUAT``, ``BC_GYRO``; height from the
+    controller's joint readings of the planned stance legs; state ``body_state``) and
+    :func:`body_row` from the plan row ``plan[tick0 + k]`` (the last one after its end).
     """
     n_legs = state.shape[0]
     q = np.empty((n_legs, 3))
@@ -743,6 +949,9 @@ def simulate(
     latency = int(chain[X_SENSOR_TICKS])
     resolution = chain[X_RESOLUTION]
     pl1, pl2, pl3 = chain[X_PLANT], chain[X_PLANT + 1], chain[X_PLANT + 2]
+    body_on = body_cfg[BC_ENABLED] > 0.5
+    last_plan = plan.shape[0] - 1
+    shift = np.zeros(n_legs)
     for k in range(n_ticks):
         tick = tick0 + k  # the episode tick: reference row and the signal chain's rings
         row = min(tick, last_row)
@@ -781,6 +990,10 @@ def simulate(
                     qd[leg, j] = b[B_QD + j]
                 force[leg] = b[B_FORCE]
                 gap[leg] = b[B_GAP]
+        if body_on:
+            plan_row = plan[min(tick, last_plan)]
+            _posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p)
+            body_row(cfg, body_cfg, plan_row, shift, ref_table[row])
         controller_tick(
             cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau, work
         )
