@@ -6,7 +6,10 @@ so ``evaluate_policy``, :mod:`eval.evaluate` and the training callbacks treat th
 agents. They are built for a given env (a Gymnasium env, or an SB3 ``DummyVecEnv`` of them,
 possibly inside ``VecNormalize``) of any of the project's envs, read its observation, and where
 they need what the observation does not carry (the joint-space reference of the paper's dynamic
-law, in ``torque`` mode) read it from the env.
+law, in ``torque`` mode) read it from the env. The number of legs comes from the env (the
+hexapod's observation appends body entries after its six per-leg blocks). In ``torque`` mode
+the policy's own controller has the env's gains and load feed-forward (on Hexapod-v0 the
+planned load of the next tick's reference row), at the agent's rate.
 
 =====================  ======================================================================
 policy                 what it does
@@ -29,7 +32,7 @@ import numpy as np
 
 from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
-from hexapod_env.layout import OBSERVATION
+from hexapod_env.layout import OBSERVATION, R_LOAD
 
 __all__ = [
     "POLICIES",
@@ -141,6 +144,8 @@ class _OwnControllerPolicy(EnvPolicy):
             env = self._env(index)
             self._controllers[index] = HybridController(
                 env.leg_params,
+                gains=env.controller.gains,  # the env's (the hexapod's paper variant: x2)
+                feed_forward=env.controller.feed_forward,
                 variant=env.variant,
                 rule=env.switching_rule,
                 n_legs=env.n_legs,
@@ -154,9 +159,15 @@ class _OwnControllerPolicy(EnvPolicy):
 
     def _torque_action(self, obs: np.ndarray, index: int, blend) -> np.ndarray:
         env = self._env(index)
-        reference = JointReference.from_rows(env.sim.reference_row(env.sim.tick))  # next tick
+        row = env.next_reference()  # the next tick's
         tau = self._controller(index).tick(
-            obs[:, _Q], obs[:, _QD], obs[:, _FORCE], obs[:, _GAP], reference, blend=blend
+            obs[:, _Q],
+            obs[:, _QD],
+            obs[:, _FORCE],
+            obs[:, _GAP],
+            JointReference.from_rows(row),
+            blend=blend,
+            load=row[:, R_LOAD],
         )
         limit = env.controller.torque_limit
         return (tau / limit).reshape(-1)

@@ -233,6 +233,9 @@ class ScenarioRuntime:
         foot_geoms: geom ids whose sliding friction ``friction_randomization`` scales.
         push_body: body id the pushes act on.
         push_axes: world axes of the push direction (a random direction in their plane).
+        terrain_params: the terrain's shape to redraw at every reset (None: the scenario's
+            :attr:`Scenario.terrain_params`; an env whose terrain covers more ground passes
+            its own, with the scenario's ``roughness`` and ``step_height``).
 
     The nominal masses, inertias and friction are recorded here; the randomisation starts from
     them at every reset (the controller keeps its nominal model).
@@ -247,6 +250,7 @@ class ScenarioRuntime:
         foot_geoms,
         push_body: int,
         push_axes: tuple[int, int] = (0, 2),
+        terrain_params: TerrainParams | None = None,
     ):
         self.scenario = scenario
         self.simulation = simulation
@@ -255,6 +259,7 @@ class ScenarioRuntime:
         self._feet = np.asarray(foot_geoms, dtype=int)
         self._push_body = int(push_body)
         self._push_axes = push_axes
+        self.terrain_params = scenario.terrain_params if terrain_params is None else terrain_params
         self._nominal_mass = model.body_mass.copy()
         self._nominal_inertia = model.body_inertia.copy()
         self._nominal_friction = model.geom_friction.copy()
@@ -288,7 +293,7 @@ class ScenarioRuntime:
             r = s.friction_randomization
             model.geom_friction[self._feet, 0] *= rng.uniform(1 - r, 1 + r, size=len(self._feet))
         if s.terrain != "flat":
-            randomize_terrain(model, s.terrain, rng, s.terrain_params)
+            randomize_terrain(model, s.terrain, rng, self.terrain_params)
         self.push_left = 0
         self.simulation.data.xfrc_applied[:] = 0.0
 

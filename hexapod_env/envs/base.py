@@ -66,10 +66,14 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     ``self.scenario`` (a :class:`~hexapod_env.scenario.Scenario`, the shared scenario kwargs)
     before calling ``__init__``, declare :attr:`PUSH_TARGETS`, and implement
     :meth:`_build_model` (returning the compiled model), :meth:`_segment_bodies`,
-    :meth:`_foot_geoms` and :meth:`_episode_setup` (the initial state and one foot reference per
-    leg, drawing from ``self.np_random``). The scenario is applied here at every reset
-    (:class:`~hexapod_env.scenario.ScenarioRuntime`); the physics readouts are
-    :attr:`physics` (:class:`~hexapod_env.physics.LegsPhysics`).
+    :meth:`_foot_geoms` and :meth:`_episode_setup` (the initial state and what the simulation
+    follows: one foot reference per leg, or a body plan, drawing from ``self.np_random``). The
+    scenario is applied here at every reset (:class:`~hexapod_env.scenario.ScenarioRuntime`);
+    the physics readouts are :attr:`physics` (:class:`~hexapod_env.physics.LegsPhysics`).
+
+    Optional hooks: :attr:`REWARD_TERMS` (with :meth:`_reward_terms`), :attr:`PUSH_AXES`,
+    :meth:`_terrain_params`, :meth:`_simulation_kwargs`, :meth:`_per_leg_action` (an action
+    that is not one block per leg) and :attr:`step_termination_penalty`.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array", "depth_array"]}
@@ -77,6 +81,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     PUSH_TARGETS: ClassVar[dict[str, str]] = {}
     # joint whose position is the platform height in info (None: no platform)
     PLATFORM_JOINT: ClassVar[str | None] = None
+    # world axes of the push directions (a random direction in their plane)
+    PUSH_AXES: ClassVar[tuple[int, int]] = (0, 2)
+    # the reward's terms, by name, in the order they are summed (each one is an info key)
+    REWARD_TERMS: ClassVar[tuple[str, ...]] = REWARD_TERMS
 
     def __init__(
         self,
@@ -171,6 +179,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             rail=self._rail_support(),
             backend=self.backend,
             check_inputs=False,
+            **self._simulation_kwargs(),
         )
         # the sim owns an MjData; the env (renderer, set_state, users) must see the same one
         self.data = self.sim.data
@@ -182,6 +191,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             segment_bodies=self._segment_bodies(),
             foot_geoms=self._foot_geoms(),
             push_body=self.model.body(self.PUSH_TARGETS[self.scenario.push_target]).id,
+            push_axes=self.PUSH_AXES,
+            terrain_params=self._terrain_params(),
         )
         self._torque_limit = self.physics.torque_limit().reshape(-1)
         self._set_spaces()
@@ -220,6 +231,14 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     def _rail_support(self):
         return None
+
+    def _simulation_kwargs(self) -> dict:
+        """Extra keyword arguments of the :class:`LegSimulation` (e.g. the hexapod's body)."""
+        return {}
+
+    def _terrain_params(self):
+        """The terrain's shape the scenario redraws at every reset (default: the scenario's)."""
+        return self.scenario.terrain_params
 
     def _episode_duration(self) -> float:
         """Duration of the episode's reference, s."""
@@ -282,7 +301,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             )
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
-        a = np.clip(action, -1.0, 1.0).reshape(self.n_legs, -1)
+        a = self._per_leg_action(np.clip(action, -1.0, 1.0))
         limit = self._torque_limit.reshape(self.n_legs, 3)
         if self.control_mode == "gains":
             return kernel.MODE_DECIDE, None, None, self.gain_range**a
@@ -291,6 +310,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         if self.control_mode == "switch":
             return kernel.MODE_BLEND, (a[:, 0] + 1.0) / 2.0, None, None
         return kernel.MODE_TORQUE, None, a * limit, None
+
+    def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
+        """The clipped action as one row per leg (n_legs, per-leg size)."""
+        return action.reshape(self.n_legs, -1)
 
     # --- episode -------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -337,7 +360,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return log
 
     def _get_reset_info(self) -> dict:
-        info = self._info(dict.fromkeys(REWARD_TERMS, 0.0))
+        info = self._info(dict.fromkeys(self.REWARD_TERMS, 0.0))
         if not self.scenario.realism.is_ideal:  # what this episode drew (JSON-friendly)
             info["realism"] = self.scenario_runtime.episode_realism.as_dict()
         return info
@@ -381,6 +404,12 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         """The tracking penalty of one step with the foot at ``max_tracking_error`` (> 0)."""
         return self._tracking_weight * self._max_tracking_error / 0.01
 
+    @property
+    def step_termination_penalty(self) -> float:
+        """What each agent step left costs when an episode terminates early (> 0): here the
+        tracking penalty at ``max_tracking_error`` (:attr:`step_tracking_penalty`)."""
+        return self.step_tracking_penalty
+
     def step_energy_bound(self, ticks: int | None = None) -> float:
         """Worst-case energy penalty of a step of ``ticks`` ticks (default ``frame_skip``): every
         joint at its torque limit and at :data:`MAX_JOINT_SPEED` (> 0 unless weight 0)."""
@@ -392,7 +421,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self, ticks: int, new_switches: np.ndarray, terminated: bool = False
     ) -> tuple[float, dict[str, float]]:
         """(reward, reward_info) of the last step, as Gymnasium's MuJoCo envs return them:
-        reward_info holds the :data:`REWARD_TERMS` by name (all <= 0), reward their sum."""
+        reward_info holds the :attr:`REWARD_TERMS` by name (all <= 0), reward their sum."""
         terms = self._reward_terms(ticks, new_switches, terminated)
         reward = 0.0
         for i, value in enumerate(terms.values()):
@@ -418,7 +447,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         # ending early must never beat tracking badly: the steps left cost what staying at the
         # termination threshold would have cost
         remaining = max(self.episode_steps - self._elapsed_steps, 0)
-        termination = -remaining * self.step_tracking_penalty if terminated else 0.0
+        termination = -remaining * self.step_termination_penalty if terminated else 0.0
         return dict(zip(REWARD_TERMS, (tracking, energy, switch, termination), strict=True))
 
     def _is_healthy(self, obs: np.ndarray) -> bool:
@@ -455,6 +484,11 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             obs,
         )
         return obs.reshape(-1)
+
+    def next_reference(self) -> np.ndarray:
+        """The reference (n_legs, REF_SIZE) the controller follows at the next tick, for
+        policies that compute their own torques (``baselines``)."""
+        return self.sim.reference_row(self.sim.tick)
 
     def _cycle_phase(self) -> np.ndarray:
         return self._last_row()[:, layout.R_CYCLE]

@@ -1,0 +1,861 @@
+"""Hexapod-v0: the paper's six-legged robot walking under six hybrid-controlled legs, as a
+Gymnasium env."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import numbers
+from typing import ClassVar
+
+import mujoco
+import numpy as np
+from gymnasium import spaces, utils
+
+from hexapod_env import layout
+from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, HEXAPOD_SCENE_XML, hexapod_spec
+from hexapod_env.controllers import GAIN_NAMES, LAWS
+from hexapod_env.controllers.gains import ControllerGains
+from hexapod_env.decision.neutrosophic import FORCE_PROFILE
+from hexapod_env.envs.base import (
+    LEG_OBSERVATION_SIZE,
+    REWARD_TERMS,
+    HybridControlEnv,
+)
+from hexapod_env.gait import (
+    GAIT_SHAPES,
+    GAITS,
+    PostureParams,
+    WalkParams,
+    attitude_from_quaternion,
+    nominal_body_height,
+    plan_walk,
+)
+from hexapod_env.kinematics import forward_kinematics
+from hexapod_env.layout import Layout
+from hexapod_env.physics import LegsPhysics
+from hexapod_env.robot import BodyParams, LegParams
+from hexapod_env.scenario import Scenario, check_choice, check_number
+from hexapod_env.simulation import BodyLayer
+from hexapod_env.terrain import TerrainParams, add_terrain
+
+__all__ = [
+    "BODY_OBSERVATION",
+    "HEXAPOD_REWARD_TERMS",
+    "LOAD_FEED_FORWARDS",
+    "VARIANT_DEFAULTS",
+    "HexapodEnv",
+    "HexapodPhysics",
+]
+
+N_LEGS = len(HEXAPOD_LEG_PREFIXES)
+LOAD_FEED_FORWARDS = ("plan", "measured", "none")
+# what each built-in variant needs to walk (docs/hexapod_walking.md, section 3): the paper's
+# hard switch restarts the dynamic law's integrators at every touchdown, so its support legs
+# only carry their ~100 N share with every gain x2 and the planned load fed forward; the
+# improved variant walks at the nominal gains with its measured-force feed-forward
+VARIANT_DEFAULTS = {
+    "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
+    "improved": {"gain_scale": 1.0, "load_feed_forward": "measured"},
+}
+
+# the body entries appended to the six per-leg blocks: (name, size, doc, low, high)
+BODY_OBSERVATION = Layout(
+    "body_observation",
+    (
+        ("body_height", 1, "m, torso height above the nominal floor (free joint)", 0.0, 3.0),
+        ("gravity", 3, "gravity direction in the body frame (IMU quaternion)", -1.0, 1.0),
+        ("body_linear_velocity", 3, "m/s, body frame (free joint)", -10.0, 10.0),
+        ("body_angular_velocity", 3, "rad/s, body frame (IMU gyro)", -50.0, 50.0),
+        ("command", 3, "(vx, vy) m/s and yaw rate rad/s, body frame, ramped", -1.0, 1.0),
+        ("foot_contact", 6, "1 while the foot's touch sensor reads a force", 0.0, 1.0),
+    ),
+)
+BODY_OFFSET = N_LEGS * LEG_OBSERVATION_SIZE  # 126: the body entries start after the legs
+_BODY_LOW = np.concatenate([np.full(f.size, f.low) for f in BODY_OBSERVATION])
+_BODY_HIGH = np.concatenate([np.full(f.size, f.high) for f in BODY_OBSERVATION])
+
+HEXAPOD_REWARD_TERMS = (
+    "reward_velocity",
+    "reward_height",
+    "reward_attitude",
+    *REWARD_TERMS,  # reward_tracking, reward_energy, reward_switch, reward_termination
+)
+
+MAX_WALK_TIME = 60.0  # s: the plan and the reference table take ~1.3 kB per 1 ms tick
+MAX_STRIDE = 0.4  # m, the longest support stroke of any foot (modules are 0.55 m apart)
+MAX_PAYLOAD_KG = 30.0  # kg, 2.5 x the body's 12 kg (tested: 12 kg)
+MAX_RESET_NOISE = 0.05  # rad (and rad/s, m/s)
+HIP_RADIUS = 0.6  # m, hypot(0.55, 0.25) rounded: the farthest hip from the body's centre
+VELOCITY_ERROR_CAP = 0.5  # m/s (and rad/s): the velocity error the reward saturates at
+# the step terrain's near edge, world x: ahead of the front feet (x = 0.55 m at home)
+STEP_X_RANGE = (0.7, 0.9)
+_HFIELD_CELLS = 400_000  # the rough terrain's resolution coarsens beyond this many cells
+
+
+class HexapodPhysics(LegsPhysics):
+    """:class:`~hexapod_env.physics.LegsPhysics` plus the hexapod body's readouts: the torso's
+    pose from its free joint ``root``, the IMU (``imu_quat``, ``imu_gyro``)."""
+
+    def __init__(self, model, data, prefixes):
+        super().__init__(model, data, prefixes)
+        root = model.joint("root")
+        self.root_qpos = int(root.qposadr[0])  # x, y, z, then the quaternion
+        self.root_dof = int(root.dofadr[0])
+        self._quat = int(model.sensor("imu_quat").adr[0])
+        self._gyro = int(model.sensor("imu_gyro").adr[0])
+
+    def torso_position(self) -> np.ndarray:
+        """(3,) world position of the torso origin, m."""
+        return self.data.qpos[self.root_qpos : self.root_qpos + 3].copy()
+
+    def torso_quaternion(self) -> np.ndarray:
+        """(4,) body-to-world quaternion (w, x, y, z) of the torso (free joint)."""
+        return self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7].copy()
+
+    def torso_height(self) -> float:
+        """World z of the torso origin, m (1.15 m standing at home on flat ground)."""
+        return float(self.data.qpos[self.root_qpos + 2])
+
+    def torso_upright(self) -> float:
+        """Cosine of the angle between the torso's z axis and the world's vertical."""
+        w, x, y, z = self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7]
+        norm = w * w + x * x + y * y + z * z
+        return float(1.0 - 2.0 * (x * x + y * y) / norm) if norm > 0 else math.nan
+
+    def tilt(self) -> float:
+        """Angle between the torso's z axis and the world's vertical, degrees."""
+        return math.degrees(math.acos(min(max(self.torso_upright(), -1.0), 1.0)))
+
+    def yaw(self) -> float:
+        """Heading of the torso, rad (Z-Y-X: rotation about the world's z)."""
+        return attitude_from_quaternion(self.torso_quaternion())[2]
+
+    def body_velocity(self) -> np.ndarray:
+        """(3,) linear velocity of the torso origin in the body frame, m/s (the free joint's
+        world velocity rotated into the body: what an ideal state estimator gives)."""
+        world = self.data.qvel[self.root_dof : self.root_dof + 3]
+        return _rotation(self.torso_quaternion()).T @ world
+
+    def gyro(self) -> np.ndarray:
+        """(3,) IMU angular velocity in the body frame, rad/s (MuJoCo's sensor: one tick old)."""
+        return self.data.sensordata[self._gyro : self._gyro + 3].copy()
+
+    def gravity(self) -> np.ndarray:
+        """(3,) unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1)
+        upright)."""
+        return -_rotation(self.data.sensordata[self._quat : self._quat + 4])[2]
+
+
+def _rotation(quat) -> np.ndarray:
+    """Rotation matrix of a (w, x, y, z) quaternion (normalised here)."""
+    out = np.empty(9)
+    q = np.asarray(quat, dtype=float)
+    norm = float(q @ q)
+    mujoco.mju_quat2Mat(out, q / math.sqrt(norm) if norm > 0 else np.array([1.0, 0, 0, 0]))
+    return out.reshape(3, 3)
+
+
+@functools.lru_cache(maxsize=4)
+def _plan(walk, n_ticks, dt, body, leg, payload_kg):
+    """The episode's plan (read-only arrays), shared by the envs and resets that walk the same
+    command: a fixed command plans once per process."""
+    return plan_walk(walk, n_ticks, dt, body=body, leg=leg, payload_kg=payload_kg)
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _check_range(name: str, value, low: float, high: float):
+    """None or a pair (lo, hi) with low <= lo <= hi <= high, as floats."""
+    if value is None:
+        return None
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        lo = hi = None
+    ok = all(
+        isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(v)
+        for v in (lo, hi)
+    )
+    if not (ok and low <= lo <= hi <= high):
+        raise ValueError(
+            f"{name} must be None or a pair (lo, hi) with {low:g} <= lo <= hi <= {high:g}, "
+            f"got {value!r}"
+        )
+    return float(lo), float(hi)
+
+
+class HexapodEnv(HybridControlEnv):
+    r"""
+    ## Description
+    The walking robot of Gal, Ciocîrlan and Vlădăreanu, *The Hybrid Position/Force Walking
+    Robot Control Using Extenics Theory and Neutrosophic Logic Decision* (Sensors 2022): three
+    linked modules carrying six 3-DOF legs with the paper's dimensions (Table 1), a free body of
+    31.6 kg (12 kg of modules, 19.6 kg of legs), each leg under the paper's hybrid controller.
+    The built-in controller runs at the 1 kHz physics rate: every tick the body layer
+    (:mod:`hexapod_env.gait`, docs/hexapod_walking.md) turns the commanded body velocity into
+    six foot references, planned in the body frame (a tripod, wave or ripple gait) and
+    corrected by the posture loop from the IMU (body height and pitch PI, roll-rate damping),
+    expressed in each leg's paper frame by the analytic IK; each leg fuses its force and
+    proximity sensors with DSmT (one batched call for the six legs), decides between the
+    kinematic and the dynamic (sliding-mode) law and applies that law's torques, the dynamic law
+    feeding forward the leg's share of the weight. The agent acts at 50 Hz on top, in one of
+    the four ``control_mode`` s of HexapodLeg-v1, per leg: zero action in ``gains`` and
+    ``residual`` *is* the built-in controller.
+
+    ## Action Space
+    ``Box(-1, 1, (n,), float32)``; actions are clipped to [-1, 1]. Legs in the actuator order
+    front_left, front_right, middle_left, middle_right, rear_left, rear_right.
+
+    | control_mode | n | action a | effect |
+    |---|---|---|---|
+    | `"gains"` | 9, or 54 with `per_leg_gains=True` | one factor per gain, shared by the 3 joints (and by the 6 legs, unless `per_leg_gains`: then 9 per leg, leg after leg) | gain = the variant's gain x `gain_range` ** a, for (position_kp, position_ki, speed_kp, speed_ki, lambda1, lambda2, kv, k_switch, phi) in this order |
+    | `"residual"` | 18 | torque added to each leg's (coxa, femur, tibia) | a x `residual_fraction` x torque limit (60, 150, 150 N m) |
+    | `"switch"` | 6 | which law runs in each leg | tau = (1 - w) tau_kinematic + w tau_dynamic, w = (a + 1) / 2 |
+    | `"torque"` | 18 | raw joint torques, no controller (the body layer still plans the references the observation shows) | a x torque limit |
+
+    ## Observation Space
+    ``Box(low, high, (145,), float32)``, physical units, each entry clipped to its range;
+    ``env.observation_structure`` maps each name to its shape and ``env.observation_slices``
+    to its slice. Entries 0-125 are six blocks of 21, one per leg (leg i at ``21 i``), each
+    HexapodLeg-v1's observation for that leg in its own paper frame (origin at its hip, z down):
+
+    | Offset in the block | Observation | Min | Max | Unit |
+    |---|---|---|---|---|
+    | 0-2 | joint angles q1 (coxa), q2 (femur), q3 (tibia) | -pi | pi | rad |
+    | 3-5 | joint speeds | -100 | 100 | rad/s |
+    | 6-7 | foot reference x, z (with yaw or lateral speed the reference also has a y, seen in the error) | -2 | 2 | m |
+    | 8-10 | foot error x, y, z = reference - foot | -3 | 3 | m |
+    | 11-12 | sin, cos of the leg's gait-cycle phase (0 at lift-off) | -1 | 1 | - |
+    | 13 | foot force sensor | -2000 | 2000 | N |
+    | 14 | foot proximity sensor (gap, with the paper's sinusoidal error and noise) | -0.5 | 2.5 | m |
+    | 15-18 | fused DSmT masses m(D), m(C), m(D u C), m(D n C) | 0 | 1 | - |
+    | 19 | law the built-in decision selects (0 kinematic, 1 dynamic) | 0 | 1 | - |
+    | 20 | applied dynamic-law weight | 0 | 1 | - |
+
+    then the body (``hexapod_env.envs.hexapod_v0.BODY_OBSERVATION``):
+
+    | Num | Observation | Min | Max | Unit |
+    |---|---|---|---|---|
+    | 126 | `body_height`: torso height (world z of its origin; 1.15 at home on flat ground) | 0 | 3 | m |
+    | 127-129 | `gravity`: unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1) upright) | -1 | 1 | - |
+    | 130-132 | `body_linear_velocity`: torso velocity in the body frame (x forward, y left, z up), from the free joint (an ideal state estimate: no IMU measures it) | -10 | 10 | m/s |
+    | 133-135 | `body_angular_velocity`: the IMU gyro, body frame | -50 | 50 | rad/s |
+    | 136-138 | `command`: the body layer's commanded (vx, vy, yaw rate) at the last tick (0 while standing, then ramped to the episode's command) | -1 | 1 | m/s, rad/s |
+    | 139-144 | `foot_contact` per leg: 1 while the foot's touch sensor reads a force | 0 | 1 | - |
+
+    Sensor readings are those of the last tick (MuJoCo computes sensors inside the step: one
+    1 ms tick old); joint angles and speeds what the controller reads next, as in HexapodLeg-v1.
+
+    ## Rewards
+    ``reward = reward_velocity + reward_height + reward_attitude + reward_tracking +
+    reward_energy + reward_switch + reward_termination``, each in ``info`` (``env.unwrapped.
+    REWARD_TERMS``) and each <= 0:
+
+    - *reward_velocity* = -`velocity_weight` x min(|v - v_cmd|, 0.5) / 0.01: v = the torso's
+      mean (vx, vy, yaw rate) over the step (its displacement in the heading frame and its yaw
+      change, divided by the step's time), v_cmd the mean command over the step's ticks, the
+      norm over the three (m/s and rad/s), per 0.01 m/s, saturating at 0.5 (-5 at the defaults;
+      standing still under the default 0.1 m/s command costs -1 per step);
+    - *reward_height* = -`height_weight` x |torso height - 1.15 m| / 1 cm, at the step's end;
+    - *reward_attitude* = -`attitude_weight` x tilt / 1 degree (angle between the torso's z and
+      the vertical), at the step's end;
+    - *reward_tracking* = -`tracking_weight` x mean over the step's ticks and the six legs of
+      |reference - foot| / 1 cm, saturating at `max_tracking_error` (-6 per step at the
+      defaults);
+    - *reward_energy* = -`energy_weight` x the 18 motors' work |tau . q'| dt over the step (J),
+      clipped at its worst case (every joint at its torque limit and 100 rad/s;
+      ``env.unwrapped.step_energy_bound()``);
+    - *reward_switch* = -`switch_weight` x law switches in the step, summed over the legs;
+    - *reward_termination*: 0, except on the step that terminates (Episode End), where it is
+      -(agent steps left) x ``env.unwrapped.step_termination_penalty``: the velocity term at its
+      saturation, the height and attitude terms at the fall limits and the tracking term at
+      `max_tracking_error` (17.5 per step at the defaults), the cost of staying at the fall
+      limits until the end, so falling never scores better than staying up.
+
+    On a step where the simulation diverges, the body and tracking terms are at their bounds
+    and the energy at its worst case.
+
+    ## Info
+    HexapodLeg-v1's keys, per leg as (6, ...) arrays (``foot_error``, ``foot_position``,
+    ``foot_reference``, ``active_law``, ``decided_law``, ``dsmt_masses``, ``phase``,
+    ``contact``, ``switches``; ``foot_error_x/y/z`` the mean over the legs), ``diverged``,
+    ``time``, ``push``, the reward terms, and the body's: ``body_position`` (3,) world m,
+    ``body_height`` m, ``tilt`` degrees, ``roll``, ``pitch``, ``yaw`` rad (Z-Y-X),
+    ``body_velocity`` and ``command`` (3,) the step's mean (vx, vy, yaw rate) of the torso and
+    of the command (Rewards), ``velocity_error``, ``fell`` (the body is outside the fall
+    limits), and the body layer's ``height_estimate`` (m, from the stance feet),
+    ``posture_shift`` (6,) m and ``planned_load`` (6,) N.
+
+    ## Starting State
+    The ``home`` keyframe (every foot on the ground under its hip, torso level at 1.15 m) plus
+    U(-`reset_noise_scale`, `reset_noise_scale`) on every joint angle and on every velocity
+    (joints in rad/s, the torso in m/s and rad/s), the torso raised so that no foot starts
+    below the ground (on rough terrain: above its highest point). The body layer stands on all
+    six feet for `stand_time`, then walks at the commanded velocity (reached at 0.1 m/s^2 and
+    0.2 rad/s^2). With ranges (`forward_speed_range`, ...), the episode's command is drawn at
+    reset. Draw order: the scenario (masses, friction, terrain), the command, the start, then
+    model error and realism (:mod:`hexapod_env.realism`); effects that are off draw nothing.
+
+    ## Episode End
+    - Truncation: at the end of the plan, `stand_time` + `walk_time` (21 s by default), after
+      ``env.unwrapped.episode_steps`` agent steps (1050 at the defaults); no TimeLimit wrapper.
+    - Termination (with the terminal penalty of Rewards):
+      - the body falls: torso height outside `healthy_height_range` or tilt above `max_tilt`
+        (``info["fell"]``);
+      - with `terminate_on_foot_error`: a foot farther than `max_tracking_error` from its
+        reference (off by default: a walking robot's swing feet may lag);
+      - the simulation diverges (``info["diverged"]``; the observation stays finite).
+
+    ## Arguments
+    | Parameter | Type | Default | Description |
+    |---|---|---|---|
+    | `control_mode` | str | `"gains"` | `"gains"`, `"residual"`, `"switch"` or `"torque"` (Action Space) |
+    | `per_leg_gains` | bool | False | `"gains"`: one factor per gain and leg (54) instead of per gain (9) |
+    | `variant` | str | `"paper"` | built-in controller: `"paper"` (hard switch) or `"improved"` (bumpless) |
+    | `gain_scale` | float or None | None | every gain of every leg x this factor, in [0.25, 4]; None: the variant's (`paper` 2, `improved` 1: `VARIANT_DEFAULTS`) |
+    | `load_feed_forward` | str or None | None | what the dynamic law feeds forward as J^T (0, 0, F): `"plan"` (the planned share of the weight), `"measured"` (the measured foot force) or `"none"`; None: the variant's (`paper` `"plan"`, `improved` `"measured"`) |
+    | `switching_rule` | str | `"dsm_classic"` | DSmT rule: `"dsm_classic"`, `"pcr5"`, `"dempster"` |
+    | `law` | str | `"decide"` | `"decide"`, or a law forced at every tick: `"kinematic"`, `"dynamic"`, `"threshold"` (`gains` / `residual` only) |
+    | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
+    | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step, at most the episode's ticks |
+    | `gait` | str | `"tripod"` | `"tripod"`, `"wave"` or `"ripple"` (`hexapod_env.gait.GAITS`) |
+    | `forward_speed`, `lateral_speed`, `yaw_rate` | float | 0.1, 0.0, 0.0 | commanded body velocity, m/s and rad/s, body frame |
+    | `forward_speed_range`, `lateral_speed_range`, `yaw_rate_range` | (lo, hi) or None | None | draw that command U(lo, hi) at every reset instead (None: the fixed value) |
+    | `walk_time` | float | 20.0 | s of walking after `stand_time`, in (0, 60] |
+    | `stand_time` | float | 1.0 | s standing on six feet before the first step, in [0, 10] |
+    | `period`, `duty_factor` | float or None | None | gait cycle (s) and support fraction; None: the gait's defaults (tripod 2.0 s / 0.6, ripple 3.0 / 0.75, wave 4.0 / 0.875); duty at least 1/2, 2/3, 5/6 |
+    | `lift_height` | float | 0.08 | m, top of the swing above the ground, in (0, 0.3] |
+    | `reference_shape` | str or None | None | swing shape `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
+    | `payload_kg` | float | 0.0 | kg on the torso (a 1.0 x 0.5 x 0.1 m slab centred 5 cm above it), in [0, 30]; the load sharing knows it |
+    | `healthy_height_range` | (lo, hi) | (0.8, 1.5) | m, torso heights outside which the robot has fallen (lo < 1.15 < hi) |
+    | `max_tilt` | float | 30.0 | degrees, tilt above which the robot has fallen, in (0, 90] |
+    | `terminate_on_foot_error` | bool | False | also end the episode when a foot is farther than `max_tracking_error` from its reference |
+    | `max_tracking_error` | float | 0.3 | m, the tracking term's saturation (and the foot-error termination's threshold) |
+    | `velocity_weight`, `height_weight`, `attitude_weight` | float | 0.1, 0.1, 0.1 | reward weights |
+    | `tracking_weight`, `energy_weight`, `switch_weight` | float | 0.2, 0.01, 0.1 | reward weights |
+    | `gain_range` | float | 4.0 | `"gains"`: a = +-1 scales a gain by 4 or 1/4 |
+    | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
+    | `reset_noise_scale` | float | 0.01 | start noise on joint angles (rad) and velocities, in [0, 0.05] |
+    | `terrain` | str | `"flat"` | `"flat"`, `"rough"` (a heightfield under the whole walk) or `"step"` (a 0.5 m box across the walkway, its near edge drawn in x = 0.7-0.9 m, ahead of the front feet) |
+    | `roughness`, `step_height` | float | 0.015, 0.03 | m, rough terrain's height range (+-) and the step's largest height, at most 0.05 (the swing lifts 0.08 m) |
+    | `ground_stiffness`, `ground_damping`, `ground_friction` | float | 5000, 141, 1.0 | foot-ground contact (Eq. 12) |
+    | `force_noise_std`, `proximity_noise_std`, `proximity_error_amplitude` | float | 0, 0, 0.002 | sensor noise (N, m) and the paper's sinusoidal proximity error (m) |
+    | `push_force`, `push_probability`, `push_duration` | float | 0, 0.5, 0.1 | horizontal pushes on the torso: N (0: none), per second (Poisson), s |
+    | `push_target` | str | `"torso"` | the body pushed (the hexapod has only `"torso"`) |
+    | `mass_randomization`, `friction_randomization` | float | 0, 0 | module and leg-segment masses, foot friction x U(1 - r, 1 + r) per reset (the controller and the load sharing keep the nominal ones) |
+    | `mass_error` ... `ground_damping_range` | | off | model error and realism, as HexapodLeg-v1 (`payload_range`: a point mass at each foot) |
+    | `backend` | str | `"numba"` | `"numba"` (compiled loop) or `"python"` (the Python loop with the numpy reference, ~100x slower; `"numpy"` is a synonym) |
+    | `render_mode`, `width`, `height`, `camera_name`, ... | | | as HexapodLeg-v1; cameras `"side"` (default) and `"perspective"` follow the body |
+
+    Bad arguments raise ``ValueError`` (unknown ones ``TypeError``) naming what is allowed;
+    numbers are ints or floats, never bools or strings. The commanded velocity must fit the
+    legs' stroke: (|vx| + |vy| + 0.6 m x |yaw rate|) x support time <= 0.4 m for every command
+    a range can draw (0.33 m/s forward for the default tripod; only 0.1 m/s is measured to walk,
+    docs/hexapod_walking.md). ``reset(options=...)`` takes no options.
+
+    ## Usage notes
+    As HexapodLeg-v1: stepping before ``reset()`` raises ``ResetNeeded``; ``copy.deepcopy``
+    copies the episode's state; pickling rebuilds from the constructor arguments; headless,
+    ``check_env(env.unwrapped, skip_render_check=True)``. A tick costs about six times the
+    leg's: for tests and quick looks use a short `walk_time`.
+
+    ## Version History
+    * v0: first version.
+    """
+
+    PUSH_TARGETS: ClassVar[dict[str, str]] = {"torso": "torso"}
+    PUSH_AXES: ClassVar[tuple[int, int]] = (0, 1)  # horizontal pushes
+    REWARD_TERMS: ClassVar[tuple[str, ...]] = HEXAPOD_REWARD_TERMS
+
+    def __init__(
+        self,
+        control_mode: str = "gains",
+        per_leg_gains: bool = False,
+        variant: str = "paper",
+        gain_scale: float | None = None,
+        load_feed_forward: str | None = None,
+        switching_rule: str = "dsm_classic",
+        law: str = "decide",
+        contradiction_delay: float = 0.02,
+        frame_skip: int = 20,
+        gait: str = "tripod",
+        forward_speed: float = 0.1,
+        lateral_speed: float = 0.0,
+        yaw_rate: float = 0.0,
+        forward_speed_range: tuple[float, float] | None = None,
+        lateral_speed_range: tuple[float, float] | None = None,
+        yaw_rate_range: tuple[float, float] | None = None,
+        walk_time: float = 20.0,
+        stand_time: float = 1.0,
+        period: float | None = None,
+        duty_factor: float | None = None,
+        lift_height: float = 0.08,
+        reference_shape: str | None = None,
+        payload_kg: float = 0.0,
+        healthy_height_range: tuple[float, float] = (0.8, 1.5),
+        max_tilt: float = 30.0,
+        terminate_on_foot_error: bool = False,
+        max_tracking_error: float = 0.3,
+        velocity_weight: float = 0.1,
+        height_weight: float = 0.1,
+        attitude_weight: float = 0.1,
+        tracking_weight: float = 0.2,
+        energy_weight: float = 0.01,
+        switch_weight: float = 0.1,
+        gain_range: float = 4.0,
+        residual_fraction: float = 0.2,
+        reset_noise_scale: float = 0.01,
+        terrain: str = "flat",
+        roughness: float = 0.015,
+        step_height: float = 0.03,
+        ground_stiffness: float = 5000.0,
+        ground_damping: float = 141.0,
+        ground_friction: float = 1.0,
+        force_noise_std: float = 0.0,
+        proximity_noise_std: float = 0.0,
+        proximity_error_amplitude: float = 0.002,
+        push_force: float = 0.0,
+        push_probability: float = 0.5,
+        push_duration: float = 0.1,
+        push_target: str = "torso",
+        mass_randomization: float = 0.0,
+        friction_randomization: float = 0.0,
+        mass_error: float = 0.0,
+        inertia_error: float = 0.0,
+        length_error: float = 0.0,
+        payload_range: tuple[float, float] = (0.0, 0.0),
+        joint_friction: tuple[float, float] = (0.0, 0.0),
+        joint_damping: tuple[float, float] = (0.0, 0.0),
+        actuator_lag: float = 0.0,
+        actuator_delay_ticks: int = 0,
+        sensor_latency_ticks: int = 0,
+        encoder_resolution: float = 0.0,
+        ground_stiffness_range: tuple[float, float] | None = None,
+        ground_damping_range: tuple[float, float] | None = None,
+        backend: str = "numba",
+        camera_name: str | None = "side",
+        default_camera_config: dict | None = None,
+        **kwargs,
+    ):
+        # every argument, by name, so pickling rebuilds the same env whatever the kwargs
+        arguments = {k: v for k, v in locals().items() if k not in ("self", "kwargs", "__class__")}
+        utils.EzPickle.__init__(self, **arguments, **kwargs)
+        self.scenario = Scenario.from_kwargs({k: arguments[k] for k in Scenario.names()})
+        check_choice("variant", variant, tuple(VARIANT_DEFAULTS))
+        check_choice("law", law, LAWS)
+        if law != "decide" and control_mode in ("switch", "torque"):
+            raise ValueError(
+                f"law={law!r} forces the law of the built-in controller, which control_mode="
+                f"{control_mode!r} replaces (switch: the action blends the laws; torque: no "
+                "controller): use law='decide' there, or control_mode 'gains' or 'residual'"
+            )
+        for name, value in (
+            ("per_leg_gains", per_leg_gains),
+            ("terminate_on_foot_error", terminate_on_foot_error),
+        ):
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{name} must be a bool (True or False), got {value!r}")
+        self.per_leg_gains = bool(per_leg_gains)
+        self._terminate_on_foot_error = bool(terminate_on_foot_error)
+        defaults = VARIANT_DEFAULTS[variant]
+        if gain_scale is None:
+            gain_scale = defaults["gain_scale"]
+        self.gain_scale = check_number("gain_scale", gain_scale, 0.25, False, 4.0)
+        if load_feed_forward is None:
+            load_feed_forward = defaults["load_feed_forward"]
+        check_choice("load_feed_forward", load_feed_forward, LOAD_FEED_FORWARDS)
+        self.load_feed_forward = load_feed_forward
+        if reference_shape is not None:
+            check_choice("reference_shape", reference_shape, GAIT_SHAPES)
+        check_choice("gait", gait, GAITS)
+        self.payload_kg = check_number("payload_kg", payload_kg, 0.0, False, MAX_PAYLOAD_KG)
+        self.walk_time = check_number("walk_time", walk_time, 0.0, True, MAX_WALK_TIME)
+        self._reset_noise_scale = check_number(
+            "reset_noise_scale", reset_noise_scale, 0.0, False, MAX_RESET_NOISE
+        )
+        self.walk = self._walk_params(
+            gait=gait,
+            forward_speed=check_number("forward_speed", forward_speed, -math.inf),
+            lateral_speed=check_number("lateral_speed", lateral_speed, -math.inf),
+            yaw_rate=check_number("yaw_rate", yaw_rate, -math.inf),
+            period=None if period is None else check_number("period", period, 0.0, True),
+            duty_factor=None
+            if duty_factor is None
+            else check_number("duty_factor", duty_factor, 0.0, True, 1.0, True),
+            lift_height=check_number("lift_height", lift_height, 0.0, True, 0.3),
+            stand_time=check_number("stand_time", stand_time, 0.0, False, 10.0),
+            shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
+        )
+        self._command_ranges = {
+            "forward_speed": _check_range("forward_speed_range", forward_speed_range, -1, 1),
+            "lateral_speed": _check_range("lateral_speed_range", lateral_speed_range, -1, 1),
+            "yaw_rate": _check_range("yaw_rate_range", yaw_rate_range, -1, 1),
+        }
+        self._check_command()
+        if self.scenario.terrain != "flat":
+            name = "roughness" if self.scenario.terrain == "rough" else "step_height"
+            check_number(name, getattr(self.scenario, name), 0.0, True, 0.05)
+        self._healthy_height = _check_range("healthy_height_range", healthy_height_range, 0, 3)
+        if self._healthy_height is None:
+            raise ValueError("healthy_height_range must be a pair (lo, hi), got None")
+        self.body_params = BodyParams()
+        self.leg_params = LegParams()
+        self.nominal_height = nominal_body_height(self.walk.foot_depth, self.body_params)
+        lo, hi = self._healthy_height
+        if not lo < self.nominal_height < hi:
+            raise ValueError(
+                f"healthy_height_range must be a pair (lo, hi) with lo < {self.nominal_height:g}"
+                f" m < hi (the torso's standing height), got {healthy_height_range!r}"
+            )
+        self.max_tilt = check_number("max_tilt", max_tilt, 0.0, True, 90.0)
+        self._velocity_weight = check_number("velocity_weight", velocity_weight)
+        self._height_weight = check_number("height_weight", height_weight)
+        self._attitude_weight = check_number("attitude_weight", attitude_weight)
+        self._prefixes = HEXAPOD_LEG_PREFIXES
+        self._body_layer = BodyLayer(
+            posture=PostureParams(), body=self.body_params, load_feed_forward=load_feed_forward
+        )
+        self._plan = None
+        self._step_start = None
+        self._step_body = self._empty_step_body()
+        nominal = ControllerGains().as_array()
+        gains = ControllerGains.from_array(nominal * self.gain_scale)
+        super().__init__(
+            scene_xml=str(HEXAPOD_SCENE_XML),
+            control_mode=control_mode,
+            variant=variant,
+            switching_rule=switching_rule,
+            frame_skip=frame_skip,
+            tracking_weight=tracking_weight,
+            energy_weight=energy_weight,
+            switch_weight=switch_weight,
+            gain_range=gain_range,
+            residual_fraction=residual_fraction,
+            max_tracking_error=max_tracking_error,
+            backend=backend,
+            controller_kwargs={
+                "gains": gains,
+                "contradiction_delay": check_number("contradiction_delay", contradiction_delay),
+                # the feet carry the body: the force belief of a loaded foot (X = 5 N)
+                "force_profile": FORCE_PROFILE,
+                "law": law,
+            },
+            default_camera_config=default_camera_config,
+            camera_name=camera_name,
+            **kwargs,
+        )
+        self.physics = HexapodPhysics(self.model, self.data, self._prefixes)
+
+    def __deepcopy__(self, memo):
+        # the episode's plan is read-only: the copy shares it
+        if self._plan is not None:
+            memo[id(self._plan)] = self._plan
+        return super().__deepcopy__(memo)
+
+    # --- arguments -------------------------------------------------------------------------------
+    @staticmethod
+    def _walk_params(**fields) -> WalkParams:
+        try:
+            return WalkParams(**fields)
+        except ValueError as exc:  # name the env kwarg, not the dataclass field
+            raise ValueError(str(exc).removeprefix("WalkParams.")) from None
+
+    def _command_bounds(self) -> dict[str, float]:
+        """The largest |value| each command can take (its fixed value or its range)."""
+        out = {}
+        for name, span in self._command_ranges.items():
+            out[name] = abs(getattr(self.walk, name)) if span is None else max(map(abs, span))
+        return out
+
+    def _check_command(self) -> None:
+        bounds = self._command_bounds()
+        hip_radius = HIP_RADIUS
+        support = self.walk.support_time
+        stroke = (
+            bounds["forward_speed"] + bounds["lateral_speed"] + hip_radius * bounds["yaw_rate"]
+        ) * support
+        if stroke > MAX_STRIDE:
+            raise ValueError(
+                f"the commanded velocity is too fast for the legs' stroke: (|vx| + |vy| + "
+                f"{hip_radius:g} m x |yaw_rate|) x support time ({support:g} s for this "
+                f"{self.walk.gait} gait) must be <= {MAX_STRIDE:g} m, got {stroke:.3g} m "
+                f"(e.g. forward_speed up to {MAX_STRIDE / support:.3f} m/s alone)"
+            )
+
+    # --- model -----------------------------------------------------------------------------------
+    def _walk_extent(self) -> tuple[float, float, float]:
+        """(x_min, x_max, y_half) of the ground the walk can cover, world, m."""
+        bounds = self._command_bounds()
+        duration = self.walk.stand_time + self.walk_time
+        turning = bounds["yaw_rate"] > 0 or bounds["lateral_speed"] > 0
+        reach = (bounds["forward_speed"] + bounds["lateral_speed"]) * duration
+        body_x = self.body_params.module_spacing + self.body_params.module_length / 2
+        body_y = self.body_params.module_width / 2 + 0.5  # feet at +-0.25 m, and drift
+        x_min = -body_x - 0.4 - (reach if turning or self.walk.forward_speed < 0 else 0.0)
+        if self._command_ranges["forward_speed"] is not None:
+            x_min -= reach if self._command_ranges["forward_speed"][0] < 0 else 0.0
+        x_max = body_x + 0.4 + reach
+        y_half = body_y + (reach if turning else 0.0)
+        return x_min, x_max, y_half
+
+    def _terrain_params(self) -> TerrainParams:
+        s = self.scenario
+        x_min, x_max, y_half = self._walk_extent()
+        extent = (x_max - x_min, 2.0 * y_half)
+        cell = max(0.025, math.sqrt(extent[0] * extent[1] / _HFIELD_CELLS))
+        return TerrainParams(
+            roughness=s.roughness,
+            step_height=s.step_height,
+            cell=cell,
+            extent=extent,
+            x_offset=0.5 * (x_min + x_max),
+            step_x_range=STEP_X_RANGE,
+        )
+
+    def _build_model(self) -> mujoco.MjModel:
+        s = self.scenario
+        spec = hexapod_spec(self.leg_params, self.body_params, s.contact)
+        if self.payload_kg > 0:
+            # a 1.0 x 0.5 x 0.1 m slab on the torso (docs/hexapod_walking.md, section 5)
+            m = self.payload_kg
+            torso = spec.body("torso")
+            torso.mass = m
+            torso.ipos = [0.0, 0.0, 0.05]
+            torso.inertia = [m * (0.25 + 0.01) / 12, m * (1.0 + 0.01) / 12, m * 1.25 / 12]
+            torso.explicitinertial = True
+            slab = torso.add_geom()
+            slab.name = "payload"
+            slab.type = mujoco.mjtGeom.mjGEOM_BOX
+            slab.size = [0.5, 0.25, 0.05]
+            slab.pos = [0.0, 0.0, 0.08]
+            slab.contype = slab.conaffinity = 0
+            slab.density = 0.0
+            slab.rgba = [0.8, 0.6, 0.2, 1.0]
+        add_terrain(spec, s.terrain, self._terrain_params())
+        return spec.compile()
+
+    def _segment_bodies(self) -> list[int]:
+        names = [f"{m}_module" for m in self.body_params.modules]
+        names += [p + seg for p in self._prefixes for seg in ("coxa", "femur", "tibia")]
+        return [self.model.body(n).id for n in names]
+
+    def _foot_geoms(self) -> list[int]:
+        return [self.model.geom(p + "foot").id for p in self._prefixes]
+
+    def _simulation_kwargs(self) -> dict:
+        return {"body": self._body_layer}
+
+    def _episode_duration(self) -> float:
+        return self.walk.stand_time + self.walk_time
+
+    # --- spaces and actions ----------------------------------------------------------------------
+    def _set_spaces(self) -> None:
+        super()._set_spaces()
+        if self.control_mode == "gains" and not self.per_leg_gains:
+            self.action_space = spaces.Box(-1.0, 1.0, (len(GAIN_NAMES),), np.float32)
+        legs = self.observation_space
+        self.observation_space = spaces.Box(
+            np.concatenate([legs.low, _BODY_LOW]).astype(np.float32),
+            np.concatenate([legs.high, _BODY_HIGH]).astype(np.float32),
+        )
+        self.observation_structure.update({f.name: f.size for f in BODY_OBSERVATION})
+        slices = {
+            f.name: np.arange(N_LEGS)[:, None] * LEG_OBSERVATION_SIZE
+            + np.arange(f.offset, f.offset + f.size)
+            for f in layout.OBSERVATION
+        }
+        slices.update(
+            {
+                f.name: np.arange(BODY_OFFSET + f.offset, BODY_OFFSET + f.offset + f.size)
+                for f in BODY_OBSERVATION
+            }
+        )
+        # name -> indices into the observation ((6, size) for the per-leg entries)
+        self.observation_slices = slices
+
+    def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
+        if self.control_mode == "gains" and not self.per_leg_gains:
+            return np.broadcast_to(action, (self.n_legs, action.shape[0]))
+        return action.reshape(self.n_legs, -1)
+
+    # --- episode ---------------------------------------------------------------------------------
+    def _draw_walk(self) -> WalkParams:
+        """The episode's walk: the fixed command, or the ranges' draws from the reset seed."""
+        changes = {}
+        for name, span in self._command_ranges.items():
+            if span is not None:
+                changes[name] = float(self.np_random.uniform(*span))
+        return dataclasses.replace(self.walk, **changes) if changes else self.walk
+
+    def _episode_plan(self, walk: WalkParams):
+        n_ticks = round(self._episode_duration() / self.model.opt.timestep) + 1
+        self._plan = _plan(
+            walk,
+            n_ticks,
+            self.model.opt.timestep,
+            self.body_params,
+            self.leg_params,
+            self.payload_kg,
+        )
+        return self._plan
+
+    def _episode_setup(self):
+        """The start (after the scenario's draws): the command, then the joint and velocity
+        noise, from the reset generator; the torso raised until no foot is below the ground."""
+        walk = self._draw_walk()
+        plan = self._episode_plan(walk)
+        model = self.model
+        qpos = model.key_qpos[model.key("home").id].copy()
+        qvel = np.zeros(model.nv)
+        noise = self._reset_noise_scale
+        joints = self.sim.qpos_adr.reshape(-1)
+        if noise > 0:
+            qpos[joints] += self.np_random.uniform(-noise, noise, size=joints.size)
+            qvel[:] = self.np_random.uniform(-noise, noise, size=model.nv)
+        # paper z (down) of each foot with the drawn angles, against the nominal foot depth
+        feet = forward_kinematics(qpos[joints].reshape(N_LEGS, 3), self.leg_params)
+        drop = max(0.0, float(feet[:, 2].max() - self.walk.foot_depth))
+        if self.scenario.terrain == "rough":
+            drop += self.scenario.roughness
+        qpos[self.physics.root_qpos + 2] += drop
+        return qpos, qvel, plan
+
+    def reset_model(self) -> np.ndarray:
+        self._step_body = self._empty_step_body()
+        return super().reset_model()
+
+    def _before_step(self) -> None:
+        self._step_start = (self.sim.tick, self.physics.torso_position(), self.physics.yaw())
+
+    # --- observation -----------------------------------------------------------------------------
+    def _command_at(self, tick: int) -> np.ndarray:
+        plan = self._plan
+        return plan.command[min(max(tick, 0), plan.n_ticks - 1)]
+
+    def _get_obs(self) -> np.ndarray:
+        legs = super()._get_obs()
+        p = self.physics
+        body = np.concatenate(
+            [
+                [p.torso_height()],
+                p.gravity(),
+                p.body_velocity(),
+                p.gyro(),
+                self._command_at(self.sim.tick - 1),
+                p.foot_contact().astype(float),
+            ]
+        )
+        body = np.clip(np.nan_to_num(body, nan=0.0), _BODY_LOW, _BODY_HIGH)
+        return np.concatenate([legs, body.astype(np.float32)])
+
+    # --- reward and termination ------------------------------------------------------------------
+    @property
+    def _height_bound(self) -> float:
+        lo, hi = self._healthy_height
+        return max(self.nominal_height - lo, hi - self.nominal_height)
+
+    @property
+    def step_termination_penalty(self) -> float:
+        """Per agent step left when the episode terminates: the velocity term at its
+        saturation, height and tilt at the fall limits, tracking at `max_tracking_error`."""
+        return (
+            self._velocity_weight * VELOCITY_ERROR_CAP / 0.01
+            + self._height_weight * self._height_bound / 0.01
+            + self._attitude_weight * self.max_tilt
+            + self.step_tracking_penalty
+        )
+
+    def _empty_step_body(self) -> dict:
+        return {
+            "body_velocity": np.zeros(3),
+            "command": np.zeros(3),
+            "velocity_error": 0.0,
+        }
+
+    def _step_motion(self, ticks: int) -> dict:
+        """The torso's mean (vx, vy, yaw rate) over the last step, heading frame, and the
+        mean command over its ticks."""
+        tick0, start, yaw0 = self._step_start
+        p = self.physics
+        duration = ticks * self.sim.dt
+        dyaw = _wrap(p.yaw() - yaw0)
+        heading = yaw0 + 0.5 * dyaw
+        dx, dy = (p.torso_position() - start)[:2]
+        c, s = math.cos(heading), math.sin(heading)
+        velocity = np.array([c * dx + s * dy, -s * dx + c * dy, dyaw]) / duration
+        rows = self._plan.command[min(tick0, self._plan.n_ticks - 1) : tick0 + ticks]
+        command = rows.mean(axis=0)
+        return {
+            "body_velocity": velocity,
+            "command": command,
+            "velocity_error": float(np.linalg.norm(velocity - command)),
+        }
+
+    def _reward_terms(self, ticks, new_switches, terminated=False) -> dict[str, float]:
+        base = super()._reward_terms(ticks, new_switches, terminated)
+        velocity_cap = self._velocity_weight * VELOCITY_ERROR_CAP / 0.01
+        height_cap = self._height_weight * self._height_bound / 0.01
+        tilt_cap = self._attitude_weight * self.max_tilt
+        if ticks and not self._diverged:
+            self._step_body = self._step_motion(ticks)
+        elif ticks:
+            self._step_body = self._empty_step_body()
+        motion = self._step_body
+        height_error = abs(self.physics.torso_height() - self.nominal_height)
+        tilt = self.physics.tilt()
+        velocity_error = motion["velocity_error"]
+        if self._diverged or not all(map(math.isfinite, (height_error, tilt, velocity_error))):
+            velocity, height, attitude = -velocity_cap, -height_cap, -tilt_cap
+        else:
+            velocity = -self._velocity_weight * min(velocity_error, VELOCITY_ERROR_CAP) / 0.01
+            height = -min(self._height_weight * height_error / 0.01, height_cap)
+            attitude = -min(self._attitude_weight * tilt, tilt_cap)
+        tracking = max(base["reward_tracking"], -self.step_tracking_penalty)
+        terms = {
+            "reward_velocity": velocity,
+            "reward_height": height,
+            "reward_attitude": attitude,
+            "reward_tracking": tracking,
+            "reward_energy": base["reward_energy"],
+            "reward_switch": base["reward_switch"],
+            "reward_termination": base["reward_termination"],
+        }
+        return terms
+
+    def _fallen(self) -> bool:
+        lo, hi = self._healthy_height
+        height = self.physics.torso_height()
+        tilt = self.physics.tilt()
+        return not (lo <= height <= hi and tilt <= self.max_tilt)
+
+    def _is_healthy(self, obs: np.ndarray) -> bool:
+        if self._fallen():
+            return False
+        if self._terminate_on_foot_error:
+            return super()._is_healthy(obs[:BODY_OFFSET])
+        return True
+
+    # --- info ------------------------------------------------------------------------------------
+    def _extra_info(self) -> dict:
+        p = self.physics
+        readout = self.sim.body_readout()
+        roll, pitch, yaw = attitude_from_quaternion(p.torso_quaternion())
+        return {
+            "body_position": p.torso_position(),
+            "body_height": p.torso_height(),
+            "tilt": p.tilt(),
+            "roll": roll,
+            "pitch": pitch,
+            "yaw": yaw,
+            "body_velocity": self._step_body["body_velocity"].copy(),
+            "command": self._step_body["command"].copy(),
+            "velocity_error": self._step_body["velocity_error"],
+            "fell": not self._diverged and self._fallen(),
+            "height_estimate": float(readout["height"]),
+            "posture_shift": np.array(readout["shift"], dtype=float),
+            "planned_load": np.array(readout["load"], dtype=float),
+        }
