@@ -9,9 +9,15 @@ Sections:
   through ``HybridController.tick`` from Python, and the numpy reference;
 * ``physics``: the 1 kHz loop, ``LegSimulation.advance`` with the controller in the loop,
   against a bare ``mujoco.mj_step`` loop over the same model (and the hexapod model);
-* ``envs``: env steps/s and physics ticks/s of every registered env in every control mode,
-  the same model's bare ``mj_step``, Gymnasium's ``Ant-v5`` for scale, and ``SubprocVecEnv``
-  with 2 workers against 1;
+* ``envs``: env steps/s and physics ticks/s of every registered env in every control mode
+  (Hexapod-v0 has its own section), the same model's bare ``mj_step``, Gymnasium's ``Ant-v5``
+  for scale, and ``SubprocVecEnv`` with 2 workers against 1;
+* ``hexapod``: Hexapod-v0 (issue 9 item 6: an env tick should cost at most 2x a bare
+  ``mj_step``): in every control mode, env ticks/s against a bare ``mj_step`` loop of the same
+  model replaying the motor commands the env applied (``tick_over_bare_mj_step``); the env's
+  simulation alone (``LegSimulation.advance`` with the body layer: gait plan rows, posture, IK
+  and six controllers in the compiled loop, no env step around it) against the same replay;
+  ``plan_walk`` for one default episode; ``SubprocVecEnv`` with 2 workers against 1;
 * ``sweep`` (only with ``--sweep``, not part of the default run): the Ray Tune sweep's total
   training env steps/s with 1 and with 2 concurrent ``train`` trials, and the ratio.
 """
@@ -35,6 +41,7 @@ from hexapod_env.reference import Phase
 __all__ = [
     "bench_controller",
     "bench_envs",
+    "bench_hexapod",
     "bench_physics",
     "bench_sweep",
     "controller_tick_us",
@@ -208,6 +215,21 @@ def _vec_rate(env_id: str, n_envs: int, steps: int, kwargs: dict) -> float:
     return steps * n_envs / elapsed
 
 
+def _replay_us(model, qpos0, qvel0, ctrl, act) -> float:
+    """Microseconds per bare ``mujoco.mj_step`` replaying ``ctrl`` (ticks, legs, 3) on the
+    actuators ``act`` (legs, 3) of ``model`` from (``qpos0``, ``qvel0``)."""
+    data = mujoco.MjData(model)
+    data.qpos[:], data.qvel[:] = qpos0, qvel0
+    mujoco.mj_forward(model, data)
+    full = np.zeros((len(ctrl), model.nu))
+    full[:, np.asarray(act).reshape(-1)] = np.asarray(ctrl).reshape(len(ctrl), -1)
+    start = time.perf_counter()
+    for k in range(len(full)):
+        data.ctrl[:] = full[k]
+        mujoco.mj_step(model, data)
+    return (time.perf_counter() - start) / max(len(full), 1) * 1e6
+
+
 def _episode_and_replay(env, steps: int) -> tuple[float, float]:
     """(env seconds per tick, bare seconds per tick) over the same ``steps`` agent steps.
 
@@ -221,26 +243,20 @@ def _episode_and_replay(env, steps: int) -> tuple[float, float]:
     env.reset(seed=0)
     qpos0, qvel0 = u.data.qpos.copy(), u.data.qvel.copy()
     ctrl = []
-    start = time.perf_counter()
+    env_time = 0.0
+    ticks = 0
     for _ in range(steps):
-        env.step(zero)
+        start = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(zero)
+        env_time += time.perf_counter() - start  # the step alone, not the recording below
         torque = u.last_step_ticks()["torque"]
-        ctrl.append(torque.reshape(len(torque), -1))
-    env_time = time.perf_counter() - start
-    ticks = steps * u.frame_skip
-    ctrl = np.concatenate(ctrl)
-    act = np.concatenate([leg.actuator_ids for leg in u.sim.legs])
-    model, data = u.model, mujoco.MjData(u.model)
-    data.qpos[:], data.qvel[:] = qpos0, qvel0
-    mujoco.mj_forward(model, data)
-    full = np.zeros((len(ctrl), model.nu))
-    full[:, act] = ctrl
-    start = time.perf_counter()
-    for k in range(len(full)):
-        data.ctrl[:] = full[k]
-        mujoco.mj_step(model, data)
-    bare_time = time.perf_counter() - start
-    return env_time / ticks, bare_time / len(full)
+        ctrl.append(torque)
+        ticks += len(torque)
+        if terminated or truncated:  # replay exactly the ticks that ran
+            break
+    act = np.array([leg.actuator_ids for leg in u.sim.legs])
+    bare_us = _replay_us(u.model, qpos0, qvel0, np.concatenate(ctrl), act)
+    return env_time / max(ticks, 1), bare_us * 1e-6
 
 
 def bench_envs(quick: bool = False) -> dict[str, float]:
@@ -254,6 +270,8 @@ def bench_envs(quick: bool = False) -> dict[str, float]:
     repeats = 1 if quick else 3
     out: dict[str, float] = {}
     for env_id in hexapod_env.ENV_IDS:
+        if env_id == HEXAPOD_ID:  # its own section
+            continue
         for mode in CONTROL_MODES:
             env = gym.make(env_id, control_mode=mode)
             runs = [_episode_and_replay(env, steps) for _ in range(repeats)]
@@ -284,7 +302,90 @@ def bench_envs(quick: bool = False) -> dict[str, float]:
     return out
 
 
-SECTIONS = {"controller": bench_controller, "physics": bench_physics, "envs": bench_envs}
+HEXAPOD_ID = "Hexapod-v0"
+
+
+def _sim_and_replay(env, n_ticks: int) -> tuple[float, float]:
+    """(us per tick of the env's ``LegSimulation.advance`` alone, us per bare ``mj_step``
+    replaying its motor commands), over ``n_ticks`` ticks from a seeded reset: the same
+    configured simulation the env steps (body layer, six controllers, sensors), called in one
+    ``advance`` without the env's observation, reward and bookkeeping."""
+    u = env.unwrapped
+    env.reset(seed=0)
+    sim = u.sim
+    n_ticks = min(n_ticks, sim.n_ticks - sim.tick)
+    qpos0, qvel0 = u.data.qpos.copy(), u.data.qvel.copy()
+    noise = np.zeros((n_ticks, sim.n_legs, 2))
+    start = time.perf_counter()
+    ticks, _status, log = sim.advance(n_ticks, noise)
+    sim_us = (time.perf_counter() - start) / max(ticks, 1) * 1e6
+    from hexapod_env import layout
+
+    ctrl = log[:, :, layout.L_TAU : layout.L_TAU + 3]
+    act = np.array([leg.actuator_ids for leg in sim.legs])
+    return sim_us, _replay_us(u.model, qpos0, qvel0, ctrl, act)
+
+
+def bench_hexapod(quick: bool = False) -> dict[str, float]:
+    """Hexapod-v0's cost against bare ``mj_step`` (see the module docstring), walking with the
+    built-in controller's zero action (``torque`` mode: zero torque, the robot sinks down)."""
+    import gymnasium as gym
+
+    import hexapod_env  # noqa: F401  (registers the envs)
+    from hexapod_env.envs import CONTROL_MODES
+    from hexapod_env.gait import plan_walk
+
+    # quick: 2 s of walking, 60 steps; full: the default 20 s episode (1050 steps), best of 3
+    kwargs = {"walk_time": 2.0} if quick else {}
+    steps = 60 if quick else 1050
+    repeats = 1 if quick else 3
+    out: dict[str, float] = {}
+    for mode in CONTROL_MODES:
+        env = gym.make(HEXAPOD_ID, control_mode=mode, **kwargs)
+        _episode_and_replay(env, 5)  # compile / plan outside the timing
+        runs = [_episode_and_replay(env, steps) for _ in range(repeats)]
+        tick = min(r[0] for r in runs)
+        bare = min(r[1] for r in runs)
+        skip = env.unwrapped.frame_skip
+        out[f"{HEXAPOD_ID}_{mode}_steps_per_s"] = 1.0 / (tick * skip)
+        out[f"{HEXAPOD_ID}_{mode}_ticks_per_s"] = 1.0 / tick
+        out[f"{HEXAPOD_ID}_{mode}_bare_mj_step_us"] = bare * 1e6
+        out[f"{HEXAPOD_ID}_{mode}_tick_over_bare_mj_step"] = tick / bare
+        out[f"{HEXAPOD_ID}_{mode}_sim_s_per_wall_s"] = env.unwrapped.model.opt.timestep / tick
+        if mode == "gains":
+            sims = [_sim_and_replay(env, steps * skip) for _ in range(repeats)]
+            sim_us, sim_bare = min(r[0] for r in sims), min(r[1] for r in sims)
+            out[f"{HEXAPOD_ID}_simulation_us_per_tick"] = sim_us
+            out[f"{HEXAPOD_ID}_simulation_bare_mj_step_us"] = sim_bare
+            out[f"{HEXAPOD_ID}_simulation_over_bare_mj_step"] = sim_us / sim_bare
+            u = env.unwrapped
+            walk, dt = u.walk, u.model.opt.timestep
+            n_ticks = round((walk.stand_time + u.walk_time) / dt) + 1
+            out["plan_walk_s_per_episode"] = min(
+                timeit.repeat(
+                    lambda w=walk, n=n_ticks, d=dt: plan_walk(w, n, d),
+                    number=1,
+                    repeat=1 if quick else 3,
+                )
+            )
+            out["plan_walk_episode_s"] = (n_ticks - 1) * dt
+        env.close()
+    vec_steps = 30 if quick else 500
+    vec_kwargs = {"control_mode": "gains", **kwargs}
+    one = _vec_rate(HEXAPOD_ID, 1, vec_steps, vec_kwargs)
+    two = _vec_rate(HEXAPOD_ID, 2, vec_steps, vec_kwargs)
+    out[f"{HEXAPOD_ID}_subproc_1_worker_steps_per_s"] = one
+    out[f"{HEXAPOD_ID}_subproc_2_workers_steps_per_s"] = two
+    out[f"{HEXAPOD_ID}_subproc_2_over_1"] = two / one
+    return out
+
+
+SECTIONS = {
+    "controller": bench_controller,
+    "physics": bench_physics,
+    "envs": bench_envs,
+    "hexapod": bench_hexapod,
+}
 
 
 def bench_sweep(quick: bool = False) -> dict[str, float]:

@@ -25,6 +25,25 @@ physics rate; switches, motor energy, return, timing) and writes into ``--out``:
 per agent step and leg) and PNG figures (reference vs
 foot per axis with the dynamic law shaded, error per axis, 3-D foot trace, DSmT masses, error per
 phase). Outputs of an earlier evaluation in ``--out`` are removed first.
+
+On a walking robot (``Hexapod-v0``) the summary also has ``body`` (the walk, from the agent
+steps' torso pose: ``distance_m``, ``forward_speed_mps``, ``command_speed_mps``,
+``speed_error_mps`` / ``speed_error_fraction``, ``height_min_mm`` / ``height_max_mm`` against
+the nominal height, ``tilt_max_deg``, ``lateral_drift_m``, ``falls``, ...; see
+:func:`eval.metrics.body_metrics`, taken from the end of the stand to the episode's end) and
+``legs`` (per leg: swing and support foot error per axis, switches, energy, contact share; see
+:func:`eval.metrics.leg_metrics`); two more tables print them, ``steps.csv`` gains the body's
+columns (``body_x`` ... ``cmd_wz``, ``fell``) and four figures per policy are added: the body's
+x-y trajectory against the commanded one (``*_body_xy.png``), height and tilt over time
+(``*_height_tilt.png``), the gait diagram of foot contacts against the planned support
+(``*_gait.png``), and the DSmT masses of every leg (``*_dsmt.png``, one panel per leg).
+The leg figures (``*_axes``, ``*_errors``, ``*_trace3d``) show the first leg (front_left).
+Flattened (:func:`eval.metrics.flatten_metrics`) the new names are ``body/distance_m``,
+``legs/front_left/phases/swing/z/mean_mm``, ...: the TensorBoard tags of the training's
+evaluations.
+
+    python -m eval.evaluate --env Hexapod-v0 --policy paper --policy builtin --episodes 2 \
+        --out runs/eval_hexapod
 """
 
 from __future__ import annotations
@@ -44,7 +63,14 @@ import numpy as np
 import hexapod_env
 from baselines import POLICIES, make_policy
 from baselines.models import ModelError, ModelPolicy, load_trained_policy, run_metadata
-from eval.metrics import jsonable, tracking_metrics
+from eval.metrics import (
+    aggregate_body_metrics,
+    aggregate_leg_metrics,
+    body_metrics,
+    jsonable,
+    leg_metrics,
+    tracking_metrics,
+)
 
 __all__ = [
     "BUILTIN",
@@ -116,15 +142,35 @@ TUNED_CONTROLLER_KWARGS = ("control_mode", "variant", "law", "gain_range")
 # the files an evaluation writes into --out (cleared before a new one writes)
 OUTPUT_PATTERNS = ("metrics.json", "steps.csv", "*_axes.png", "*_errors.png", "*_trace3d.png")
 OUTPUT_PATTERNS += ("*_dsmt.png", "phase_errors.png")
+OUTPUT_PATTERNS += ("*_body_xy.png", "*_height_tilt.png", "*_gait.png")  # a walking robot's
+# per-step body samples a walking robot's info carries: record key -> info key
+BODY_SAMPLES = {
+    "time": "time",
+    "position": "body_position",
+    "yaw": "yaw",
+    "roll": "roll",
+    "pitch": "pitch",
+    "tilt": "tilt",
+    "command": "command",
+    "velocity": "body_velocity",
+    "contact": "contact",
+    "fell": "fell",
+}
 
 
 @dataclass
 class EpisodeRecord:
-    """One episode of one policy: per-tick arrays (ticks, n_legs, ...), per-step rows."""
+    """One episode of one policy: per-tick arrays (ticks, n_legs, ...), per-step rows; for a
+    walking robot ``body``: per-step samples (the first at reset) of :data:`BODY_SAMPLES`, and
+    ``walk_start`` (s), ``nominal_height`` (m), ``leg_names``."""
 
     seed: int
     ticks: dict[str, np.ndarray]
     rows: list[dict] = field(default_factory=list)
+    body: dict[str, np.ndarray] = field(default_factory=dict)
+    walk_start: float = 0.0
+    nominal_height: float = float("nan")
+    leg_names: tuple[str, ...] = ()
     episode_return: float = 0.0
     steps: int = 0
     env_seconds: float = 0.0
@@ -236,7 +282,13 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
         )
     obs, info = env.reset(seed=seed)
     ticks: dict[str, list] = {}
-    record = EpisodeRecord(seed=seed, ticks={})
+    record = EpisodeRecord(seed=seed, ticks={}, leg_names=leg_names(u))
+    walking = "body_position" in info
+    body: dict[str, list] = {key: [] for key in BODY_SAMPLES} if walking else {}
+    if walking:
+        record.walk_start = float(getattr(getattr(u, "walk", None), "stand_time", 0.0))
+        record.nominal_height = float(u.nominal_height)
+        _add_body_sample(body, info)
     start_flag = np.array([True])
     while True:
         t0 = time.perf_counter()
@@ -255,11 +307,26 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
             if key.startswith("reward_"):
                 record.reward_terms[key] = record.reward_terms.get(key, 0.0) + float(value)
         record.rows.extend(_rows(u, info, reward, record.steps))
+        if walking:
+            _add_body_sample(body, info)
         record.diverged = record.diverged or bool(info.get("diverged", False))
         if terminated or truncated or (max_steps is not None and record.steps >= max_steps):
             break
     record.ticks = {k: np.concatenate(v) for k, v in ticks.items()}
+    record.body = {k: np.array(v) for k, v in body.items()}
     return record
+
+
+def leg_names(env) -> tuple[str, ...]:
+    """The legs' names (their prefixes without the trailing ``_``; ``leg<i>`` if unnamed)."""
+    u = env.unwrapped
+    names = [getattr(leg, "prefix", "").rstrip("_") for leg in u.sim.legs]
+    return tuple(name or f"leg{i}" for i, name in enumerate(names))
+
+
+def _add_body_sample(body: dict[str, list], info: dict) -> None:
+    for key, info_key in BODY_SAMPLES.items():
+        body[key].append(np.array(info[info_key], dtype=bool if key == "fell" else float))
 
 
 def _rows(env, info: dict, reward: float, step: int) -> list[dict]:
@@ -299,9 +366,38 @@ def _rows(env, info: dict, reward: float, step: int) -> list[dict]:
                 "switches": int(pick("switches")),
                 "reward": reward,
                 **{k: v for k, v in info.items() if k.startswith("reward_")},
+                **_body_columns(info, leg),
             }
         )
     return out
+
+
+def _body_columns(info: dict, leg: int) -> dict:
+    """A walking robot's body columns of ``steps.csv`` (none for a leg): torso position (world,
+    m), tilt, roll, pitch, yaw (deg), body velocity and the mean command over the step (body
+    frame: vx, vy m/s, wz rad/s), the fall flag, the leg's posture shift (m) and planned load
+    (N)."""
+    if "body_position" not in info:
+        return {}
+    pos, vel, cmd = info["body_position"], info["body_velocity"], info["command"]
+    return {
+        "body_x": pos[0],
+        "body_y": pos[1],
+        "body_z": pos[2],
+        "tilt_deg": info["tilt"],
+        "roll_deg": float(np.degrees(info["roll"])),
+        "pitch_deg": float(np.degrees(info["pitch"])),
+        "yaw_deg": float(np.degrees(info["yaw"])),
+        "body_vx": vel[0],
+        "body_vy": vel[1],
+        "body_wz": vel[2],
+        "cmd_vx": cmd[0],
+        "cmd_vy": cmd[1],
+        "cmd_wz": cmd[2],
+        "fell": int(info["fell"]),
+        "posture_shift": float(np.atleast_1d(info["posture_shift"])[leg]),
+        "planned_load": float(np.atleast_1d(info["planned_load"])[leg]),
+    }
 
 
 def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
@@ -331,6 +427,33 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
     pooled.update(record.reward_terms)  # each reward_* term summed over the episode
     pooled["steps"] = record.steps
     pooled["diverged"] = record.diverged
+    if record.body:
+        b = record.body
+        pooled["body"] = body_metrics(
+            b["time"],
+            b["position"],
+            b["yaw"],
+            b["tilt"],
+            b["command"],
+            b["fell"],
+            record.nominal_height,
+            record.walk_start,
+        )
+    if n_legs > 1:
+        names = record.leg_names or tuple(f"leg{i}" for i in range(n_legs))
+        contact = record.body.get("contact")
+        pooled["legs"] = {
+            names[i]: leg_metrics(
+                flat["reference"][s],
+                flat["foot"][s],
+                flat["phase"][s],
+                flat["dynamic"][s],
+                dt,
+                power=flat["power"][s],
+                contact=None if contact is None else contact[1:, i],
+            )
+            for i, s in enumerate(legs)
+        }
     return pooled
 
 
@@ -363,6 +486,13 @@ def aggregate_metrics(per_episode: list[dict]) -> dict:
     out["error_3d_max_mm"] = float(np.max([m["error_3d_max_mm"] for m in per_episode]))
     out["return_std"] = float(np.std([m["return"] for m in per_episode]))
     out["diverged_episodes"] = int(sum(m["diverged"] for m in per_episode))
+    if "body" in per_episode[0]:
+        out["body"] = aggregate_body_metrics([m["body"] for m in per_episode])
+    if "legs" in per_episode[0]:
+        out["legs"] = {
+            name: aggregate_leg_metrics([m["legs"][name] for m in per_episode])
+            for name in per_episode[0]["legs"]
+        }
     return out
 
 
@@ -545,7 +675,60 @@ def format_table(result: dict) -> str:
         "per 1 ms tick; ctrl us: the built-in controller per leg-tick (compiled); policy us: "
         "predict() per agent step"
     )
+    walking = {k: m for k, m in result["policies"].items() if "body" in m}
+    if walking:
+        lines += ["", *_body_table(walking)]
+    multi_leg = {k: m for k, m in result["policies"].items() if "legs" in m}
+    if multi_leg:
+        lines += ["", *_legs_table(multi_leg)]
     return "\n".join(lines)
+
+
+def _body_table(policies: dict) -> list[str]:
+    head = (
+        f"{'policy':<30}{'distance m':>11}{'speed m/s':>10}{'min':>8}{'max':>8}{'cmd m/s':>9}"
+        f"{'err %':>7}{'worst %':>8}{'height min':>11}{'max mm':>8}{'tilt max':>9}"
+        f"{'drift cm':>9}{'max':>6}{'falls':>6}"
+    )
+    lines = ["body (the walk: from the end of the stand to the episode's end)", head]
+    lines.append("-" * len(head))
+    for label, m in policies.items():
+        b = m["body"]
+        lines.append(
+            f"{label:<30}{b['distance_m']:11.3f}{b['forward_speed_mps']:10.4f}"
+            f"{b['forward_speed_min_mps']:8.4f}{b['forward_speed_max_mps']:8.4f}"
+            f"{b['command_speed_mps']:9.4f}{100 * b['speed_error_fraction']:7.1f}"
+            f"{100 * b['speed_error_fraction_worst']:8.1f}{b['height_min_mm']:11.1f}"
+            f"{b['height_max_mm']:8.1f}{b['tilt_max_deg']:9.2f}"
+            f"{100 * b['lateral_drift_m']:9.1f}{100 * b['lateral_drift_max_m']:6.1f}"
+            f"{int(b['falls']):6d}"
+        )
+    lines.append(
+        "speed: distance / walk time (mean, min, max over episodes); cmd: mean commanded "
+        "forward speed (start-up ramp included); err: (speed - cmd) / cmd, mean and worst "
+        "episode; height: torso z - nominal, lowest / highest; tilt, drift: worst episode"
+    )
+    return lines
+
+
+def _legs_table(policies: dict) -> list[str]:
+    head = (
+        f"{'policy':<30}{'leg':<14}"
+        + "".join(f"{p[:5] + ' ' + a:>9}" for p in ("swing", "support") for a in "xyz")
+        + f"{'3-D mean':>9}{'switch':>8}{'energy J':>10}{'contact %':>10}"
+    )
+    lines = ["per leg: mean |foot error| per phase and axis, mm", head, "-" * len(head)]
+    for label, m in policies.items():
+        for i, (leg, lm) in enumerate(m["legs"].items()):
+            cells = "".join(
+                f"{lm['phases'][p][a]['mean_mm']:9.2f}" for p in ("swing", "support") for a in "xyz"
+            )
+            contact = 100 * lm.get("contact_fraction", float("nan"))
+            lines.append(
+                f"{label if i == 0 else '':<30}{leg:<14}{cells}{lm['error_3d_mean_mm']:9.2f}"
+                f"{lm['switches']:8.1f}{lm.get('energy_J', float('nan')):10.1f}{contact:10.1f}"
+            )
+    return lines
 
 
 def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bool) -> None:
@@ -570,16 +753,59 @@ def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bo
         leg = 0
         ref, foot, dyn = t["reference"][:, leg], t["foot"][:, leg], t["dynamic"][:, leg]
         time_s = t["time"]
-        P.plot_axes(out / f"{label}_axes.png", time_s, ref, foot, dyn, f"{label}: foot tracking")
-        P.plot_errors(out / f"{label}_errors.png", time_s, ref, foot, dyn, f"{label}: foot error")
-        P.plot_trace_3d(out / f"{label}_trace3d.png", ref, foot, f"{label}: foot trace")
-        P.plot_dsmt_masses(
-            out / f"{label}_dsmt.png", time_s, t["masses"][:, leg], dyn, f"{label}: DSmT masses"
-        )
+        n_legs = t["foot"].shape[1]
+        name = f"{label}: " if n_legs == 1 else f"{label}, {record.leg_names[leg]}: "
+        P.plot_axes(out / f"{label}_axes.png", time_s, ref, foot, dyn, f"{name}foot tracking")
+        P.plot_errors(out / f"{label}_errors.png", time_s, ref, foot, dyn, f"{name}foot error")
+        P.plot_trace_3d(out / f"{label}_trace3d.png", ref, foot, f"{name}foot trace")
+        if n_legs == 1:
+            P.plot_dsmt_masses(
+                out / f"{label}_dsmt.png", time_s, t["masses"][:, leg], dyn, f"{name}DSmT masses"
+            )
+        else:
+            P.plot_dsmt_masses_legs(
+                out / f"{label}_dsmt.png",
+                time_s,
+                t["masses"],
+                t["dynamic"],
+                record.leg_names,
+                f"{label}: DSmT masses per leg (seed {record.seed})",
+            )
+        if record.body:
+            _plot_body(P, out, label, record)
     P.plot_phase_errors(
         out / "phase_errors.png",
         {label: m for label, m in result["policies"].items()},
         "Mean foot error per phase",
+    )
+
+
+def _plot_body(P, out: Path, label: str, record: EpisodeRecord) -> None:
+    """The walking robot's figures of one recorded episode."""
+    b = record.body
+    title = f"{label} (seed {record.seed})"
+    P.plot_body_trajectory(
+        out / f"{label}_body_xy.png", b["time"], b["position"], b["yaw"], b["command"], title
+    )
+    P.plot_height_tilt(
+        out / f"{label}_height_tilt.png",
+        b["time"],
+        b["position"][:, 2] - record.nominal_height,
+        b["tilt"],
+        np.degrees(b["roll"]),
+        np.degrees(b["pitch"]),
+        record.walk_start,
+        title,
+    )
+    t = record.ticks
+    P.plot_gait_diagram(
+        out / f"{label}_gait.png",
+        b["time"][1:],
+        b["contact"][1:],
+        t["time"],
+        t["phase"],
+        record.leg_names,
+        title,
     )
 
 

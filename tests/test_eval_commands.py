@@ -70,8 +70,11 @@ def test_extenics_rebuilds_the_matter_elements_from_runs(tmp_path):
     assert json.loads((tmp_path / "e.json").read_text())["decision_paper"]["swing"]
 
 
-def test_bench_quick_runs_every_section(tmp_path):
-    result = bench.main(["--quick", "--json", str(tmp_path / "b.json")])
+def test_bench_quick_runs_the_leg_sections(tmp_path):
+    # the hexapod section: tests/test_hexapod_eval.py
+    sections = ["--only", "controller", "physics", "envs"]
+    result = bench.main(["--quick", *sections, "--json", str(tmp_path / "b.json")])
+    assert "hexapod" not in result and not any(k.startswith("Hexapod-v0") for k in result["envs"])
     assert result["controller"]["kernel_paper_1leg_us_per_leg_tick"] > 0
     assert result["physics"]["leg_loop_paper_ratio_to_bare_mj_step"] > 0
     assert result["envs"]["HexapodLeg-v1_gains_tick_over_bare_mj_step"] > 0
