@@ -153,3 +153,34 @@ def test_bench_quick_hexapod_section(tmp_path):
     assert hexapod["Hexapod-v0_simulation_over_bare_mj_step"] > 0
     assert hexapod["plan_walk_episode_s"] == pytest.approx(3.0)  # 1 s stand, 2 s walk
     assert json.loads((tmp_path / "b.json").read_text())["hexapod"] == hexapod
+
+
+@pytest.mark.slow
+def test_render_walk_writes_a_frame_and_a_video(tmp_path):
+    from eval import render_walk
+
+    argv = ["--seconds", "0.4", "--width", "160", "--height", "96", "--fps", "10"]
+    result = render_walk.main([*argv, "--out", str(tmp_path), "--frame-time", "0.5"])
+    png, mp4 = tmp_path / "walk_rough.png", tmp_path / "walk_rough.mp4"
+    assert result["png"] == png and result["mp4"] == mp4
+    from matplotlib.image import imread
+
+    frame = imread(png)
+    assert frame.shape[:2] == (96, 160) and frame.std() > 0.02  # a scene, not a blank
+    assert result["frame_time"] == pytest.approx(0.5)
+    # 1 s stand + 0.4 s walk = 70 agent steps at 50 Hz: a frame every 5th step
+    assert result["steps"] == 70 and result["frames"] == 14 and mp4.stat().st_size > 1000
+    assert not result["fell"]
+
+
+def test_render_walk_rejects_bad_arguments(tmp_path, capsys):
+    from eval import render_walk
+
+    for argv, message in (
+        (["--fps", "7"], "fps must divide"),
+        (["--width", "100"], "multiple of 16"),
+        (["--seconds", "0"], "seconds must be in"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            render_walk.main([*argv, "--out", str(tmp_path), "--no-video"])
+        assert exc.value.code == 2 and message in capsys.readouterr().err

@@ -9,6 +9,8 @@
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
     <rgba haze="0.15 0.25 0.35 1"/>
     <global azimuth="120" elevation="-20" offwidth="1280" offheight="720"/>
+    <!-- the shadow map covers twice the model's extent: no shadow acne on the far floor -->
+    <map shadowclip="2"/>
   </visual>
 
   <asset>
@@ -19,7 +21,8 @@
   </asset>
 
   <worldbody>
-    <light pos="0 0 4" dir="0 0 -1" directional="true"/>
+    <!-- oblique sun that follows the robot, so the body and legs cast shadows the cameras see -->
+    <light name="sun" pos="-1.4 -2.0 4" dir="0.35 0.5 -1" directional="true" mode="trackcom"/>
     <geom name="floor" size="0 0 0.05" type="plane" material="groundplane" contype="1" conaffinity="1"/>
     <camera name="side" pos="0 -4.2 1.0" xyaxes="1 0 0 0 0.2 1" fovy="45" mode="trackcom"/>
     <camera name="perspective" pos="2.8 -3.0 2.2" xyaxes="0.73 0.68 0 -0.3 0.33 0.9" fovy="45" mode="trackcom"/>
