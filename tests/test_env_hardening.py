@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import hexapod_env  # noqa: F401  (registers the envs)
+import hexapod_env  # registers the envs
 from baselines import PaperHybridPolicy
 from hexapod_env.envs import CONTROL_MODES
 
@@ -105,13 +105,14 @@ def test_divergence_terminates_with_a_bounded_reward(kwargs):
 
 
 # --- issue 13 item 4: episode length --------------------------------------------------------
-def test_registration_is_idempotent_and_adds_no_time_limit():
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_registration_is_idempotent_and_adds_no_time_limit(env_id):
     from hexapod_env.registration import register_envs
 
-    spec = gym.spec("HexapodLeg-v1")
+    spec = gym.spec(env_id)
     register_envs()
-    assert gym.spec("HexapodLeg-v1") is spec and spec.max_episode_steps is None
-    env = gym.make("HexapodLeg-v1", max_episode_steps=7)  # the user's limit still applies
+    assert gym.spec(env_id) is spec and spec.max_episode_steps is None
+    env = gym.make(env_id, max_episode_steps=7)  # the user's limit still applies
     env.reset(seed=0)
     steps = [env.step(env.action_space.sample())[3] for _ in range(7)]
     assert steps == [False] * 6 + [True]
@@ -203,8 +204,9 @@ def test_numbers_of_every_numeric_type_are_accepted():
     assert env.unwrapped.frame_skip == 10 and env.unwrapped.gait.step_length == 0.25
 
 
-def test_reset_refuses_options():
-    env = gym.make("HexapodLeg-v1")
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_reset_refuses_options(env_id):
+    env = gym.make(env_id)
     with pytest.raises(ValueError, match="options must be None"):
         env.reset(seed=0, options={"terrain": "rough"})
     env.reset(seed=0, options={})  # empty options carry nothing and are accepted
@@ -212,31 +214,39 @@ def test_reset_refuses_options():
 
 
 # --- issue 12 item 11: misuse of the raw class ---------------------------------------------
-def test_stepping_before_reset_is_a_clear_error():
+@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+def test_stepping_before_reset_is_a_clear_error(env_id):
     from gymnasium.error import ResetNeeded
 
-    from hexapod_env.envs import HexapodLegEnv
-
-    env = HexapodLegEnv()
+    env = gym.make(env_id).unwrapped  # the raw class
+    zero = np.zeros(env.action_space.shape, np.float32)
     with pytest.raises(ResetNeeded, match="reset"):
-        env.step(np.zeros(9, np.float32))
+        env.step(zero)
     env.reset(seed=0)
-    assert np.isfinite(env.step(np.zeros(9, np.float32))[1])
+    assert np.isfinite(env.step(zero)[1])
 
 
-@pytest.mark.parametrize("wrapped", [False, True], ids=["raw", "gym.make"])
-def test_deepcopy_mid_episode_steps_exactly_like_the_original(wrapped):
+@pytest.mark.parametrize(
+    ("env_id", "wrapped"),
+    [("HexapodLeg-v1", False), ("HexapodLeg-v1", True), ("Hexapod-v0", True)],
+    ids=["raw", "gym.make", "hexapod"],
+)
+def test_deepcopy_mid_episode_steps_exactly_like_the_original(env_id, wrapped):
     import copy
 
-    env = gym.make("HexapodLeg-v1", terrain="rough", force_noise_std=0.5, push_force=20.0)
+    # the hexapod: an episode long enough for the 270 steps, and small gain changes that
+    # keep it walking
+    extra, scale = {"Hexapod-v0": ({"walk_time": 5.0}, 0.2)}.get(env_id, ({}, 1.0))
+    env = gym.make(env_id, terrain="rough", force_noise_std=0.5, push_force=20.0, **extra)
     env = env if wrapped else env.unwrapped
+    (n,) = env.action_space.shape
     env.reset(seed=3)
     rng = np.random.default_rng(0)
     for _ in range(120):
-        env.step(rng.uniform(-1, 1, 9).astype(np.float32))
+        env.step(scale * rng.uniform(-1, 1, n).astype(np.float32))
     clone = copy.deepcopy(env)
     assert clone.unwrapped.data is not env.unwrapped.data
-    actions = rng.uniform(-1, 1, (150, 9)).astype(np.float32)
+    actions = scale * rng.uniform(-1, 1, (150, n)).astype(np.float32)
     original = [env.step(a) for a in actions]
     copied = [clone.step(a) for a in actions]
     for (o1, r1, te1, tr1, i1), (o2, r2, te2, tr2, i2) in zip(original, copied, strict=True):

@@ -17,6 +17,15 @@ import hexapod_env
 from hexapod_env.envs import CONTROL_MODES
 
 ENVS = [(env_id, mode) for env_id in hexapod_env.ENV_IDS for mode in CONTROL_MODES]
+# per-env kwargs that keep these tests fast: a hexapod tick costs ~6x the leg's, so its
+# episodes are short (1 s standing, 1.5 s walking: 125 agent steps)
+FAST = {"Hexapod-v0": {"walk_time": 1.5}}
+# the random-action fuzz: agent steps per env
+FUZZ_STEPS = {"Hexapod-v0": 5_000}
+
+
+def _make(env_id, **kwargs):
+    return gym.make(env_id, **{**FAST.get(env_id, {}), **kwargs})
 
 
 def _rollout(env, seed, steps, action_seed=0):
@@ -37,20 +46,20 @@ def _rollout(env, seed, steps, action_seed=0):
 def test_gymnasium_and_sb3_check_env_without_warnings(env_id, mode):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        env = gym.make(env_id, control_mode=mode)
+        env = _make(env_id, control_mode=mode)
         # "human" needs a display; rgb_array and depth_array are tested in test_rendering
         check_env(env.unwrapped, skip_render_check=True)
-        sb3_check_env(gym.make(env_id, control_mode=mode), warn=True)
+        sb3_check_env(_make(env_id, control_mode=mode), warn=True)
         env.close()
     assert [str(w.message) for w in caught] == []
 
 
 @pytest.mark.parametrize(("env_id", "mode"), ENVS)
 def test_reward_is_the_sum_of_its_terms(env_id, mode):
-    env = gym.make(env_id, control_mode=mode)
+    env = _make(env_id, control_mode=mode)
     for _, reward, info in _rollout(env, 3, 60)[1:]:
         terms = [info[k] for k in info if k.startswith("reward_")]
-        assert len(terms) == 4
+        assert len(terms) == len(env.unwrapped.REWARD_TERMS) >= 4
         assert reward == pytest.approx(sum(terms), abs=1e-9)
         assert all(t <= 0 for t in terms)
 
@@ -58,21 +67,24 @@ def test_reward_is_the_sum_of_its_terms(env_id, mode):
 @pytest.mark.parametrize(("env_id", "mode"), ENVS)
 def test_same_seed_gives_bitwise_identical_trajectories(env_id, mode):
     kwargs = dict(control_mode=mode, force_noise_std=0.5, proximity_noise_std=0.001)
-    runs = [_rollout(gym.make(env_id, **kwargs), 11, 80) for _ in range(2)]
+    runs = [_rollout(_make(env_id, **kwargs), 11, 80) for _ in range(2)]
     for (o1, r1, i1), (o2, r2, i2) in zip(*runs, strict=True):
         np.testing.assert_array_equal(o1, o2)
         assert r1 == r2
         np.testing.assert_array_equal(i1["foot_position"], i2["foot_position"])
-    other = _rollout(gym.make(env_id, **kwargs), 12, 80)
+    other = _rollout(_make(env_id, **kwargs), 12, 80)
     assert not np.array_equal(runs[0][-1][0], other[-1][0])  # another seed, another run
 
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_vector_envs_reproduce_single_envs(env_id):
-    kwargs = dict(control_mode="residual", force_noise_std=0.5, reset_noise_scale=0.05)
+    kwargs = dict(
+        control_mode="residual", force_noise_std=0.5, reset_noise_scale=0.05, **FAST.get(env_id, {})
+    )
     # "module:id" makes subprocess workers (forkserver) import hexapod_env, which registers it
     fns = [lambda: gym.make(f"hexapod_env:{env_id}", **kwargs) for _ in range(2)]
-    actions = np.random.default_rng(0).uniform(-1, 1, (30, 2, 3)).astype(np.float32)
+    shape = gym.make(env_id, **kwargs).action_space.shape
+    actions = np.random.default_rng(0).uniform(-1, 1, (30, 2, *shape)).astype(np.float32)
     results = []
     for vec_cls in (DummyVecEnv, SubprocVecEnv):
         vec = vec_cls(fns)
@@ -93,7 +105,7 @@ def test_vector_envs_reproduce_single_envs(env_id):
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_env_pickles(env_id):
-    env = gym.make(env_id, control_mode="gains", terrain="rough")
+    env = _make(env_id, control_mode="gains", terrain="rough")
     clone = pickle.loads(pickle.dumps(env))
     a, b = _rollout(env, 5, 20), _rollout(clone, 5, 20)
     for (o1, r1, _), (o2, r2, _) in zip(a, b, strict=True):
@@ -103,11 +115,11 @@ def test_env_pickles(env_id):
 
 @pytest.mark.parametrize(("env_id", "mode"), ENVS)
 def test_ten_thousand_random_steps_stay_finite(env_id, mode):
-    env = gym.make(env_id, control_mode=mode, force_noise_std=1.0, push_force=50.0)
+    env = _make(env_id, control_mode=mode, force_noise_std=1.0, push_force=50.0)
     rng = np.random.default_rng(1)
     env.reset(seed=0)
     episodes = 0
-    for _ in range(10_000):
+    for _ in range(FUZZ_STEPS.get(env_id, 10_000)):
         obs, reward, terminated, truncated, _ = env.step(
             rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
         )
@@ -121,15 +133,17 @@ def test_ten_thousand_random_steps_stay_finite(env_id, mode):
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_observations_have_no_constant_entries_and_share_no_memory(env_id):
-    env = gym.make(env_id, control_mode="gains", reset_noise_scale=0.05)
-    out = _rollout(env, 0, 400)  # homing and the first step
+    # the hexapod: a command with every component, so no body entry is constant
+    extra = {"Hexapod-v0": dict(lateral_speed=0.02, yaw_rate=0.05, walk_time=4.0)}
+    env = gym.make(env_id, control_mode="gains", reset_noise_scale=0.05, **extra.get(env_id, {}))
+    out = _rollout(env, 0, 400 if env_id == "HexapodLeg-v1" else 200)  # homing, first step
     obs = np.array([o for o, _, _ in out])
     assert np.all(obs.std(axis=0) > 0), np.flatnonzero(obs.std(axis=0) == 0)
     for (a, _, _), (b, _, _) in itertools.pairwise(out):
         assert not np.shares_memory(a, b)
 
 
-@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize("env_id", ["HexapodLeg-v1"])  # the hexapod's: test_hexapod_env.py
 @pytest.mark.parametrize("mode", ["gains", "residual"])
 def test_zero_action_is_the_built_in_controller(env_id, mode):
     from eval.reproduce_paper import run_paper_experiment
@@ -187,14 +201,16 @@ def test_episode_is_the_papers_experiment():
 # --- bad input --------------------------------------------------------------------------------
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_bad_actions_raise_clear_errors(env_id):
-    env = gym.make(env_id, control_mode="residual")
+    env = _make(env_id, control_mode="residual")
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="NaN or inf"):
-        env.step(np.array([0.0, np.nan, 0.0], np.float32))
-    with pytest.raises(ValueError, match="NaN or inf"):
-        env.step(np.array([0.0, np.inf, 0.0], np.float32))
-    with pytest.raises(ValueError, match=r"shape \(3,\)"):
-        env.step(np.zeros(9, np.float32))
+    (n,) = env.action_space.shape
+    for bad in (np.nan, np.inf):
+        action = np.zeros(n, np.float32)
+        action[1] = bad
+        with pytest.raises(ValueError, match="NaN or inf"):
+            env.step(action)
+    with pytest.raises(ValueError, match=rf"shape \({n},\)"):
+        env.step(np.zeros(n + 6, np.float32))
 
 
 @pytest.mark.parametrize(
@@ -227,15 +243,17 @@ def test_bad_constructor_arguments_raise_clear_errors(kwargs, error, match):
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_divergence_ends_the_episode_cleanly(env_id):
-    env = gym.make(env_id, control_mode="torque")
+    env = _make(env_id, control_mode="torque")
     env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
     env.unwrapped.data.qvel[:] = 1e200  # a state MuJoCo cannot integrate
-    obs, reward, terminated, truncated, info = env.step(np.zeros(3, np.float32))
+    obs, reward, terminated, truncated, info = env.step(zero)
     assert terminated and not truncated and info["diverged"]
     assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    assert env.observation_space.contains(obs)
     assert info["reward_tracking"] == -env.unwrapped.step_tracking_penalty
     obs, info = env.reset(seed=1)  # and the env is usable again
-    assert not info["diverged"] and np.all(np.isfinite(env.step(np.zeros(3, np.float32))[0]))
+    assert not info["diverged"] and np.all(np.isfinite(env.step(zero)[0]))
 
 
 # --- scenarios --------------------------------------------------------------------------------
@@ -312,10 +330,10 @@ def test_every_rule_and_variant_walks_the_loaded_leg(rule, variant):
 @pytest.mark.parametrize("backend", ["python", "numpy"])
 def test_python_backend_runs_the_reference_loop_and_matches_numba(env_id, backend):
     kwargs = dict(control_mode="residual", force_noise_std=0.5, frame_skip=10)
-    reference = gym.make(env_id, backend=backend, **kwargs).unwrapped
+    reference = _make(env_id, backend=backend, **kwargs).unwrapped
     # "python" and "numpy" are one backend: the Python loop with the numpy controller
     assert reference.sim.backend == reference.controller.backend == reference.backend == "python"
-    compiled = gym.make(env_id, **kwargs).unwrapped
+    compiled = _make(env_id, **kwargs).unwrapped
     assert compiled.controller.backend == compiled.sim.backend == "numba"
     runs = [_rollout(env, 4, 25) for env in (reference, compiled)]
     for (o1, r1, i1), (o2, r2, i2) in zip(*runs, strict=True):
@@ -326,9 +344,8 @@ def test_python_backend_runs_the_reference_loop_and_matches_numba(env_id, backen
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_reward_terms_come_by_name_and_sum_to_the_reward(env_id):
-    from hexapod_env.envs.base import REWARD_TERMS
-
-    env = gym.make(env_id, control_mode="torque").unwrapped
+    env = _make(env_id, control_mode="torque").unwrapped
+    REWARD_TERMS = env.REWARD_TERMS
     env.reset(seed=0)
     for _ in range(200):
         _, reward, terminated, truncated, info = env.step(
@@ -345,7 +362,7 @@ def test_reward_terms_come_by_name_and_sum_to_the_reward(env_id):
     assert terminated and terms["reward_termination"] < 0  # every term was exercised
 
 
-@pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
+@pytest.mark.parametrize("env_id", ["HexapodLeg-v1"])  # the hexapod's: test_hexapod_env.py
 def test_physics_readouts_match_the_raw_state(env_id):
     env = gym.make(env_id, mount="rail").unwrapped
     obs, info = env.reset(seed=2)
@@ -361,24 +378,28 @@ def test_physics_readouts_match_the_raw_state(env_id):
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 @pytest.mark.parametrize("law", ["kinematic", "dynamic", "threshold"])
 def test_a_forced_law_runs_throughout_and_decided_law_reports_the_decision(env_id, law):
-    env = gym.make(env_id, control_mode="residual", law=law, mount="rail")
+    # the leg on the rail, where the foot force shows the load; the hexapod carries its body
+    extra = {"HexapodLeg-v1": {"mount": "rail"}, **FAST}[env_id]
+    env = gym.make(env_id, control_mode="residual", law=law, **extra)
     assert env.unwrapped.controller.forced_law == law
     env.reset(seed=0)
     zero = np.zeros(env.action_space.shape, np.float32)
     applied, decided = [], []
     for _ in range(450):  # homing, swing and the first support
-        info = env.step(zero)[-1]
+        _, _, terminated, truncated, info = env.step(zero)
         ticks = env.unwrapped.last_step_ticks()
         applied.append(ticks["dynamic"][:, 0])
         decided.append(ticks["law"][:, 0])
         if law == "threshold":
             threshold = env.unwrapped.controller.force_profile.threshold
             np.testing.assert_array_equal(ticks["dynamic"][:, 0], ticks["force"][:, 0] > threshold)
+        if terminated or truncated:
+            break
     applied, decided = np.concatenate(applied), np.concatenate(decided)
     if law != "threshold":
         assert np.all(applied == float(law == "dynamic"))
     else:
-        assert set(np.unique(applied)) == {0.0, 1.0} and info["switches"] > 0
+        assert set(np.unique(applied)) == {0.0, 1.0} and np.sum(info["switches"]) > 0
     assert set(np.unique(decided)) == {0.0, 1.0}  # the decision kept running
 
 

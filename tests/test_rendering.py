@@ -12,7 +12,8 @@ import hexapod_env
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_rgb_and_depth_arrays(env_id):
-    env = gym.make(env_id, render_mode="rgb_array", width=320, height=240)
+    fast = {"Hexapod-v0": {"walk_time": 1.5}}.get(env_id, {})
+    env = gym.make(env_id, render_mode="rgb_array", width=320, height=240, **fast)
     env.reset(seed=0)
     first = env.render()
     for _ in range(25):
@@ -21,7 +22,7 @@ def test_rgb_and_depth_arrays(env_id):
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     assert frame.std() > 5 and not np.array_equal(first, frame)  # a scene, and it moved
     env.close()
-    depth = gym.make(env_id, render_mode="depth_array", width=160, height=120)
+    depth = gym.make(env_id, render_mode="depth_array", width=160, height=120, **fast)
     depth.reset(seed=0)
     assert depth.render().shape == (120, 160)
     depth.close()

@@ -9,21 +9,28 @@ import numpy as np
 import pytest
 
 import hexapod_env
-from hexapod_env.envs import HexapodLegEnv
+from hexapod_env.envs import HexapodEnv, HexapodLegEnv
+from hexapod_env.layout import OBSERVATION_SIZE
 from hexapod_env.scenario import REALISM_KWARGS, Scenario
 
-ENTRY_CLASSES = {"HexapodLeg-v1": HexapodLegEnv}
+ENTRY_CLASSES = {"HexapodLeg-v1": HexapodLegEnv, "Hexapod-v0": HexapodEnv}
+# scenario defaults an env sets otherwise: what it can push
+OWN_DEFAULTS = {"Hexapod-v0": {"push_target": "torso"}}
+# per-env kwargs that keep these tests fast (a hexapod tick costs ~6x the leg's) and the
+# leg-only ones (its rail mount)
+FAST = {"Hexapod-v0": {"walk_time": 1.5}}
 
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_every_scenario_kwarg_is_an_env_kwarg_with_the_same_default(env_id):
     parameters = inspect.signature(ENTRY_CLASSES[env_id]).parameters
-    defaults = Scenario().to_kwargs()
+    own = OWN_DEFAULTS.get(env_id, {})
+    defaults = {**Scenario().to_kwargs(), **own}
     for name, default in defaults.items():
         assert name in parameters, name
         assert parameters[name].default == default, name
     env = gym.make(env_id).unwrapped
-    assert env.scenario == Scenario()
+    assert env.scenario == Scenario(**own)
 
 
 def test_kwargs_round_trip_and_unknown_names_are_refused():
@@ -99,10 +106,12 @@ ON = {
 
 
 def _feet(env_id, steps=300, **kwargs):
-    """Foot positions over homing, swing and touchdown (6 s) with the built-in controller."""
-    env = gym.make(env_id, frame_skip=20, **kwargs)
+    """Foot positions over homing, swing and touchdown (6 s; the hexapod: its short episode,
+    standing and the first steps) with the built-in controller."""
+    env = gym.make(env_id, frame_skip=20, **{**FAST.get(env_id, {}), **kwargs})
     env.reset(seed=0)
     zero = np.zeros(env.action_space.shape, np.float32)
+    steps = min(steps, env.unwrapped.episode_steps)
     return np.array([env.step(zero)[-1]["foot_position"] for _ in range(steps)])
 
 
@@ -120,10 +129,10 @@ def test_on_values_cover_every_realism_kwarg():
 def test_each_realism_kwarg_changes_the_trajectory_and_reports_its_draw(env_id, name, default_feet):
     feet = _feet(env_id, **{name: ON[name]})
     assert np.abs(feet - default_feet[env_id]).max() > 1e-6, name
-    _, info = gym.make(env_id, **{name: ON[name]}).reset(seed=0)
+    _, info = gym.make(env_id, **FAST.get(env_id, {}), **{name: ON[name]}).reset(seed=0)
     assert "realism" in info
     off = {k: v for k, v in Scenario().to_kwargs().items() if k in REALISM_KWARGS}
-    _, plain = gym.make(env_id, **off).reset(seed=0)
+    _, plain = gym.make(env_id, **FAST.get(env_id, {}), **off).reset(seed=0)
     assert "realism" not in plain  # the defaults, even spelled out: the ideal env
 
 
@@ -135,8 +144,9 @@ def test_realism_zero_defaults_spelled_out_are_bitwise_the_plain_env(env_id, def
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_realism_leaves_the_seed_world_and_start_as_they_were(env_id):
-    plain = gym.make(env_id, terrain="rough", mass_randomization=0.2).unwrapped
-    real = gym.make(env_id, terrain="rough", mass_randomization=0.2, **ON).unwrapped
+    fast = FAST.get(env_id, {})
+    plain = gym.make(env_id, terrain="rough", mass_randomization=0.2, **fast).unwrapped
+    real = gym.make(env_id, terrain="rough", mass_randomization=0.2, **fast, **ON).unwrapped
     _, a = plain.reset(seed=5)
     _, b = real.reset(seed=5)
     np.testing.assert_array_equal(plain.model.hfield_data, real.model.hfield_data)
@@ -180,7 +190,8 @@ def test_every_kwarg_round_trips_through_pickle(env_id):
         for p in inspect.signature(ENTRY_CLASSES[env_id]).parameters.values()
         if p.kind != p.VAR_KEYWORD
     ]
-    kwargs = dict(ON, mount="rail", law="threshold", terrain="step", push_force=5.0)
+    own = {"HexapodLeg-v1": {"mount": "rail"}, **FAST}[env_id]
+    kwargs = dict(ON, **own, law="threshold", terrain="step", push_force=5.0)
     env = gym.make(env_id, **kwargs).unwrapped
     assert set(env._ezpickle_kwargs) >= {p.name for p in parameters}
     clone = pickle.loads(pickle.dumps(env))
@@ -201,12 +212,13 @@ def test_every_kwarg_round_trips_through_pickle(env_id):
     ids=["encoder", "latency7", "latency25"],
 )
 def test_observed_joints_are_what_the_controller_reads_next(env_id, chain):
-    env = gym.make(env_id, frame_skip=20, reset_noise_scale=0.05, **chain).unwrapped
+    fast = FAST.get(env_id, {})
+    env = gym.make(env_id, frame_skip=20, reset_noise_scale=0.05, **fast, **chain).unwrapped
     obs, _ = env.reset(seed=3)
     zero = np.zeros(env.action_space.shape, np.float32)
     differs = False
     for _ in range(60):
-        q_obs = obs.reshape(env.n_legs, -1)[:, :3]
+        q_obs = obs[: env.n_legs * OBSERVATION_SIZE].reshape(env.n_legs, -1)[:, :3]
         true_q = env.physics.joint_angles().astype(np.float32)
         obs = env.step(zero)[0]
         seen = env.last_step_ticks()["joint_angles"][0]  # first tick of this step
@@ -215,5 +227,5 @@ def test_observed_joints_are_what_the_controller_reads_next(env_id, chain):
     assert differs  # and that is not the true state
     if "encoder_resolution" in chain:
         steps = env.physics.joint_angles() / 0.004
-        q_obs = obs.reshape(env.n_legs, -1)[:, :3]
+        q_obs = obs[: env.n_legs * OBSERVATION_SIZE].reshape(env.n_legs, -1)[:, :3]
         np.testing.assert_allclose(q_obs, (np.floor(steps + 0.5) * 0.004).astype(np.float32))
