@@ -73,6 +73,20 @@ def test_observation_entries_are_what_their_names_say():
     assert env.observation_structure["joint_angles"] == (6, 3)
 
 
+def test_info_carries_the_documented_keys():
+    env = _make()
+    _, first = env.reset(seed=0)
+    leg_keys = {"foot_error", "foot_position", "foot_reference", "active_law", "decided_law"}
+    leg_keys |= {"dsmt_masses", "phase", "contact", "switches"}
+    body_keys = {"body_position", "body_height", "tilt", "roll", "pitch", "yaw", "fell"}
+    body_keys |= {"body_velocity", "command", "velocity_error", "height_estimate"}
+    body_keys |= {"posture_shift", "planned_load"}
+    for info in (first, env.step(np.zeros(9, np.float32))[-1]):
+        assert leg_keys | body_keys | set(env.unwrapped.REWARD_TERMS) <= set(info)
+        assert all(np.shape(info[k])[0] == 6 for k in leg_keys | {"posture_shift"})
+        assert info["height_estimate"] == pytest.approx(info["body_height"], abs=0.01)
+
+
 def test_physics_readouts_match_the_raw_state():
     env = _make(reset_noise_scale=0.05).unwrapped
     env.reset(seed=2)

@@ -348,7 +348,7 @@ class HexapodEnv(HybridControlEnv):
     | `push_target` | str | `"torso"` | the body pushed (the hexapod has only `"torso"`) |
     | `mass_randomization`, `friction_randomization` | float | 0, 0 | module and leg-segment masses, foot friction x U(1 - r, 1 + r) per reset (the controller and the load sharing keep the nominal ones) |
     | `mass_error` ... `ground_damping_range` | | off | model error and realism, as HexapodLeg-v1 (`payload_range`: a point mass at each foot) |
-    | `backend` | str | `"numba"` | `"numba"` (compiled loop) or `"python"` (the Python loop with the numpy reference, ~100x slower; `"numpy"` is a synonym) |
+    | `backend` | str | `"numba"` | `"numba"` (the compiled loop and body layer) or `"python"` (the Python loop with the numpy references, tens of times slower; `"numpy"` is a synonym); the two agree to float rounding |
     | `render_mode`, `width`, `height`, `camera_name`, ... | | | as HexapodLeg-v1; cameras `"side"` (default) and `"perspective"` follow the body |
 
     Bad arguments raise ``ValueError`` (unknown ones ``TypeError``) naming what is allowed;
