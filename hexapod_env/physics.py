@@ -5,17 +5,21 @@ One object per env binds the model, its ``MjData`` and the legs' named indices
 state: joint angles, foot positions and forces, contact, the rail platform's height, the motors'
 torque limits. The task (observation, reward, termination) is built on top of these readouts in
 the envs, never from raw ``qpos`` / ``sensordata`` indices. Arrays are per leg, (n_legs, ...).
-The hexapod adds its body's readouts (torso height, uprightness, body velocity) here.
+:class:`HexapodPhysics` adds the hexapod body's readouts (torso pose, height, uprightness, body
+velocity, the IMU's gyro and gravity direction).
 """
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
+from hexapod_env.gait import attitude_from_quaternion
 from hexapod_env.readouts import LegReadout
 
-__all__ = ["LegsPhysics"]
+__all__ = ["HexapodPhysics", "LegsPhysics"]
 
 
 class LegsPhysics:
@@ -83,3 +87,72 @@ class LegsPhysics:
     def platform_height(self) -> float | None:
         """Height of the platform on its rail relative to home, m (None: no platform joint)."""
         return None if self._platform is None else float(self.data.qpos[self._platform])
+
+
+class HexapodPhysics(LegsPhysics):
+    """:class:`LegsPhysics` plus the hexapod body's readouts: the torso's pose from its free
+    joint ``root``, the IMU (``imu_quat``, ``imu_gyro`` at the torso origin, axes aligned).
+
+    Args:
+        model: the compiled hexapod model (joint ``root``, sensors ``imu_quat``, ``imu_gyro``).
+        data: its ``MjData``.
+        prefixes: leg name prefixes (:data:`hexapod_env.assets.HEXAPOD_LEG_PREFIXES`).
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, prefixes):
+        super().__init__(model, data, prefixes)
+        root = model.joint("root")
+        self.root_qpos = int(root.qposadr[0])  # x, y, z, then the quaternion
+        self.root_dof = int(root.dofadr[0])
+        self._quat = int(model.sensor("imu_quat").adr[0])
+        self._gyro = int(model.sensor("imu_gyro").adr[0])
+
+    def torso_position(self) -> np.ndarray:
+        """(3,) world position of the torso origin, m."""
+        return self.data.qpos[self.root_qpos : self.root_qpos + 3].copy()
+
+    def torso_quaternion(self) -> np.ndarray:
+        """(4,) body-to-world quaternion (w, x, y, z) of the torso (free joint)."""
+        return self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7].copy()
+
+    def torso_height(self) -> float:
+        """World z of the torso origin, m (1.15 m standing at home on flat ground)."""
+        return float(self.data.qpos[self.root_qpos + 2])
+
+    def torso_upright(self) -> float:
+        """Cosine of the angle between the torso's z axis and the world's vertical."""
+        w, x, y, z = self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7]
+        norm = w * w + x * x + y * y + z * z
+        return float(1.0 - 2.0 * (x * x + y * y) / norm) if norm > 0 else math.nan
+
+    def tilt(self) -> float:
+        """Angle between the torso's z axis and the world's vertical, degrees."""
+        return math.degrees(math.acos(min(max(self.torso_upright(), -1.0), 1.0)))
+
+    def yaw(self) -> float:
+        """Heading of the torso, rad (Z-Y-X: rotation about the world's z)."""
+        return attitude_from_quaternion(self.torso_quaternion())[2]
+
+    def body_velocity(self) -> np.ndarray:
+        """(3,) linear velocity of the torso origin in the body frame, m/s (the free joint's
+        world velocity rotated into the body: what an ideal state estimator gives)."""
+        world = self.data.qvel[self.root_dof : self.root_dof + 3]
+        return _rotation(self.torso_quaternion()).T @ world
+
+    def gyro(self) -> np.ndarray:
+        """(3,) IMU angular velocity in the body frame, rad/s (MuJoCo's sensor: one tick old)."""
+        return self.data.sensordata[self._gyro : self._gyro + 3].copy()
+
+    def gravity(self) -> np.ndarray:
+        """(3,) unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1)
+        upright)."""
+        return -_rotation(self.data.sensordata[self._quat : self._quat + 4])[2]
+
+
+def _rotation(quat) -> np.ndarray:
+    """Rotation matrix of a (w, x, y, z) quaternion (normalised here)."""
+    out = np.empty(9)
+    q = np.asarray(quat, dtype=float)
+    norm = float(q @ q)
+    mujoco.mju_quat2Mat(out, q / math.sqrt(norm) if norm > 0 else np.array([1.0, 0, 0, 0]))
+    return out.reshape(3, 3)

@@ -23,7 +23,7 @@ from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.error import ResetNeeded
 
 from hexapod_env import layout
-from hexapod_env.controllers import GAIN_NAMES, HybridController, kernel
+from hexapod_env.controllers import GAIN_NAMES, LAWS, HybridController, kernel
 from hexapod_env.controllers.hybrid import canonical_backend
 from hexapod_env.decision.dsmt import RULES
 from hexapod_env.physics import LegsPhysics
@@ -38,7 +38,7 @@ from hexapod_env.scenario import (
 )
 from hexapod_env.simulation import SIM_BACKENDS, LegSimulation
 
-__all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "REWARD_TERMS", "HybridControlEnv"]
+__all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "REWARD_TERMS", "HybridControlEnv", "check_law"]
 
 CONTROL_MODES = ("gains", "residual", "switch", "torque")
 # the reward's terms, by name, in the order they are summed (each one is an ``info`` key)
@@ -53,6 +53,18 @@ MAX_JOINT_SPEED = layout.OBSERVATION["joint_speeds"].high
 _LEG_LOW = np.concatenate([np.full(f.size, f.low) for f in layout.OBSERVATION]).astype(np.float32)
 _LEG_HIGH = np.concatenate([np.full(f.size, f.high) for f in layout.OBSERVATION]).astype(np.float32)
 _FOOT_ERROR = layout.OBSERVATION.slice("foot_error")
+
+
+def check_law(law: str, control_mode: str) -> None:
+    """Raise ``ValueError`` unless ``law`` is one of :data:`~hexapod_env.controllers.LAWS` and,
+    when it forces a law (not ``"decide"``), ``control_mode`` runs the built-in controller."""
+    check_choice("law", law, LAWS)
+    if law != "decide" and control_mode in ("switch", "torque"):
+        raise ValueError(
+            f"law={law!r} forces the law of the built-in controller, which control_mode="
+            f"{control_mode!r} replaces (switch: the action blends the laws; torque: no "
+            "controller): use law='decide' there, or control_mode 'gains' or 'residual'"
+        )
 
 
 # render sizes: a frame of MAX_RENDER_SIZE^2 pixels is 200 MB of RGB

@@ -15,13 +15,14 @@ from gymnasium import spaces, utils
 
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, HEXAPOD_SCENE_XML, hexapod_spec
-from hexapod_env.controllers import GAIN_NAMES, LAWS
+from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.controllers.gains import ControllerGains
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
 from hexapod_env.envs.base import (
     LEG_OBSERVATION_SIZE,
     REWARD_TERMS,
     HybridControlEnv,
+    check_law,
 )
 from hexapod_env.gait import (
     GAIT_SHAPES,
@@ -34,7 +35,7 @@ from hexapod_env.gait import (
 )
 from hexapod_env.kinematics import forward_kinematics
 from hexapod_env.layout import Layout
-from hexapod_env.physics import LegsPhysics
+from hexapod_env.physics import HexapodPhysics
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.scenario import Scenario, check_choice, check_number
 from hexapod_env.simulation import BodyLayer
@@ -92,69 +93,6 @@ VELOCITY_ERROR_CAP = 0.5  # m/s (and rad/s): the velocity error the reward satur
 # the step terrain's near edge, world x: ahead of the front feet (x = 0.55 m at home)
 STEP_X_RANGE = (0.7, 0.9)
 _HFIELD_CELLS = 400_000  # the rough terrain's resolution coarsens beyond this many cells
-
-
-class HexapodPhysics(LegsPhysics):
-    """:class:`~hexapod_env.physics.LegsPhysics` plus the hexapod body's readouts: the torso's
-    pose from its free joint ``root``, the IMU (``imu_quat``, ``imu_gyro``)."""
-
-    def __init__(self, model, data, prefixes):
-        super().__init__(model, data, prefixes)
-        root = model.joint("root")
-        self.root_qpos = int(root.qposadr[0])  # x, y, z, then the quaternion
-        self.root_dof = int(root.dofadr[0])
-        self._quat = int(model.sensor("imu_quat").adr[0])
-        self._gyro = int(model.sensor("imu_gyro").adr[0])
-
-    def torso_position(self) -> np.ndarray:
-        """(3,) world position of the torso origin, m."""
-        return self.data.qpos[self.root_qpos : self.root_qpos + 3].copy()
-
-    def torso_quaternion(self) -> np.ndarray:
-        """(4,) body-to-world quaternion (w, x, y, z) of the torso (free joint)."""
-        return self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7].copy()
-
-    def torso_height(self) -> float:
-        """World z of the torso origin, m (1.15 m standing at home on flat ground)."""
-        return float(self.data.qpos[self.root_qpos + 2])
-
-    def torso_upright(self) -> float:
-        """Cosine of the angle between the torso's z axis and the world's vertical."""
-        w, x, y, z = self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7]
-        norm = w * w + x * x + y * y + z * z
-        return float(1.0 - 2.0 * (x * x + y * y) / norm) if norm > 0 else math.nan
-
-    def tilt(self) -> float:
-        """Angle between the torso's z axis and the world's vertical, degrees."""
-        return math.degrees(math.acos(min(max(self.torso_upright(), -1.0), 1.0)))
-
-    def yaw(self) -> float:
-        """Heading of the torso, rad (Z-Y-X: rotation about the world's z)."""
-        return attitude_from_quaternion(self.torso_quaternion())[2]
-
-    def body_velocity(self) -> np.ndarray:
-        """(3,) linear velocity of the torso origin in the body frame, m/s (the free joint's
-        world velocity rotated into the body: what an ideal state estimator gives)."""
-        world = self.data.qvel[self.root_dof : self.root_dof + 3]
-        return _rotation(self.torso_quaternion()).T @ world
-
-    def gyro(self) -> np.ndarray:
-        """(3,) IMU angular velocity in the body frame, rad/s (MuJoCo's sensor: one tick old)."""
-        return self.data.sensordata[self._gyro : self._gyro + 3].copy()
-
-    def gravity(self) -> np.ndarray:
-        """(3,) unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1)
-        upright)."""
-        return -_rotation(self.data.sensordata[self._quat : self._quat + 4])[2]
-
-
-def _rotation(quat) -> np.ndarray:
-    """Rotation matrix of a (w, x, y, z) quaternion (normalised here)."""
-    out = np.empty(9)
-    q = np.asarray(quat, dtype=float)
-    norm = float(q @ q)
-    mujoco.mju_quat2Mat(out, q / math.sqrt(norm) if norm > 0 else np.array([1.0, 0, 0, 0]))
-    return out.reshape(3, 3)
 
 
 @functools.lru_cache(maxsize=4)
@@ -446,13 +384,7 @@ class HexapodEnv(HybridControlEnv):
         utils.EzPickle.__init__(self, **arguments, **kwargs)
         self.scenario = Scenario.from_kwargs({k: arguments[k] for k in Scenario.names()})
         check_choice("variant", variant, tuple(VARIANT_DEFAULTS))
-        check_choice("law", law, LAWS)
-        if law != "decide" and control_mode in ("switch", "torque"):
-            raise ValueError(
-                f"law={law!r} forces the law of the built-in controller, which control_mode="
-                f"{control_mode!r} replaces (switch: the action blends the laws; torque: no "
-                "controller): use law='decide' there, or control_mode 'gains' or 'residual'"
-            )
+        check_law(law, control_mode)
         for name, value in (
             ("per_leg_gains", per_leg_gains),
             ("terminate_on_foot_error", terminate_on_foot_error),

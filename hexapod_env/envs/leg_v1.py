@@ -12,9 +12,8 @@ import numpy as np
 from gymnasium import utils
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
-from hexapod_env.controllers import LAWS
 from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
-from hexapod_env.envs.base import HybridControlEnv
+from hexapod_env.envs.base import HybridControlEnv, check_law
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
 from hexapod_env.robot import LegParams
@@ -277,13 +276,7 @@ class HexapodLegEnv(HybridControlEnv):
         utils.EzPickle.__init__(self, **arguments, **kwargs)
         # the robot-agnostic scenario, checked by Scenario
         self.scenario = Scenario.from_kwargs({k: arguments[k] for k in Scenario.names()})
-        check_choice("law", law, LAWS)
-        if law != "decide" and control_mode in ("switch", "torque"):
-            raise ValueError(
-                f"law={law!r} forces the law of the built-in controller, which control_mode="
-                f"{control_mode!r} replaces (switch: the action blends the laws; torque: no "
-                "controller): use law='decide' there, or control_mode 'gains' or 'residual'"
-            )
+        check_law(law, control_mode)
         # the leg's own arguments
         check_choice("mount", mount, MOUNTS)
         check_choice("push_target", push_target, tuple(self.PUSH_TARGETS))
