@@ -424,7 +424,15 @@ def test_baselines_act_on_the_hexapod(name, mode):
         ({"per_leg_gains": "yes"}, ValueError, "per_leg_gains must be a bool"),
         ({"terminate_on_foot_error": 1}, ValueError, "terminate_on_foot_error must be a bool"),
         ({"duty_factor": 0.3}, ValueError, r"duty_factor for a tripod gait must be in \[0\.5, 1\)"),
-        ({"period": 0.0}, ValueError, r"period must be finite and in \(0, inf\)"),
+        ({"period": 0.0}, ValueError, r"period must be finite and in \[0\.5, 20\]"),
+        ({"period": 0.01}, ValueError, r"period must be finite and in \[0\.5, 20\]"),
+        # a short cycle lets a fast command pass the stroke check: the observation's range holds
+        (
+            {"period": 0.5, "duty_factor": 0.5, "forward_speed": 1.5},
+            ValueError,
+            r"forward_speed must be finite and in \[-1, 1\]",
+        ),
+        ({"yaw_rate": -2.0}, ValueError, r"yaw_rate must be finite and in \[-1, 1\]"),
         ({"lift_height": 0.5}, ValueError, r"lift_height must be finite and in \(0, 0\.3\]"),
         ({"reference_shape": "zigzag"}, ValueError, r"\('paper', 'smooth'\)"),
         ({"push_target": "foot"}, ValueError, r"push_target must be one of \('torso',\)"),
@@ -456,3 +464,10 @@ def test_the_bounds_the_errors_name_are_accepted():
     env.reset(seed=0)
     assert np.all(np.isfinite(env.step(np.zeros(9, np.float32))[0]))
     HexapodEnv(gain_scale=0.25, walk_time=60.0, reset_noise_scale=0.05)
+    # the fastest command the observation holds, on the shortest cycle: observed unclipped
+    env = HexapodEnv(period=0.5, duty_factor=0.5, forward_speed=1.0, stand_time=0.0, walk_time=1)
+    env.reset(seed=0)
+    obs = env.step(np.zeros(9, np.float32))[0]
+    command = env.observation_slices["command"]
+    assert obs[command][0] == np.float32(env._plan.command[env.sim.tick - 1, 0]) > 0
+    HexapodEnv(period=20.0, gait="wave", forward_speed=0.02, walk_time=0.5)

@@ -84,6 +84,8 @@ HEXAPOD_REWARD_TERMS = (
     *REWARD_TERMS,  # reward_tracking, reward_energy, reward_switch, reward_termination
 )
 
+MAX_COMMAND = 1.0  # m/s and rad/s: the command's observation range (fixed or drawn)
+PERIOD_RANGE = (0.5, 20.0)  # s, gait cycle: a swing of 0.2 s or more (tripod, duty 0.6)
 MAX_WALK_TIME = 60.0  # s: the plan and the reference table take ~1.3 kB per 1 ms tick
 MAX_STRIDE = 0.4  # m, the longest support stroke of any foot (modules are 0.55 m apart)
 MAX_PAYLOAD_KG = 30.0  # kg, 2.5 x the body's 12 kg (tested: 12 kg)
@@ -212,7 +214,11 @@ class HexapodEnv(HybridControlEnv):
       -(agent steps left) x ``env.unwrapped.step_termination_penalty``: the velocity term at its
       saturation, the height and attitude terms at the fall limits and the tracking term at
       `max_tracking_error` (17.5 per step at the defaults), the cost of staying at the fall
-      limits until the end, so falling never scores better than staying up.
+      limits until the end, so falling never scores better than staying up (the energy and
+      switch terms aside: a few hundredths per step in the built-in walk).
+
+    The height and attitude terms saturate at the fall limits (-3.5 and -3 at the defaults),
+    so every term is bounded.
 
     On a step where the simulation diverges, the body and tracking terms are at their bounds
     and the energy at its worst case.
@@ -261,11 +267,11 @@ class HexapodEnv(HybridControlEnv):
     | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
     | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step, at most the episode's ticks |
     | `gait` | str | `"tripod"` | `"tripod"`, `"wave"` or `"ripple"` (`hexapod_env.gait.GAITS`) |
-    | `forward_speed`, `lateral_speed`, `yaw_rate` | float | 0.1, 0.0, 0.0 | commanded body velocity, m/s and rad/s, body frame |
-    | `forward_speed_range`, `lateral_speed_range`, `yaw_rate_range` | (lo, hi) or None | None | draw that command U(lo, hi) at every reset instead (None: the fixed value) |
+    | `forward_speed`, `lateral_speed`, `yaw_rate` | float | 0.1, 0.0, 0.0 | commanded body velocity, m/s and rad/s, body frame, in [-1, 1] (the command's observation range) and within the legs' stroke (below) |
+    | `forward_speed_range`, `lateral_speed_range`, `yaw_rate_range` | (lo, hi) or None | None | draw that command U(lo, hi) at every reset instead (None: the fixed value), -1 <= lo <= hi <= 1 |
     | `walk_time` | float | 20.0 | s of walking after `stand_time`, in (0, 60] |
     | `stand_time` | float | 1.0 | s standing on six feet before the first step, in [0, 10] |
-    | `period`, `duty_factor` | float or None | None | gait cycle (s) and support fraction; None: the gait's defaults (tripod 2.0 s / 0.6, ripple 3.0 / 0.75, wave 4.0 / 0.875); duty at least 1/2, 2/3, 5/6 |
+    | `period`, `duty_factor` | float or None | None | gait cycle (s, in [0.5, 20]) and support fraction; None: the gait's defaults (tripod 2.0 s / 0.6, ripple 3.0 / 0.75, wave 4.0 / 0.875); duty at least 1/2, 2/3, 5/6 |
     | `lift_height` | float | 0.08 | m, top of the swing above the ground, in (0, 0.3] |
     | `reference_shape` | str or None | None | swing shape `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
     | `payload_kg` | float | 0.0 | kg on the torso (a 1.0 x 0.5 x 0.1 m slab centred 5 cm above it), in [0, 30]; the load sharing knows it |
@@ -411,10 +417,18 @@ class HexapodEnv(HybridControlEnv):
         )
         self.walk = self._walk_params(
             gait=gait,
-            forward_speed=check_number("forward_speed", forward_speed, -math.inf),
-            lateral_speed=check_number("lateral_speed", lateral_speed, -math.inf),
-            yaw_rate=check_number("yaw_rate", yaw_rate, -math.inf),
-            period=None if period is None else check_number("period", period, 0.0, True),
+            # the command's observation range, as the ranges' (a fast command with a short
+            # period passes the stroke check, and the observation would clip it silently)
+            forward_speed=check_number(
+                "forward_speed", forward_speed, -MAX_COMMAND, False, MAX_COMMAND
+            ),
+            lateral_speed=check_number(
+                "lateral_speed", lateral_speed, -MAX_COMMAND, False, MAX_COMMAND
+            ),
+            yaw_rate=check_number("yaw_rate", yaw_rate, -MAX_COMMAND, False, MAX_COMMAND),
+            period=None
+            if period is None
+            else check_number("period", period, PERIOD_RANGE[0], False, PERIOD_RANGE[1]),
             duty_factor=None
             if duty_factor is None
             else check_number("duty_factor", duty_factor, 0.0, True, 1.0, True),
@@ -423,9 +437,12 @@ class HexapodEnv(HybridControlEnv):
             shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
         )
         self._command_ranges = {
-            "forward_speed": _check_range("forward_speed_range", forward_speed_range, -1, 1),
-            "lateral_speed": _check_range("lateral_speed_range", lateral_speed_range, -1, 1),
-            "yaw_rate": _check_range("yaw_rate_range", yaw_rate_range, -1, 1),
+            name: _check_range(f"{name}_range", span, -MAX_COMMAND, MAX_COMMAND)
+            for name, span in (
+                ("forward_speed", forward_speed_range),
+                ("lateral_speed", lateral_speed_range),
+                ("yaw_rate", yaw_rate_range),
+            )
         }
         self._check_command()
         if self.scenario.terrain != "flat":
