@@ -59,3 +59,26 @@ def test_nominal_factors_of_the_paper_hybrid_score_as_the_builtin_controller(tmp
     assert entries["paper (tuned)"]["scores"] == entries["builtin (untuned)"]["scores"]
     est = entries["builtin (untuned)"]["estimates"]["error_3d_mean_mm"]
     assert est["ci_low"] <= est["iqm"] <= est["ci_high"]
+
+
+@pytest.mark.parametrize("finished", [3, 5])
+def test_only_a_search_that_ran_its_whole_budget_is_kept(tmp_path, monkeypatch, finished):
+    import yaml
+
+    import train.sweep
+    from train.tune_baselines import tune
+
+    def fake_sweep(config, folder, **_):
+        made = folder / "tuned" / "dynamic-nominal.yaml"
+        made.parent.mkdir(parents=True)
+        made.write_text(yaml.safe_dump({"search": {"trials": finished}}))
+
+    monkeypatch.setattr(train.sweep, "run_sweep", fake_sweep)
+    kept = tmp_path / "tuned" / "dynamic-nominal.yaml"
+    args = (["dynamic"], ["nominal"], tmp_path / "runs", 5, 5, tmp_path / "tuned")
+    if finished < 5:  # an interrupted search (Ray Tune stopped early) must not become the file
+        with pytest.raises(RuntimeError, match="3 of 5 trials"):
+            tune(*args)
+        assert not kept.exists()
+    else:
+        assert tune(*args) == [kept] and kept.is_file()

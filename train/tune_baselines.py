@@ -99,6 +99,12 @@ def tune(
             )
             run_sweep(config, folder, max_concurrent=max_concurrent, command=command)
             made = folder / "tuned" / f"{controller}-{scenario}.yaml"
+            finished = yaml.safe_load(made.read_text())["search"]["trials"]
+            if finished != budget:  # an interrupted search: never kept as the tuned baseline
+                raise RuntimeError(
+                    f"{controller}-{scenario}: {finished} of {budget} trials finished; "
+                    f"not kept (run the command again to redo it)"
+                )
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(made, target)
             written.append(target)
