@@ -282,7 +282,7 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
         )
     obs, info = env.reset(seed=seed)
     ticks: dict[str, list] = {}
-    record = EpisodeRecord(seed=seed, ticks={}, leg_names=leg_names(u))
+    record = EpisodeRecord(seed=seed, ticks={}, leg_names=_leg_names(u))
     walking = "body_position" in info
     body: dict[str, list] = {key: [] for key in BODY_SAMPLES} if walking else {}
     if walking:
@@ -317,7 +317,7 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
     return record
 
 
-def leg_names(env) -> tuple[str, ...]:
+def _leg_names(env) -> tuple[str, ...]:
     """The legs' names (their prefixes without the trailing ``_``; ``leg<i>`` if unnamed)."""
     u = env.unwrapped
     names = [getattr(leg, "prefix", "").rstrip("_") for leg in u.sim.legs]
