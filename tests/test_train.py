@@ -181,7 +181,7 @@ def test_every_shipped_config_builds_its_model():
         model = build_model(algo, env, hyper, inference=True)
         if "activation_fn" in hyper["policy_kwargs"]:
             assert model.policy.activation_fn is torch.nn.Tanh
-    assert len(list(T.CONFIG_DIR.glob("*.yaml"))) == 12
+    assert len(list(T.CONFIG_DIR.glob("*.yaml"))) == 16
 
 
 def _argv(tmp_path, algo, mode, steps, out, **extra):
