@@ -106,6 +106,9 @@ class HexapodPhysics(LegsPhysics):
         self.root_dof = int(root.dofadr[0])
         self._quat = int(model.sensor("imu_quat").adr[0])
         self._gyro = int(model.sensor("imu_gyro").adr[0])
+        # scratch for _rotation (read several times per agent step; never handed out)
+        self._unit = np.empty(4)
+        self._matrix = np.empty(9)
 
     def torso_position(self) -> np.ndarray:
         """(3,) world position of the torso origin, m."""
@@ -121,23 +124,32 @@ class HexapodPhysics(LegsPhysics):
 
     def torso_upright(self) -> float:
         """Cosine of the angle between the torso's z axis and the world's vertical."""
-        w, x, y, z = self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7]
+        # Python floats: the same IEEE operations as on numpy scalars, without their overhead
+        w, x, y, z = self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7].tolist()
         norm = w * w + x * x + y * y + z * z
-        return float(1.0 - 2.0 * (x * x + y * y) / norm) if norm > 0 else math.nan
+        return 1.0 - 2.0 * (x * x + y * y) / norm if norm > 0 else math.nan
 
     def tilt(self) -> float:
         """Angle between the torso's z axis and the world's vertical, degrees."""
         return math.degrees(math.acos(min(max(self.torso_upright(), -1.0), 1.0)))
 
+    def torso_attitude(self) -> tuple[float, float, float]:
+        """(roll, pitch, yaw) of the torso, rad (Z-Y-X, as
+        :func:`hexapod_env.gait.attitude_from_quaternion`)."""
+        return attitude_from_quaternion(
+            self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7].tolist()
+        )
+
     def yaw(self) -> float:
         """Heading of the torso, rad (Z-Y-X: rotation about the world's z)."""
-        return attitude_from_quaternion(self.torso_quaternion())[2]
+        return self.torso_attitude()[2]
 
     def body_velocity(self) -> np.ndarray:
         """(3,) linear velocity of the torso origin in the body frame, m/s (the free joint's
         world velocity rotated into the body: what an ideal state estimator gives)."""
         world = self.data.qvel[self.root_dof : self.root_dof + 3]
-        return _rotation(self.torso_quaternion()).T @ world
+        quat = self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7]
+        return _rotation(quat, self._unit, self._matrix).T @ world
 
     def gyro(self) -> np.ndarray:
         """(3,) IMU angular velocity in the body frame, rad/s (MuJoCo's sensor: one tick old)."""
@@ -146,13 +158,22 @@ class HexapodPhysics(LegsPhysics):
     def gravity(self) -> np.ndarray:
         """(3,) unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1)
         upright)."""
-        return -_rotation(self.data.sensordata[self._quat : self._quat + 4])[2]
+        quat = self.data.sensordata[self._quat : self._quat + 4]
+        return -_rotation(quat, self._unit, self._matrix)[2]
 
 
-def _rotation(quat) -> np.ndarray:
-    """Rotation matrix of a (w, x, y, z) quaternion (normalised here)."""
-    out = np.empty(9)
+_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def _rotation(quat, unit: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
+    """Rotation matrix (3, 3) of a (w, x, y, z) quaternion (normalised here), a view of
+    ``out`` (9,) when given; ``unit`` (4,) is scratch for the normalised quaternion."""
+    out = np.empty(9) if out is None else out
     q = np.asarray(quat, dtype=float)
     norm = float(q @ q)
-    mujoco.mju_quat2Mat(out, q / math.sqrt(norm) if norm > 0 else np.array([1.0, 0, 0, 0]))
+    if norm > 0:
+        unit = np.divide(q, math.sqrt(norm), out=unit)
+    else:
+        unit = _IDENTITY
+    mujoco.mju_quat2Mat(out, unit)
     return out.reshape(3, 3)

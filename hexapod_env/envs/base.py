@@ -207,6 +207,9 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             terrain_params=self._terrain_params(),
         )
         self._torque_limit = self.physics.torque_limit().reshape(-1)
+        # per agent step: the limits per leg and their sum (the energy bound)
+        self._torque_limit_legs = self._torque_limit.reshape(self.n_legs, 3)
+        self._torque_limit_sum = float(self._torque_limit.sum())
         self._set_spaces()
         self._episode_ticks = 0
         self._last_step_ticks = 0
@@ -311,12 +314,16 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
                 f"action must have shape {self.action_space.shape} "
                 f"(control_mode={self.control_mode!r}), got {action.shape}"
             )
-        if not np.all(np.isfinite(action)):
+        if not np.isfinite(action).all():
             raise ValueError(f"action contains NaN or inf: {action}")
-        a = self._per_leg_action(np.clip(action, -1.0, 1.0))
-        limit = self._torque_limit.reshape(self.n_legs, 3)
+        # minimum(maximum()) is np.clip on finite values (no tie with a bound of the other
+        # zero sign), without np.clip's Python-level argument handling
+        clipped = np.minimum(np.maximum(action, -1.0), 1.0)
         if self.control_mode == "gains":
-            return kernel.MODE_DECIDE, None, None, self.gain_range**a
+            # the power before the per-leg layout: a shared action is raised once per gain
+            return kernel.MODE_DECIDE, None, None, self._per_leg_action(self.gain_range**clipped)
+        a = self._per_leg_action(clipped)
+        limit = self._torque_limit_legs
         if self.control_mode == "residual":
             return kernel.MODE_DECIDE, None, a * self._residual_fraction * limit, None
         if self.control_mode == "switch":
@@ -324,7 +331,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return kernel.MODE_TORQUE, None, a * limit, None
 
     def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
-        """The clipped action as one row per leg (n_legs, per-leg size)."""
+        """The clipped action (in ``gains`` mode: the gain factors it gives, elementwise) as
+        one row per leg (n_legs, per-leg size)."""
         return action.reshape(self.n_legs, -1)
 
     # --- episode -------------------------------------------------------------------------------
@@ -426,7 +434,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         """Worst-case energy penalty of a step of ``ticks`` ticks (default ``frame_skip``): every
         joint at its torque limit and at :data:`MAX_JOINT_SPEED` (> 0 unless weight 0)."""
         ticks = self.frame_skip if ticks is None else ticks
-        power = float(self._torque_limit.sum()) * MAX_JOINT_SPEED
+        power = self._torque_limit_sum * MAX_JOINT_SPEED
         return self._energy_weight * power * self.model.opt.timestep * ticks
 
     def _get_rew(
@@ -485,17 +493,15 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     def _get_obs(self) -> np.ndarray:
         obs = np.empty((self.n_legs, LEG_OBSERVATION_SIZE), dtype=np.float32)
+        self._leg_observation(obs)
+        return obs.reshape(-1)
+
+    def _leg_observation(self, out: np.ndarray) -> None:
+        """The per-leg observation blocks into ``out`` (n_legs, LEG_OBSERVATION_SIZE) float32."""
         q, qd = self.sim.joint_readings()
         kernel.leg_observation(
-            q,
-            qd,
-            self._last_log[-1],
-            self._last_row(),
-            _LEG_LOW,
-            _LEG_HIGH,
-            obs,
+            q, qd, self._last_log[-1], self._last_row(), _LEG_LOW, _LEG_HIGH, out
         )
-        return obs.reshape(-1)
 
     def next_reference(self) -> np.ndarray:
         """The reference (n_legs, REF_SIZE) the controller follows at the next tick, for
@@ -547,17 +553,17 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         blend = last[:, layout.L_BLEND]
         info = {
             **reward_info,
-            "foot_error": _per_leg(err),
+            "foot_error": _per_leg(err, fresh=True),
             "foot_error_x": float(mean_err[0]),
             "foot_error_y": float(mean_err[1]),
             "foot_error_z": float(mean_err[2]),
             "foot_position": _per_leg(foot),
             "foot_reference": _per_leg(ref),
-            "active_law": _per_leg(np.where(np.isnan(blend), -1.0, blend)),
-            "decided_law": _per_leg(last[:, layout.L_LAW].astype(int)),
+            "active_law": _per_leg(np.where(np.isnan(blend), -1.0, blend), fresh=True),
+            "decided_law": _per_leg(last[:, layout.L_LAW].astype(int), fresh=True),
             "dsmt_masses": _per_leg(last[:, layout.L_MASSES : layout.L_MASSES + 4]),
-            "phase": _per_leg(row[:, layout.R_PHASE].astype(int)),
-            "contact": _per_leg(self.physics.foot_contact()),
+            "phase": _per_leg(row[:, layout.R_PHASE].astype(int), fresh=True),
+            "contact": _per_leg(self.physics.foot_contact(), fresh=True),
             "switches": _per_leg(self._switches),
             "diverged": self._diverged,
             "time": self.sim.tick * self.sim.dt,
@@ -578,9 +584,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             renderer.viewer = None
 
 
-def _per_leg(values: np.ndarray):
-    """A per-leg array (n_legs, ...) as the single leg's value when there is one leg."""
+def _per_leg(values: np.ndarray, fresh: bool = False):
+    """A per-leg array (n_legs, ...) as the single leg's value when there is one leg; a copy
+    (``fresh``: ``values`` is a new array nobody else holds, returned as it is)."""
     if values.shape[0] == 1:
         one = values[0]
         return one.item() if one.ndim == 0 else one.copy()
-    return values.copy()
+    return values if fresh else values.copy()

@@ -29,7 +29,6 @@ from hexapod_env.gait import (
     GAITS,
     PostureParams,
     WalkParams,
-    attitude_from_quaternion,
     nominal_body_height,
     plan_walk,
 )
@@ -74,6 +73,12 @@ BODY_OBSERVATION = Layout(
     ),
 )
 BODY_OFFSET = N_LEGS * LEG_OBSERVATION_SIZE  # 126: the body entries start after the legs
+OBSERVATION_SIZE = BODY_OFFSET + BODY_OBSERVATION.size  # 145
+_GRAVITY = BODY_OBSERVATION.slice("gravity")
+_LINEAR = BODY_OBSERVATION.slice("body_linear_velocity")
+_ANGULAR = BODY_OBSERVATION.slice("body_angular_velocity")
+_COMMAND = BODY_OBSERVATION.slice("command")
+_CONTACT = BODY_OBSERVATION.slice("foot_contact")
 _BODY_LOW = np.concatenate([np.full(f.size, f.low) for f in BODY_OBSERVATION])
 _BODY_HIGH = np.concatenate([np.full(f.size, f.high) for f in BODY_OBSERVATION])
 
@@ -471,6 +476,9 @@ class HexapodEnv(HybridControlEnv):
         self._plan = None
         self._step_start = None
         self._step_body = self._empty_step_body()
+        # (height m, tilt deg, (roll, pitch, yaw) rad) of the torso, read once per step
+        self._torso = None
+        self._body_obs = np.empty(BODY_OBSERVATION.size)  # float64 scratch of _get_obs
         nominal = ControllerGains().as_array()
         gains = ControllerGains.from_array(nominal * self.gain_scale)
         super().__init__(
@@ -628,7 +636,9 @@ class HexapodEnv(HybridControlEnv):
 
     def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
         if self.control_mode == "gains" and not self.per_leg_gains:
-            return np.broadcast_to(action, (self.n_legs, action.shape[0]))
+            rows = np.empty((self.n_legs, action.shape[0]))
+            rows[:] = action  # every leg's row (cheaper than np.broadcast_to)
+            return rows
         return action.reshape(self.n_legs, -1)
 
     # --- episode ---------------------------------------------------------------------------------
@@ -678,28 +688,37 @@ class HexapodEnv(HybridControlEnv):
         return super().reset_model()
 
     def _before_step(self) -> None:
-        self._step_start = (self.sim.tick, self.physics.torso_position(), self.physics.yaw())
+        p = self.physics
+        x, y = self.data.qpos[p.root_qpos : p.root_qpos + 2].tolist()
+        self._step_start = (self.sim.tick, x, y, p.yaw())
 
     # --- observation -----------------------------------------------------------------------------
     def _command_at(self, tick: int) -> np.ndarray:
         plan = self._plan
         return plan.command[min(max(tick, 0), plan.n_ticks - 1)]
 
-    def _get_obs(self) -> np.ndarray:
-        legs = super()._get_obs()
+    def _read_torso(self) -> None:
+        """Read the torso's height, tilt and attitude once for the step (or the reset): the
+        observation, reward, termination and info all use these values."""
         p = self.physics
-        body = np.concatenate(
-            [
-                [p.torso_height()],
-                p.gravity(),
-                p.body_velocity(),
-                p.gyro(),
-                self._command_at(self.sim.tick - 1),
-                p.foot_contact().astype(float),
-            ]
-        )
-        body = np.clip(np.nan_to_num(body, nan=0.0), _BODY_LOW, _BODY_HIGH)
-        return np.concatenate([legs, body.astype(np.float32)])
+        self._torso = (p.torso_height(), p.tilt(), p.torso_attitude())
+
+    def _get_obs(self) -> np.ndarray:
+        self._read_torso()
+        obs = np.empty(OBSERVATION_SIZE, dtype=np.float32)
+        self._leg_observation(obs[:BODY_OFFSET].reshape(N_LEGS, LEG_OBSERVATION_SIZE))
+        p = self.physics
+        body = self._body_obs  # float64, NaN -> 0 and clipped, then cast, as the legs' entries
+        body[0] = self._torso[0]
+        body[_GRAVITY] = p.gravity()
+        body[_LINEAR] = p.body_velocity()
+        body[_ANGULAR] = p.gyro()
+        body[_COMMAND] = self._command_at(self.sim.tick - 1)
+        body[_CONTACT] = p.foot_contact()
+        np.copyto(body, 0.0, where=np.isnan(body))
+        np.clip(body, _BODY_LOW, _BODY_HIGH, out=body)
+        obs[BODY_OFFSET:] = body
+        return obs
 
     # --- reward and termination ------------------------------------------------------------------
     @property
@@ -728,20 +747,24 @@ class HexapodEnv(HybridControlEnv):
     def _step_motion(self, ticks: int) -> dict:
         """The torso's mean (vx, vy, yaw rate) over the last step, heading frame, and the
         mean command over its ticks."""
-        tick0, start, yaw0 = self._step_start
-        p = self.physics
+        tick0, x0, y0, yaw0 = self._step_start
+        root = self.physics.root_qpos
         duration = ticks * self.sim.dt
-        dyaw = _wrap(p.yaw() - yaw0)
+        dyaw = _wrap(self._torso[2][2] - yaw0)
         heading = yaw0 + 0.5 * dyaw
-        dx, dy = (p.torso_position() - start)[:2]
+        x, y = self.data.qpos[root : root + 2].tolist()
+        dx, dy = x - x0, y - y0
         c, s = math.cos(heading), math.sin(heading)
-        velocity = np.array([c * dx + s * dy, -s * dx + c * dy, dyaw]) / duration
+        velocity = np.array(
+            [(c * dx + s * dy) / duration, (-s * dx + c * dy) / duration, dyaw / duration]
+        )
         rows = self._plan.command[min(tick0, self._plan.n_ticks - 1) : tick0 + ticks]
-        command = rows.mean(axis=0)
+        command = np.add.reduce(rows, axis=0) / rows.shape[0]  # rows.mean(axis=0)
+        error = velocity - command
         return {
             "body_velocity": velocity,
             "command": command,
-            "velocity_error": float(np.linalg.norm(velocity - command)),
+            "velocity_error": math.sqrt(error.dot(error)),  # np.linalg.norm(error)
         }
 
     def _reward_terms(self, ticks, new_switches, terminated=False) -> dict[str, float]:
@@ -754,8 +777,8 @@ class HexapodEnv(HybridControlEnv):
         elif ticks:
             self._step_body = self._empty_step_body()
         motion = self._step_body
-        height_error = abs(self.physics.torso_height() - self.nominal_height)
-        tilt = self.physics.tilt()
+        height, tilt, _ = self._torso
+        height_error = abs(height - self.nominal_height)
         velocity_error = motion["velocity_error"]
         if self._diverged or not all(map(math.isfinite, (height_error, tilt, velocity_error))):
             velocity, height, attitude = -velocity_cap, -height_cap, -tilt_cap
@@ -777,8 +800,7 @@ class HexapodEnv(HybridControlEnv):
 
     def _fallen(self) -> bool:
         lo, hi = self._healthy_height
-        height = self.physics.torso_height()
-        tilt = self.physics.tilt()
+        height, tilt, _ = self._torso
         return not (lo <= height <= hi and tilt <= self.max_tilt)
 
     def _is_healthy(self, obs: np.ndarray) -> bool:
@@ -790,13 +812,12 @@ class HexapodEnv(HybridControlEnv):
 
     # --- info ------------------------------------------------------------------------------------
     def _extra_info(self) -> dict:
-        p = self.physics
         readout = self.sim.body_readout()
-        roll, pitch, yaw = attitude_from_quaternion(p.torso_quaternion())
+        height, tilt, (roll, pitch, yaw) = self._torso
         return {
-            "body_position": p.torso_position(),
-            "body_height": p.torso_height(),
-            "tilt": p.tilt(),
+            "body_position": self.physics.torso_position(),
+            "body_height": height,
+            "tilt": tilt,
             "roll": roll,
             "pitch": pitch,
             "yaw": yaw,
@@ -805,6 +826,6 @@ class HexapodEnv(HybridControlEnv):
             "velocity_error": self._step_body["velocity_error"],
             "fell": not self._diverged and self._fallen(),
             "height_estimate": float(readout["height"]),
-            "posture_shift": np.array(readout["shift"], dtype=float),
-            "planned_load": np.array(readout["load"], dtype=float),
+            "posture_shift": readout["shift"],  # float64 copies of the table
+            "planned_load": readout["load"],
         }
