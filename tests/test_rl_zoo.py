@@ -58,7 +58,7 @@ def test_rl_zoo3_trains_from_the_shipped_file_and_enjoys_the_result(tmp_path):
 
     model = PPO.load(run / "HexapodLeg-v1.zip", device="cpu")  # our own file: trusted
     assert model.num_timesteps >= 3000
-    assert float(model.policy.action_net.weight.abs().max()) == 0.0  # ZeroInitCallback ran
+    assert float(model.policy.action_net.weight.detach().abs().max()) == 0.0  # ZeroInitCallback ran
     assert (run / "HexapodLeg-v1" / "vecnormalize.pkl").exists()  # normalize was honoured
     replay = _zoo(
         tmp_path,
