@@ -259,6 +259,33 @@ def _episode_and_replay(env, steps: int) -> tuple[float, float]:
     return env_time / max(ticks, 1), bare_us * 1e-6
 
 
+def _env_tick_rates(env, env_id: str, mode: str, steps: int, repeats: int) -> dict[str, float]:
+    """An env's tick against the bare ``mj_step`` replay of its commands (best of ``repeats``
+    runs of ``steps`` steps), as the ``<env_id>_<mode>_*`` entries."""
+    runs = [_episode_and_replay(env, steps) for _ in range(repeats)]
+    tick = min(r[0] for r in runs)
+    bare = min(r[1] for r in runs)
+    key = f"{env_id}_{mode}"
+    return {
+        f"{key}_steps_per_s": 1.0 / (tick * env.unwrapped.frame_skip),
+        f"{key}_ticks_per_s": 1.0 / tick,
+        f"{key}_bare_mj_step_us": bare * 1e6,
+        f"{key}_tick_over_bare_mj_step": tick / bare,
+        f"{key}_sim_s_per_wall_s": env.unwrapped.model.opt.timestep / tick,
+    }
+
+
+def _subproc_rates(env_id: str, steps: int, kwargs: dict) -> dict[str, float]:
+    """``SubprocVecEnv`` steps per second with 1 and 2 workers, and their ratio."""
+    one = _vec_rate(env_id, 1, steps, kwargs)
+    two = _vec_rate(env_id, 2, steps, kwargs)
+    return {
+        f"{env_id}_subproc_1_worker_steps_per_s": one,
+        f"{env_id}_subproc_2_workers_steps_per_s": two,
+        f"{env_id}_subproc_2_over_1": two / one,
+    }
+
+
 def bench_envs(quick: bool = False) -> dict[str, float]:
     """Env steps/s and ticks/s per env and mode, against bare mj_step and Gymnasium's Ant-v5."""
     import gymnasium as gym
@@ -274,22 +301,9 @@ def bench_envs(quick: bool = False) -> dict[str, float]:
             continue
         for mode in CONTROL_MODES:
             env = gym.make(env_id, control_mode=mode)
-            runs = [_episode_and_replay(env, steps) for _ in range(repeats)]
-            tick = min(r[0] for r in runs)
-            bare = min(r[1] for r in runs)
-            skip = env.unwrapped.frame_skip
-            out[f"{env_id}_{mode}_steps_per_s"] = 1.0 / (tick * skip)
-            out[f"{env_id}_{mode}_ticks_per_s"] = 1.0 / tick
-            out[f"{env_id}_{mode}_bare_mj_step_us"] = bare * 1e6
-            out[f"{env_id}_{mode}_tick_over_bare_mj_step"] = tick / bare
-            out[f"{env_id}_{mode}_sim_s_per_wall_s"] = 1.0 / tick * env.unwrapped.model.opt.timestep
+            out |= _env_tick_rates(env, env_id, mode, steps, repeats)
             env.close()
-        kwargs = {"control_mode": "gains"}
-        one = _vec_rate(env_id, 1, steps // 2, kwargs)
-        two = _vec_rate(env_id, 2, steps // 2, kwargs)
-        out[f"{env_id}_subproc_1_worker_steps_per_s"] = one
-        out[f"{env_id}_subproc_2_workers_steps_per_s"] = two
-        out[f"{env_id}_subproc_2_over_1"] = two / one
+        out |= _subproc_rates(env_id, steps // 2, {"control_mode": "gains"})
     try:
         ant = gym.make("Ant-v5")
     except Exception:  # pragma: no cover - Gymnasium without the MuJoCo envs
@@ -343,16 +357,9 @@ def bench_hexapod(quick: bool = False) -> dict[str, float]:
     for mode in CONTROL_MODES:
         env = gym.make(HEXAPOD_ID, control_mode=mode, **kwargs)
         _episode_and_replay(env, 5)  # compile / plan outside the timing
-        runs = [_episode_and_replay(env, steps) for _ in range(repeats)]
-        tick = min(r[0] for r in runs)
-        bare = min(r[1] for r in runs)
-        skip = env.unwrapped.frame_skip
-        out[f"{HEXAPOD_ID}_{mode}_steps_per_s"] = 1.0 / (tick * skip)
-        out[f"{HEXAPOD_ID}_{mode}_ticks_per_s"] = 1.0 / tick
-        out[f"{HEXAPOD_ID}_{mode}_bare_mj_step_us"] = bare * 1e6
-        out[f"{HEXAPOD_ID}_{mode}_tick_over_bare_mj_step"] = tick / bare
-        out[f"{HEXAPOD_ID}_{mode}_sim_s_per_wall_s"] = env.unwrapped.model.opt.timestep / tick
+        out |= _env_tick_rates(env, HEXAPOD_ID, mode, steps, repeats)
         if mode == "gains":
+            skip = env.unwrapped.frame_skip
             sims = [_sim_and_replay(env, steps * skip) for _ in range(repeats)]
             sim_us, sim_bare = min(r[0] for r in sims), min(r[1] for r in sims)
             out[f"{HEXAPOD_ID}_simulation_us_per_tick"] = sim_us
@@ -372,11 +379,7 @@ def bench_hexapod(quick: bool = False) -> dict[str, float]:
         env.close()
     vec_steps = 30 if quick else 500
     vec_kwargs = {"control_mode": "gains", **kwargs}
-    one = _vec_rate(HEXAPOD_ID, 1, vec_steps, vec_kwargs)
-    two = _vec_rate(HEXAPOD_ID, 2, vec_steps, vec_kwargs)
-    out[f"{HEXAPOD_ID}_subproc_1_worker_steps_per_s"] = one
-    out[f"{HEXAPOD_ID}_subproc_2_workers_steps_per_s"] = two
-    out[f"{HEXAPOD_ID}_subproc_2_over_1"] = two / one
+    out |= _subproc_rates(HEXAPOD_ID, vec_steps, vec_kwargs)
     return out
 
 
