@@ -71,6 +71,7 @@ from eval.metrics import (
     leg_metrics,
     tracking_metrics,
 )
+from hexapod_env.cli import parse_env_kwarg
 
 __all__ = [
     "BUILTIN",
@@ -837,20 +838,12 @@ def main(argv: list[str] | None = None) -> dict:
         if getattr(args, flag[2:].replace("-", "_")) is not None
     }
     flag_of = {kwarg: flag for flag, (kwarg, _) in ENV_FLAGS.items()}
-    import yaml
-
     for item in args.env_kwarg:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
-        try:
-            parsed = yaml.safe_load(value)
-        except yaml.YAMLError:
-            parser.error(f"--env-kwarg {item!r}: the value is not a YAML scalar")
+        key, parsed = parse_env_kwarg(item, parser)
         if key in env_kwargs and env_kwargs[key] != parsed:
             parser.error(
                 f"{flag_of.get(key, key)} {env_kwargs[key]} conflicts with --env-kwarg "
-                f"{key}={value}: give one of them"
+                f"{item}: give one of them"
             )
         env_kwargs[key] = parsed
     try:

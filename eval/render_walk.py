@@ -28,6 +28,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
+from hexapod_env.cli import parse_env_kwarg
 
 __all__ = ["CAMERAS", "main", "render_walk"]
 
@@ -197,14 +198,7 @@ def main(argv: list[str] | None = None) -> dict:
         "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="any env kwarg"
     )
     args = parser.parse_args(argv)
-    import yaml
-
-    env_kwargs = {}
-    for item in args.env_kwarg:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
-        env_kwargs[key] = yaml.safe_load(value)
+    env_kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
     if "MUJOCO_GL" not in os.environ:
         print("note: MUJOCO_GL is not set; headless, run with MUJOCO_GL=egl")
     try:

@@ -40,8 +40,9 @@ from types import MappingProxyType
 
 import gymnasium as gym
 import numpy as np
-import yaml
 from gymnasium import spaces
+
+from hexapod_env.cli import parse_env_kwarg
 
 __all__ = [
     "PLANAR_GAIT_ENTRIES",
@@ -292,12 +293,7 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
         "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="env kwarg"
     )
     args = parser.parse_args(argv)
-    kwargs = {}
-    for item in args.env_kwarg:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
-        kwargs[key] = yaml.safe_load(value)
+    kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
     stats = observation_statistics(args.env, args.seed, **kwargs)
     print(f"{'entry':24s} {'variance':>10s} {'mean':>10s} {'max |x|':>10s}")
     for name, s in stats.items():

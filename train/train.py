@@ -66,6 +66,7 @@ from baselines.models import (
     save_normalization,
 )
 from eval.metrics import flatten_metrics, jsonable
+from hexapod_env.cli import parse_env_kwarg
 from hexapod_env.envs import CONTROL_MODES
 from train import callbacks as project_callbacks
 from train.callbacks import zero_last_layer
@@ -923,13 +924,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         args.resume = True
     args.env_kwargs = {}
     for item in args.env_kwarg:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            parser.error(f"--env-kwarg needs KEY=VALUE, got {item!r}")
-        try:
-            args.env_kwargs[key] = yaml.safe_load(value)
-        except yaml.YAMLError:
-            parser.error(f"--env-kwarg {item!r}: the value is not a YAML scalar")
+        key, value = parse_env_kwarg(item, parser)
+        args.env_kwargs[key] = value
     mode_kwarg = args.env_kwargs.pop("control_mode", None)
     if mode_kwarg is not None:
         if args.control_mode is not None and mode_kwarg != args.control_mode:
