@@ -922,10 +922,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         parser.error(f"--test-seed {args.test_seed} overlaps the validation seeds {HELD_OUT_SEED}+")
     if args.resume_from is not None:
         args.resume = True
-    args.env_kwargs = {}
-    for item in args.env_kwarg:
-        key, value = parse_env_kwarg(item, parser)
-        args.env_kwargs[key] = value
+    args.env_kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
     mode_kwarg = args.env_kwargs.pop("control_mode", None)
     if mode_kwarg is not None:
         if args.control_mode is not None and mode_kwarg != args.control_mode:
