@@ -406,14 +406,14 @@ def bench_sweep(quick: bool = False) -> dict[str, float]:
 
     import yaml
 
-    os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # a local runtime: loopback
-    import ray
-
+    from train.ray_runtime import start_ray
     from train.sweep import run_sweep
 
     steps = 4096 if quick else 16384
     out: dict[str, float] = {}
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    started = start_ray(num_cpus=2, log_to_driver=False)  # local: loopback, no usage stats
+    import ray
+
     try:
         with tempfile.TemporaryDirectory() as tmp:
             for trials in (1, 2):
@@ -446,13 +446,13 @@ def bench_sweep(quick: bool = False) -> dict[str, float]:
                     rate += (history["timesteps"].iloc[-1] - history["timesteps"].iloc[0]) / span
                 out[f"sweep_{trials}_trials_steps_per_s"] = rate
     finally:
-        ray.shutdown()
+        if started:
+            ray.shutdown()
     out["sweep_2_over_1"] = out["sweep_2_trials_steps_per_s"] / out["sweep_1_trials_steps_per_s"]
     return out
 
 
 def machine() -> dict[str, str]:
-    import os
 
     return {
         "python": platform.python_version(),

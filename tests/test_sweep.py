@@ -1,9 +1,10 @@
 """Sweeps on Ray Tune (train.sweep): bad files fail before Ray, a two-trial sweep with its
 aggregate table, a killed worker restarts from its checkpoint, a killed driver resumes, Ray stays
-on loopback, and a sweep attaches to a head started by the test.
+on loopback and sends no usage stats, and a sweep attaches to a head started by the test.
 
 Only local Ray runtimes that the tests start themselves, with RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0
-(Ray then binds 127.0.0.1 for all its sockets); each is stopped through its own process group,
+(Ray then binds 127.0.0.1 for all its sockets) and RAY_USAGE_STATS_ENABLED=0 (tests/conftest.py
+sets both for the whole session); each is stopped through its own process group,
 never with a machine-wide ``ray stop``. The drivers run as subprocesses so a killed driver (and
 the runtime it started) is a process tree the test owns.
 """
@@ -89,7 +90,43 @@ def _listening(pids: list[int]) -> list[tuple[str, str]]:
 
 
 def _host(address: str) -> str:
-    return address.rsplit(":", 1)[0].strip("[]")
+    return address.rsplit(":", 1)[0].strip("[]").split("%")[0]
+
+
+def _sockets(pids: list[int]) -> set[tuple[str, str, str, str]]:
+    """(protocol, local address, peer address, process) of every TCP and UDP socket of
+    ``pids`` in any state: listening, connecting, connected (``ss -tuanp``)."""
+    out = subprocess.run(["ss", "-tuanpH"], capture_output=True, text=True).stdout
+    found = set()
+    for line in out.splitlines():
+        parts = line.split()
+        owners = {int(p.split(",")[0]) for p in line.split("pid=")[1:]}
+        if owners & set(pids):
+            found.add((parts[0], parts[4], parts[5], parts[-1]))
+    return found
+
+
+def _beyond_loopback(sockets) -> list:
+    """The sockets with a local or a peer address off loopback (a wildcard peer is none)."""
+    return [
+        s
+        for s in sockets
+        if _host(s[1]) not in LOOPBACK or _host(s[2]) not in (*LOOPBACK, "*", "0.0.0.0", "::")
+    ]
+
+
+def _environ(pid: int) -> dict[str, str] | None:
+    """The environment of process ``pid`` (None if it is gone)."""
+    try:
+        raw = Path(f"/proc/{pid}/environ").read_bytes()
+        comm = Path(f"/proc/{pid}/comm").read_text().strip()
+    except OSError:
+        return None
+    env = dict(
+        item.split("=", 1) for item in raw.decode(errors="replace").split("\0") if "=" in item
+    )
+    env["_comm"] = comm
+    return env
 
 
 def _driver(args: list[str], env: dict, log: Path) -> subprocess.Popen:
@@ -319,6 +356,159 @@ def test_yaml_samplers_become_tune_samplers():
     assert space["c"]["nested"].categories == ["x", "y"] and space["c"]["d"] == 3
 
 
+# --- every Ray runtime the project starts stays local ---------------------------------------------
+PROJECT = ("hexapod_env", "baselines", "train", "eval")
+
+
+def test_every_ray_init_in_the_project_goes_through_start_ray():
+    """No module but train/ray_runtime.py calls ``ray.init`` (or starts ``ray start``)."""
+    import ast
+
+    callers = []
+    for package in PROJECT:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            tree = ast.parse(path.read_text(), filename=str(path))
+            for node in ast.walk(tree):
+                ray_init = (
+                    isinstance(node, ast.Attribute)
+                    and node.attr == "init"
+                    and isinstance(node.value, ast.Name)
+                    and node.value.id == "ray"
+                ) or (
+                    isinstance(node, ast.ImportFrom)
+                    and node.module == "ray"
+                    and any(a.name == "init" for a in node.names)
+                )
+                ray_start = isinstance(node, ast.Constant) and node.value in ("ray start",)
+                if ray_init or ray_start:
+                    callers.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert callers and {c.split(":")[0] for c in callers} == {"train/ray_runtime.py"}, callers
+
+
+class _InitCalled(Exception):
+    pass
+
+
+@pytest.fixture
+def fake_ray_init(monkeypatch):
+    """``ray.init`` replaced by a recorder of the environment and arguments it was called with
+    (it raises, so nothing after it runs and no runtime starts); the Ray settings unset."""
+    import ray
+
+    calls: list[dict] = []
+
+    def init(*args, **kwargs):
+        calls.append({"env": dict(os.environ), "args": args, "kwargs": kwargs})
+        raise _InitCalled
+
+    monkeypatch.setattr(ray, "init", init)
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    for name in ("RAY_USAGE_STATS_ENABLED", "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "RAY_ADDRESS"):
+        monkeypatch.delenv(name, raising=False)
+    return calls
+
+
+def test_a_local_runtime_starts_with_usage_stats_off(fake_ray_init, monkeypatch):
+    from train import sweep
+
+    with pytest.raises(_InitCalled):
+        sweep._init_ray(None)
+    env = fake_ray_init[-1]["env"]
+    assert env["RAY_USAGE_STATS_ENABLED"] == "0"
+    assert env["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] == "0"
+    assert "address" not in fake_ray_init[-1]["kwargs"]
+    # an explicit choice of the user wins: RAY_USAGE_STATS_ENABLED=1 turns them back on
+    monkeypatch.setenv("RAY_USAGE_STATS_ENABLED", "1")
+    with pytest.raises(_InitCalled):
+        sweep._init_ray(None)
+    assert fake_ray_init[-1]["env"]["RAY_USAGE_STATS_ENABLED"] == "1"
+
+
+def test_the_sweep_command_sets_it_before_ray_is_imported(monkeypatch, tmp_path):
+    """``python -m train.sweep`` without --address: the settings are in the environment
+    before anything imports Ray (Ray reads the loopback switch at import)."""
+    from train import sweep
+
+    seen = {}
+
+    def fake_run_sweep(*args, **kwargs):
+        seen.update({k: os.environ.get(k) for k in ("RAY_USAGE_STATS_ENABLED",)})
+        seen["address"] = kwargs["address"]
+        return []
+
+    monkeypatch.delenv("RAY_USAGE_STATS_ENABLED", raising=False)
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    monkeypatch.setattr(sweep, "run_sweep", fake_run_sweep)
+    sweep.main(["--config", "x.yaml", "--out", str(tmp_path)])
+    assert seen["RAY_USAGE_STATS_ENABLED"] == "0" and seen["address"] is None
+    monkeypatch.delenv("RAY_USAGE_STATS_ENABLED")
+    sweep.main(["--config", "x.yaml", "--out", str(tmp_path), "--address", "auto"])
+    assert seen["RAY_USAGE_STATS_ENABLED"] is None and seen["address"] == "auto"
+
+
+@pytest.mark.parametrize("how", ["argument", "RAY_ADDRESS"])
+def test_attaching_to_a_cluster_leaves_its_settings_alone(fake_ray_init, monkeypatch, how):
+    from train import sweep
+
+    if how == "RAY_ADDRESS":
+        monkeypatch.setenv("RAY_ADDRESS", "127.0.0.1:6379")
+    with pytest.raises(_InitCalled):
+        sweep._init_ray("auto" if how == "argument" else None)
+    env = fake_ray_init[-1]["env"]
+    assert "RAY_USAGE_STATS_ENABLED" not in env
+    assert "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER" not in env
+
+
+def test_the_sweep_benchmark_starts_its_runtime_the_same_way(fake_ray_init):
+    from eval import bench
+
+    with pytest.raises(_InitCalled):
+        bench.bench_sweep(quick=True)
+    env = fake_ray_init[-1]["env"]
+    assert env["RAY_USAGE_STATS_ENABLED"] == "0"
+    assert env["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] == "0"
+    assert fake_ray_init[-1]["kwargs"]["num_cpus"] == 2
+
+
+def test_ray_imported_too_early_is_a_warning(fake_ray_init, monkeypatch):
+    """Ray fixed its bind address at its first import: a local start says it is not loopback."""
+    import ray  # noqa: F401
+    from ray._private import ray_constants
+
+    from train.ray_runtime import start_ray
+
+    monkeypatch.setattr(ray_constants, "ENABLE_RAY_CLUSTER", True)
+    with pytest.warns(RuntimeWarning, match="listens on the external interface"):
+        with pytest.raises(_InitCalled):
+            start_ray()
+
+
+def test_the_socket_sampler_sees_a_peer_beyond_loopback():
+    """The check of the end-to-end test, on sockets of this process: a UDP socket connected to a
+    documentation address (TEST-NET-2; connect sends nothing on UDP) is off loopback, a loopback
+    TCP connection is not."""
+    outside, inside = socket.socket(socket.AF_INET, socket.SOCK_DGRAM), socket.socket()
+    server = socket.socket()
+    with outside, inside, server:
+        outside.connect(("198.51.100.1", 9))
+        server.bind(("127.0.0.1", 0))
+        server.listen(1)
+        port = server.getsockname()[1]
+        inside.connect(("127.0.0.1", port))
+        found = _sockets([os.getpid()])
+        flagged = _beyond_loopback(found)
+    assert [s[2] for s in flagged] == ["198.51.100.1:9"], found
+    assert any(s[2] == f"127.0.0.1:{port}" for s in found), found
+
+
+def test_the_tests_and_ci_run_ray_with_usage_stats_off():
+    assert os.environ["RAY_USAGE_STATS_ENABLED"] == "0"
+    assert os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] == "0"
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "export RAY_USAGE_STATS_ENABLED=0" in ci
+    assert "export RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0" in ci
+
+
 # --- end to end -----------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_smoke_sweep_two_trials_aggregate_and_loopback(tmp_path, ray_env):
@@ -326,14 +516,28 @@ def test_smoke_sweep_two_trials_aggregate_and_loopback(tmp_path, ray_env):
     log = tmp_path / "smoke.log"
     proc = _driver(["--config", str(SWEEPS / "smoke.yaml"), "--out", str(out)], ray_env, log)
     sockets: set[tuple[str, str]] = set()
-    while proc.poll() is None:  # sample every Ray process's listening sockets while it runs
-        sockets.update(_listening(_group(proc.pid)))
-        time.sleep(0.5)
+    every_socket: set[tuple[str, str, str, str]] = set()
+    usage_stats: dict[int, tuple[str, str | None]] = {}  # pid -> (process, its setting)
+    while proc.poll() is None:  # sample every Ray process's sockets while it runs
+        pids = _group(proc.pid)
+        sockets.update(_listening(pids))
+        every_socket.update(_sockets(pids))
+        for pid in pids:
+            env = usage_stats.get(pid) or _environ(pid)
+            if env is not None and pid not in usage_stats:
+                usage_stats[pid] = (env["_comm"], env.get("RAY_USAGE_STATS_ENABLED"))
+        time.sleep(0.2)
     assert proc.returncode == 0, log.read_text()[-3000:]
     assert any("gcs_server" in owner for _, owner in sockets), sockets
     assert any("raylet" in owner for _, owner in sockets), sockets
     outside = [(a, o) for a, o in sockets if _host(a) not in LOOPBACK]
     assert not outside, f"Ray listened beyond loopback: {outside}"
+    outside = _beyond_loopback(every_socket)
+    assert not outside, f"a Ray process opened a socket beyond loopback: {outside}"
+    assert any(p == "gcs_server" for p, _ in usage_stats.values()), usage_stats
+    assert any(p == "raylet" for p, _ in usage_stats.values()), usage_stats
+    stats_on = {pid: v for pid, v in usage_stats.items() if v[1] != "0"}
+    assert not stats_on, f"Ray processes without RAY_USAGE_STATS_ENABLED=0: {stats_on}"
     results = _results(out)
     assert len(results) == 2
     for lines in results.values():

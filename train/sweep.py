@@ -700,16 +700,11 @@ def _trainable(sweep: Sweep, out: Path):
 
 
 def _init_ray(address: str | None) -> bool:
-    """Start (or attach to) Ray; True if this call started it."""
-    import ray
+    """Start a local Ray runtime (loopback, usage stats off: :mod:`train.ray_runtime`) or attach
+    to ``address``; True if this call did."""
+    from train.ray_runtime import start_ray
 
-    if ray.is_initialized():
-        return False
-    if address:
-        ray.init(address=address, include_dashboard=False, log_to_driver=True)
-    else:
-        ray.init(include_dashboard=False)
-    return True
+    return start_ray(address)
 
 
 def run_sweep(
@@ -727,13 +722,18 @@ def run_sweep(
     Args:
         config: the sweep file (with ``resume`` optional: the copy in ``out`` is used).
         out: the sweep folder; its absolute path is Ray's ``storage_path``.
-        address: a running Ray cluster (``"auto"`` or ``host:port``); None starts a local one.
+        address: a running Ray cluster (``"auto"`` or ``host:port``); None starts a local one
+            on 127.0.0.1 with Ray's usage stats off (:mod:`train.ray_runtime`; an explicit
+            ``RAY_USAGE_STATS_ENABLED=1`` turns them back on). Attaching changes nothing.
         num_samples, max_concurrent: override the file's values.
         resume: continue the sweep in ``out`` with ``Tuner.restore``: finished trials are kept,
             unfinished and errored ones continue from their last checkpoint.
         aggregate: for ``train`` sweeps, run :mod:`eval.aggregate` at the end.
         command: the command line recorded as provenance of a tuned-baseline file.
     """
+    from train.ray_runtime import local_runtime_environment
+
+    local_runtime_environment(address)  # before the first import of Ray (it reads it then)
     out = Path(out).resolve()
     saved = out / "sweep.yaml"
     experiment = out / EXPERIMENT
@@ -879,12 +879,19 @@ def main(argv: list[str] | None = None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--config", help="sweep file (train/sweeps/<name>.yaml)")
     parser.add_argument("--out", type=Path, required=True, help="sweep folder (storage_path)")
-    parser.add_argument("--address", help="attach to a running Ray cluster ('auto', host:port)")
+    parser.add_argument(
+        "--address",
+        help="attach to a running Ray cluster ('auto', host:port); without it a local runtime "
+        "starts on 127.0.0.1 with Ray's usage stats off (RAY_USAGE_STATS_ENABLED=1 turns them on)",
+    )
     parser.add_argument("--num-samples", type=int, help="override the file's num_samples")
     parser.add_argument("--max-concurrent", type=int, help="trials at once (override)")
     parser.add_argument("--resume", action="store_true", help="continue the sweep in --out")
     parser.add_argument("--no-aggregate", action="store_true", help="no eval.aggregate at the end")
     args = parser.parse_args(argv)
+    from train.ray_runtime import local_runtime_environment
+
+    local_runtime_environment(args.address)  # loopback, no usage stats, before Ray is imported
     for flag in ("num_samples", "max_concurrent"):
         if getattr(args, flag) is not None and getattr(args, flag) < 1:
             parser.error(f"--{flag.replace('_', '-')} must be >= 1")
