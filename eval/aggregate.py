@@ -35,6 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
+from eval.metrics import jsonable
+from eval.protocol import BUILTIN, TEST_SEED
+
 __all__ = [
     "HEADLINE_METRICS",
     "AggregateError",
@@ -45,8 +48,6 @@ __all__ = [
 ]
 
 HEADLINE_METRICS = ("return", "x/mean_mm", "z/mean_mm", "x/max_mm", "z/max_mm", "energy_J")
-TEST_SEED = 20_000  # train.train's TEST_SEED: seeds neither training nor model selection use
-BUILTIN = "builtin"
 
 
 class AggregateError(ValueError):
@@ -334,18 +335,8 @@ def aggregate_sweep(
     return report
 
 
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _write_json(path: Path, data) -> None:
-    path.write_text(json.dumps(_jsonable(data), indent=1, allow_nan=False, default=str))
+    path.write_text(json.dumps(jsonable(data), indent=1, allow_nan=False, default=str))
 
 
 def _write_csv(path: Path, entries: list[dict], keys: list[str]) -> None:

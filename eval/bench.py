@@ -35,8 +35,8 @@ import mujoco
 import numba
 import numpy as np
 
-from hexapod_env.controllers import HybridController, JointReference, kernel
-from hexapod_env.reference import Phase
+from eval.timing import controller_inputs, controller_tick_us
+from hexapod_env.controllers import HybridController, JointReference
 
 __all__ = [
     "bench_controller",
@@ -48,62 +48,10 @@ __all__ = [
     "main",
 ]
 
-HOME = np.array([0.0, -0.7074832118, 1.1902491351])
-
 
 def _best_us(fn, number: int, repeat: int = 5) -> float:
     """Best of ``repeat`` runs of ``number`` calls, microseconds per call."""
     return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
-
-
-@numba.njit
-def _tick_loop(
-    n_iter, cfg, gains, state, q, qd, force, gap, ref, blend, command, tau, mode=kernel.MODE_DECIDE
-):
-    """``n_iter`` controller ticks in a compiled loop (what one tick costs without Python)."""
-    work = np.empty(kernel.WORK_SIZE)
-    for k in range(n_iter):
-        # alternate contact and air every 500 ticks so both laws and the switch logic run
-        f = force[0] if (k // 500) % 2 == 0 else 0.0
-        for leg in range(force.shape[0]):
-            force[leg] = f
-        kernel.controller_tick(
-            cfg, gains, state, q, qd, force, gap, ref, mode, blend, command, tau, work
-        )
-
-
-def _controller_inputs(n: int):
-    ref = np.zeros((n, kernel.REF_SIZE))
-    ref[:, kernel.R_POS : kernel.R_POS + 3] = [0.01, 0.0, 1.09]
-    ref[:, kernel.R_Q : kernel.R_Q + 3] = HOME + 0.01
-    ref[:, kernel.R_PHASE] = Phase.SUPPORT
-    return (
-        np.tile(HOME, (n, 1)),
-        np.full((n, 3), 0.1),
-        np.full(n, 30.0),
-        np.full(n, 0.001),
-        ref,
-    )
-
-
-def controller_tick_us(
-    controller: HybridController, iterations: int = 20_000, blend: float | None = None
-) -> float:
-    """Compiled cost of one tick of ``controller`` per leg, in microseconds (best of 3).
-
-    ``blend=None`` runs the built-in decision; 0 or 1 runs only the kinematic or the dynamic
-    law (``MODE_BLEND``). The controller's state is used and changed.
-    """
-    n = controller.n_legs
-    q, qd, force, gap, ref = _controller_inputs(n)
-    mode = kernel.MODE_DECIDE if blend is None else kernel.MODE_BLEND
-    args = (controller.config, controller.effective_gains(), controller.state, q, qd, force, gap)
-    rest = (ref, np.full(n, 0.0 if blend is None else blend), np.zeros((n, 3)), np.zeros((n, 3)))
-    _tick_loop(10, *args, *rest, mode)  # compile
-    best = min(
-        timeit.repeat(lambda: _tick_loop(iterations, *args, *rest, mode), number=1, repeat=3)
-    )
-    return best / iterations / n * 1e6
 
 
 def bench_controller(quick: bool = False) -> dict[str, float]:
@@ -115,7 +63,7 @@ def bench_controller(quick: bool = False) -> dict[str, float]:
             c = HybridController(variant=variant, n_legs=n_legs)
             out[f"kernel_{variant}_{n_legs}leg_us_per_leg_tick"] = controller_tick_us(c, n_iter)
         c = HybridController(n_legs=n_legs)
-        q, qd, force, gap, ref = _controller_inputs(n_legs)
+        q, qd, force, gap, ref = controller_inputs(n_legs)
         jref = JointReference.from_rows(ref)
         out[f"tick_from_python_{n_legs}leg_us"] = _best_us(
             lambda c=c, a=(q, qd, force, gap, jref): c.tick(*a), 2000 if quick else 20000

@@ -71,6 +71,7 @@ from eval.metrics import (
     leg_metrics,
     tracking_metrics,
 )
+from eval.protocol import BUILTIN
 from hexapod_env.cli import parse_env_kwarg
 
 __all__ = [
@@ -131,7 +132,6 @@ def _value_range(text: str) -> tuple[float, float]:
     return lo, hi
 
 
-BUILTIN = "builtin"  # the built-in controller: gains mode, zero action
 BASELINE_MODE = {
     "kinematic": "switch",
     "dynamic": "switch",
@@ -500,7 +500,7 @@ def aggregate_metrics(per_episode: list[dict]) -> dict:
 @functools.lru_cache(maxsize=8)
 def _builtin_controller_us(variant: str, rule: str, n_legs: int) -> float:
     """Compiled cost of one built-in controller tick per leg (measured once per setting)."""
-    from eval.bench import controller_tick_us
+    from eval.timing import controller_tick_us
     from hexapod_env.controllers import HybridController
 
     return controller_tick_us(HybridController(variant=variant, rule=rule, n_legs=n_legs))

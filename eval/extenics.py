@@ -28,8 +28,8 @@ import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
 from baselines import DynamicOnlyPolicy, KinematicOnlyPolicy
-from eval.bench import controller_tick_us
 from eval.evaluate import episode_metrics, run_episode
+from eval.timing import controller_tick_us
 from hexapod_env.assets import load_leg
 from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision import extenics

@@ -36,6 +36,17 @@ from pathlib import Path
 import numpy as np
 
 from eval.metrics import jsonable
+from eval.protocol import (
+    BASE_SCENARIO,
+    CONTROLLERS,
+    LEG_ENV_ID,
+    SCENARIOS,
+    TEST_SEED,
+    TUNED_DIR,
+    controller_env_kwargs,
+    scenario_env_kwargs,
+    tuned_path,
+)
 
 __all__ = [
     "BASE_SCENARIO",
@@ -51,76 +62,7 @@ __all__ = [
     "tuned_path",
 ]
 
-ENV_ID = "HexapodLeg-v1"
-TEST_SEED = 20_000
-TUNED_DIR = Path(__file__).resolve().parent.parent / "baselines" / "tuned"
-
-# the leg on the rail carrying 10 kg: support bears load, which is what the paper's dynamic law
-# is for (on the fixed mount the foot carries nothing in support)
-BASE_SCENARIO = {"mount": "rail", "payload_kg": 10.0}
-NOISE = {"force_noise_std": 0.5, "proximity_noise_std": 0.001}
-SCENARIOS: dict[str, dict] = {
-    "nominal": {},
-    "model_error_small": {"mass_error": 0.1, "inertia_error": 0.1, "length_error": 0.01},
-    "model_error_large": {
-        "mass_error": 0.3,
-        "inertia_error": 0.3,
-        "length_error": 0.05,
-        "payload_range": [0.0, 2.0],
-    },
-    "friction": {"joint_friction": [1.0, 3.0], "joint_damping": [0.5, 2.0]},
-    "actuator_lag": {"actuator_lag": 0.005, "actuator_delay_ticks": 2},
-    "payload": {"payload_kg": 20.0},
-    "rough": {"terrain": "rough"},
-    "sensor_noise": {**NOISE, "sensor_latency_ticks": 2, "encoder_resolution": 0.001},
-    # the scenario the agents are trained on (README "Learning on top")
-    "readme": {"terrain": "rough", **NOISE},
-}
-
-# the fixed controllers, all acting in ``gains`` mode with constant factors; a forced law runs
-# with the improved variant's integrator handling and feed-forwards, and only its own gains are
-# searched (the other law's factors stay 1: they have no effect)
-KINEMATIC_GAINS = ("position_kp", "position_ki", "speed_kp", "speed_ki")
-DYNAMIC_GAINS = ("lambda1", "lambda2", "kv", "k_switch", "phi")
-CONTROLLERS: dict[str, dict] = {
-    "kinematic": {
-        "env_kwargs": {"variant": "improved", "law": "kinematic"},
-        "gains": KINEMATIC_GAINS,
-    },
-    "dynamic": {"env_kwargs": {"variant": "improved", "law": "dynamic"}, "gains": DYNAMIC_GAINS},
-    "paper": {"env_kwargs": {"variant": "paper"}, "gains": KINEMATIC_GAINS + DYNAMIC_GAINS},
-    "improved": {"env_kwargs": {"variant": "improved"}, "gains": KINEMATIC_GAINS + DYNAMIC_GAINS},
-    "threshold": {
-        "env_kwargs": {"variant": "improved", "law": "threshold"},
-        "gains": KINEMATIC_GAINS + DYNAMIC_GAINS,
-    },
-}
-TUNING_GAIN_RANGE = 8.0  # factors searched over [1/8, 8], wider than the gains action's x4
 HEADLINE = ("error_3d_mean_mm", "x/mean_mm", "z/mean_mm", "x/max_mm", "z/max_mm", "energy_J")
-
-
-def scenario_env_kwargs(scenario: str) -> dict:
-    """The env kwargs of a scenario of the grid (the base scenario plus its changes)."""
-    if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; choose from {list(SCENARIOS)}")
-    return {**BASE_SCENARIO, **SCENARIOS[scenario]}
-
-
-def controller_env_kwargs(controller: str, scenario: str) -> dict:
-    """The env kwargs a fixed controller is tuned and tested with in a scenario."""
-    if controller not in CONTROLLERS:
-        raise ValueError(f"unknown controller {controller!r}; choose from {list(CONTROLLERS)}")
-    return {
-        **scenario_env_kwargs(scenario),
-        **CONTROLLERS[controller]["env_kwargs"],
-        "control_mode": "gains",
-        "gain_range": TUNING_GAIN_RANGE,
-    }
-
-
-def tuned_path(controller: str, scenario: str, folder: Path = TUNED_DIR) -> Path:
-    """Where the tuned factors of a controller in a scenario are kept."""
-    return Path(folder) / f"{controller}-{scenario}.yaml"
 
 
 def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
@@ -155,7 +97,7 @@ def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]
 
     with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
         result = evaluate(
-            ENV_ID,
+            LEG_ENV_ID,
             (spec,),
             episodes=len(seeds),
             seed=seeds[0],
@@ -210,7 +152,7 @@ def run_study(
         run = folder.parent.name if folder.name in ("best", "final") else folder.name
         label = run.rsplit("_s", 1)[0] if "_s" in run else run
         groups.setdefault(label, []).append(str(path))
-    report: dict = {"env_id": ENV_ID, "scenarios": scenarios, "seeds": seeds, "entries": {}}
+    report: dict = {"env_id": LEG_ENV_ID, "scenarios": scenarios, "seeds": seeds, "entries": {}}
     args = [(scenario, groups, seeds, Path(tuned_dir), reps, keys) for scenario in scenarios]
     if jobs > 1:
         from concurrent.futures import ProcessPoolExecutor

@@ -66,6 +66,7 @@ from baselines.models import (
     save_normalization,
 )
 from eval.metrics import flatten_metrics, jsonable
+from eval.protocol import HELD_OUT_SEED, TEST_SEED
 from hexapod_env.cli import parse_env_kwarg
 from hexapod_env.envs import CONTROL_MODES
 from train import callbacks as project_callbacks
@@ -86,8 +87,6 @@ __all__ = [
 ]
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-HELD_OUT_SEED = 10_000  # validation seeds (model selection) start here
-TEST_SEED = 20_000  # test seeds (final_eval) start here; training seeds are far below both
 TRAIN_SECTION = "hexapod_train"  # the config's top-level entry for this script (rl-zoo3 skips it)
 TRAIN_KEYS = {"eval_freq": 50_000, "eval_episodes": 3, "checkpoint_freq": 25_000}
 LOCK_FILE = "train.lock"

@@ -3,9 +3,9 @@
     python -m train.tune_baselines --out runs/tune            # every controller x scenario
     python -m train.tune_baselines --controller dynamic --scenario readme --trials 100 --out runs/t
 
-For each controller of :data:`eval.law_study.CONTROLLERS` (kinematic only, dynamic only, the
+For each controller of :data:`eval.protocol.CONTROLLERS` (kinematic only, dynamic only, the
 paper's hybrid, the improved hybrid, the force-threshold switch; all in ``gains`` mode with
-constant factors) and each scenario of :data:`eval.law_study.SCENARIOS`, a sweep of the
+constant factors) and each scenario of :data:`eval.protocol.SCENARIOS`, a sweep of the
 ``gains`` trainable of :mod:`train.sweep` (Optuna TPE through Ray Tune) searches that
 controller's own gain factors log-uniformly over [1/8, 8] (wider than the ``gains`` action's
 x4; the other law's factors stay 1), maximising the return on 3 training seeds; the best is
@@ -24,19 +24,21 @@ from pathlib import Path
 
 import yaml
 
-from eval.law_study import (
+from eval.protocol import (
     CONTROLLERS,
     SCENARIOS,
     TUNED_DIR,
     TUNING_GAIN_RANGE,
+    TUNING_TRAIN_SEEDS,
+    TUNING_VALIDATION_SEEDS,
     controller_env_kwargs,
     tuned_path,
 )
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "main", "sweep_file", "tune"]
 
-TRAIN_SEEDS = [30_000, 30_001, 30_002]
-VALIDATION_SEEDS = {"start": 31_000, "count": 10}
+TRAIN_SEEDS = TUNING_TRAIN_SEEDS
+VALIDATION_SEEDS = TUNING_VALIDATION_SEEDS
 
 
 def sweep_file(controller: str, scenario: str, trials: int, seed: int = 0) -> dict:
