@@ -7,7 +7,8 @@ import json
 
 import pytest
 
-from eval import bench, evaluate, extenics
+from eval import evaluate
+from eval.studies import bench, extenics
 
 
 def test_evaluate_writes_table_json_csv_and_plots(tmp_path, capsys):

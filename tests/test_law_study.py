@@ -1,11 +1,11 @@
-"""The law study's grid and drivers (eval.law_study, train.tune_baselines)."""
+"""The law study's grid and drivers (eval.studies.law_study, train.tune_baselines)."""
 
 import gymnasium as gym
 import pytest
 
 import hexapod_env  # noqa: F401
 from baselines.tuned import TunedBaseline, save_tuned
-from eval.law_study import (
+from eval.studies.law_study import (
     CONTROLLERS,
     SCENARIOS,
     controller_env_kwargs,

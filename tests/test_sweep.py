@@ -460,7 +460,7 @@ def test_attaching_to_a_cluster_leaves_its_settings_alone(fake_ray_init, monkeyp
 
 
 def test_the_sweep_benchmark_starts_its_runtime_the_same_way(fake_ray_init):
-    from eval import bench
+    from eval.studies import bench
 
     with pytest.raises(_InitCalled):
         bench.bench_sweep(quick=True)
