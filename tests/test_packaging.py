@@ -177,3 +177,87 @@ def test_non_editable_install_runs_an_evaluation_outside_the_checkout(tmp_path):
         assert not Path(file).resolve().is_relative_to(ROOT), (name, file)
     metrics = json.loads((work / "out" / "metrics.json").read_text())
     assert list(metrics["policies"]) == ["paper"]
+
+
+# what a base-install code path runs: both envs (reset, steps, a render) and the main job
+_BASE_PATHS = """
+import json, sys
+import gymnasium as gym
+import numpy as np
+import hexapod_env
+for env_id, kwargs in (("HexapodLeg-v1", {}), ("Hexapod-v0", {"render_mode": "rgb_array"})):
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(env.action_space.shape, np.float32))
+    if kwargs:
+        env.render()
+    env.close()
+from eval.evaluate import main
+main(["--episodes", "1", "--max-steps", "5", "--out", sys.argv[1], "--no-plots",
+      "--no-progress", "--policy", "builtin", "--policy", "paper"])
+print(json.dumps(sorted({name.split(".")[0] for name in sys.modules})))
+"""
+
+
+# modules a dependency tries to import and does without (found present, so imported)
+OPTIONAL_IMPORTS = {"charset_normalizer": "numpy.f2py.crackfortran tries it, falls back"}
+
+
+def _requirement_closure(requirements) -> set[str]:
+    """The distributions that ``requirements`` (with their extras) install, with their own
+    dependencies."""
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+
+    def key(name: str) -> str:
+        return name.lower().replace("_", "-")
+
+    seen: set[tuple[str, str]] = set()
+    todo = [(key(r.name), extra) for r in requirements for extra in ("", *r.extras)]
+    while todo:
+        name, extra = todo.pop()
+        if (name, extra) in seen:
+            continue
+        seen.add((name, extra))
+        try:
+            requires = metadata.requires(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        for line in requires:
+            req = Requirement(line)
+            if req.marker is None or req.marker.evaluate({"extra": extra}):
+                todo += [(key(req.name), e) for e in ("", *req.extras)]
+    return {name for name, _ in seen}
+
+
+def test_every_module_a_base_install_path_imports_is_a_base_dependency(tmp_path):
+    """A plain ``pip install`` (no extras) brings every third-party module that the envs and
+    the main job import, also those imported lazily (numba's linear algebra needs scipy)."""
+    from importlib import metadata
+
+    declared = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    from packaging.requirements import Requirement
+
+    closure = _requirement_closure(Requirement(d) for d in declared)
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    out = subprocess.run(
+        [sys.executable, "-c", _BASE_PATHS, str(tmp_path / "eval")],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    modules = json.loads(out.strip().splitlines()[-1])
+    owners = metadata.packages_distributions()
+    missing = {}
+    for module in modules:
+        skip = module in sys.stdlib_module_names or module in PACKAGES or module in OPTIONAL_IMPORTS
+        if skip or module.startswith("_"):
+            continue
+        dists = {d.lower().replace("_", "-") for d in owners.get(module, [])}
+        if dists and not dists & closure:
+            missing[module] = sorted(dists)
+    assert not missing, f"imported on a base install path but not a base dependency: {missing}"
