@@ -18,7 +18,7 @@ and ``best/`` as of that step) with ``checkpoints/latest.json`` naming the newes
 ``evaluations.json``, ``best/`` (the best model on the validation seeds), ``final/``,
 ``learning_curve.png`` and ``final_eval/metrics.json`` (the best model and the built-in
 controller on the *test* seeds, never used for selection). The project's files are JSON / npz:
-nothing this script reads back is unpickled.
+nothing this script reads back is unpickled; :mod:`train.run_folder` writes and reads them.
 
 Seeds: training envs use ``--seed`` + rank; model selection the validation seeds
 ``HELD_OUT_SEED`` (10000) + k; ``final_eval`` the test seeds ``--test-seed`` (``TEST_SEED``,
@@ -31,20 +31,12 @@ process dies) keeps a second process out of a folder being trained into.
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
-import math
-import os
-import random
-import re
-import shutil
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 import torch
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
@@ -54,23 +46,43 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNorm
 import hexapod_env
 from baselines.models import (
     ALGORITHMS,
-    NORMALIZATION_FILE,
     ModelError,
     ModelPolicy,
-    atomic_write,
     build_model,
     load_normalization,
     load_weights,
     make_vecnormalize,
     normalize_kwargs,
-    save_normalization,
 )
-from eval.metrics import flatten_metrics, jsonable
+from eval.metrics import flatten_metrics
 from eval.protocol import HELD_OUT_SEED, TEST_SEED
 from hexapod_env.cli import parse_env_kwarg
 from hexapod_env.envs import CONTROL_MODES
 from train import callbacks as project_callbacks
 from train.callbacks import zero_last_layer
+from train.run_folder import (
+    LOCK_FILE,  # noqa: F401 (re-exported: tests name it as train.train.LOCK_FILE)
+    RUN_FORMAT,
+    RunFolder,
+    TrainingError,
+    check_writable,
+    checkpoint_state,
+    clear_outputs,
+    compare_records,
+    find_checkpoint,
+    inside,
+    load_buffer,
+    lock_folder,
+    read_json,
+    restore_run,
+    save_model,
+    set_rng_state,
+    write_json,
+)
+
+# the names these had when they lived here (tests/test_trust.py reads them from train.train)
+from train.run_folder import rng_state as _rng_state  # noqa: F401
+from train.run_folder import set_rng_state as _set_rng_state  # noqa: F401
 
 __all__ = [
     "CONFIG_DIR",
@@ -89,26 +101,6 @@ __all__ = [
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 TRAIN_SECTION = "hexapod_train"  # the config's top-level entry for this script (rl-zoo3 skips it)
 TRAIN_KEYS = {"eval_freq": 50_000, "eval_episodes": 3, "checkpoint_freq": 25_000}
-LOCK_FILE = "train.lock"
-CHECKPOINT_FORMAT = "hexapod_env/checkpoint/1"
-RUN_FORMAT = "hexapod_env/run/1"
-# run-record fields a resumed run may change (everything else must match)
-RESUMABLE_CHANGES = ("timesteps", "test_seed", "test_episodes", "config_file", "hexapod_env")
-# what a run folder holds; a folder without run.json holds no run and these are cleared
-RUN_OUTPUTS = (
-    "tb",
-    "checkpoints",
-    "best",
-    "final",
-    "final_eval",
-    "evaluations.json",
-    "learning_curve.png",
-)
-_STEP_DIR = re.compile(r"^step_(\d+)$")
-
-
-class TrainingError(RuntimeError):
-    """A run that cannot start or resume as asked (the message says why and what to do)."""
 
 
 # --- configuration --------------------------------------------------------------------------------
@@ -240,325 +232,19 @@ def _curve_point(summary: dict, flat: dict) -> dict:
     }
 
 
-class RunCallback(BaseCallback):
-    """Held-out evaluations and checkpoints at fixed multiples of ``eval_freq`` /
-    ``checkpoint_freq`` timesteps (the same steps whether or not the run was resumed).
-
-    An evaluation scores the agent (deterministic) and logs it with the built-in controller's
-    score on the same validation seeds to TensorBoard (``eval/<metric>``, ``baseline/<metric>``,
-    names of :func:`eval.metrics.flatten_metrics`, plus SB3's ``eval/mean_reward`` and
-    ``eval/mean_ep_length``), keeps the best model in ``best/``, saves a checkpoint and then calls
-    ``report(metrics, checkpoint_dir)``."""
-
-    def __init__(self, run: _Run, report: Callable | None):
-        super().__init__()
-        self.run = run
-        self.report = report
-
-    def _on_step(self) -> bool:
-        steps, r = int(self.num_timesteps), self.run
-        due_eval = steps // r.eval_freq > r.last_eval // r.eval_freq
-        due_ckpt = steps // r.checkpoint_freq > r.last_checkpoint // r.checkpoint_freq
-        if due_eval:
-            r.evaluate(self.model, steps, self.logger)
-        if due_eval or due_ckpt:
-            folder = r.save_checkpoint(self.model, steps)
-            if due_eval and self.report is not None:
-                self.report(r.report_metrics(), folder)
-        return True
-
-
-# --- the run folder -------------------------------------------------------------------------------
-def _inside(folder: Path, name) -> Path:
-    """``folder / name`` for a plain file name; a name that leaves the folder is refused."""
-    if (
-        not isinstance(name, str)
-        or name in ("", ".", "..")
-        or Path(name).name != name
-        or "\\" in name
-    ):
-        raise TrainingError(
-            f"{folder}: the name {name!r} in a manifest is not a file name inside the run "
-            "folder; refusing to follow it"
-        )
-    return folder / name
-
-
-def _read_json(path: Path, what: str):
-    try:
-        return json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise TrainingError(f"{path} ({what}) is not valid JSON: {exc}") from None
-
-
-def _write_json(path: Path, data) -> None:
-    text = json.dumps(jsonable(data), indent=1, allow_nan=False)
-    atomic_write(path, lambda p: Path(p).write_text(text))
-
-
-def _check_count(value, name: str, where: Path) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise TrainingError(f"{where}: {name} must be an integer >= 0, got {value!r}")
-    return value
-
-
-def _check_evaluations(data, where: Path, upto: int | None = None) -> dict:
-    if not isinstance(data, dict) or not isinstance(data.get("history"), list):
-        raise TrainingError(f"{where}: evaluations must be a mapping with a 'history' list")
-    if not isinstance(data.get("seeds"), list) or not isinstance(data.get("baseline"), dict):
-        raise TrainingError(f"{where}: evaluations need 'seeds' and the 'baseline' scores")
-    last = -1
-    for entry in data["history"]:
-        if not isinstance(entry, dict):
-            raise TrainingError(f"{where}: every history entry must be a mapping")
-        steps = _check_count(entry.get("timesteps"), "history timesteps", where)
-        if steps <= last or (upto is not None and steps > upto):
-            raise TrainingError(
-                f"{where}: history timesteps must increase and stay <= {upto}, got {steps}"
-            )
-        ret = entry.get("return")
-        if isinstance(ret, bool) or not isinstance(ret, (int, float)):
-            raise TrainingError(f"{where}: history return must be a number, got {ret!r}")
-        last = steps
-    return data
-
-
-def _rng_state(model) -> dict:
-    """Python, numpy, torch and the model's action-space generators, as JSON data."""
-    version, internal, gauss = random.getstate()
-    # SB3 seeds and draws from the legacy global generator (set_random_seed, action noise)
-    name, keys, pos, has_gauss, cached = np.random.get_state()  # noqa: NPY002
-    return {
-        "python": [version, list(internal), gauss],
-        "numpy": [name, keys.tolist(), int(pos), int(has_gauss), float(cached)],
-        "torch": torch.get_rng_state().tolist(),
-        "action_space": model.action_space.np_random.bit_generator.state,
-    }
-
-
-def _set_rng_state(model, state: dict) -> None:
-    version, internal, gauss = state["python"]
-    random.setstate((version, tuple(internal), gauss))
-    name, keys, pos, has_gauss, cached = state["numpy"]
-    np.random.set_state((name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, cached))  # noqa: NPY002
-    torch.set_rng_state(torch.tensor(state["torch"], dtype=torch.uint8))
-    model.action_space.np_random.bit_generator.state = state["action_space"]
-
-
-_BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
-
-
-def _save_buffer(buffer, path: Path) -> None:
-    """A replay buffer as npz (its filled part, numbers only)."""
-    n = buffer.buffer_size if buffer.full else buffer.pos
-    arrays = {k: getattr(buffer, k)[:n] for k in _BUFFER_ARRAYS if hasattr(buffer, k)}
-    meta = np.array([buffer.pos, int(buffer.full), buffer.buffer_size], dtype=np.int64)
-
-    def write(p):
-        with open(p, "wb") as fh:
-            np.savez(fh, meta=meta, **arrays)
-
-    atomic_write(path, write)
-
-
-def _load_buffer(buffer, path: Path) -> None:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            pos, full, size = (int(v) for v in data["meta"])
-            if size != buffer.buffer_size:
-                raise ValueError(
-                    f"{size} transitions, the model's buffer holds {buffer.buffer_size}"
-                )
-            n = size if full else pos
-            for key in _BUFFER_ARRAYS:
-                if hasattr(buffer, key):
-                    target = getattr(buffer, key)
-                    if data[key].shape != (n, *target.shape[1:]):
-                        raise ValueError(f"{key} has shape {data[key].shape}")
-                    target[:n] = data[key]
-    except (OSError, KeyError, ValueError, EOFError) as exc:
-        raise TrainingError(f"--resume: replay buffer {path} cannot be loaded ({exc})") from None
-    buffer.pos, buffer.full = pos, bool(full)
-
-
-def find_checkpoint(out: Path) -> Path:
-    """The folder of the newest intact checkpoint of the run in ``out``.
-
-    ``checkpoints/latest.json`` names it; when that manifest is missing or unreadable the newest
-    intact ``step_<N>`` folder is used instead (with a warning). A name that leaves the run
-    folder is refused. TrainingError when no checkpoint is intact."""
-    folder = out / "checkpoints"
-    manifest = folder / "latest.json"
-    problem = "no latest.json"
-    if manifest.exists():
-        try:
-            data = json.loads(manifest.read_text())
-            name, steps = data["checkpoint"], data["timesteps"]
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
-            problem = f"{manifest} is corrupt ({type(exc).__name__}: {exc})"
-        else:
-            path = _inside(folder, name)  # a name leaving the run folder is refused, not skipped
-            if _STEP_DIR.match(name) is None:
-                problem = f"{manifest}: checkpoint {name!r} is not a step_<N> folder"
-            elif isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
-                problem = f"{manifest}: timesteps must be an integer >= 0, got {steps!r}"
-            else:
-                reason = _intact(path)
-                if reason is None and _checkpoint_state(path)["timesteps"] == steps:
-                    return path
-                problem = f"{manifest} names {name}, which is not intact ({reason or 'timesteps'})"
-    candidates = sorted(
-        (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name) and p.is_dir()),
-        key=lambda p: int(p.name.split("_")[1]),
-        reverse=True,
-    )
-    for path in candidates:
-        if _intact(path) is None:
-            print(f"warning: {problem}; resuming from {path.name}, the newest intact checkpoint")
-            return path
-    raise TrainingError(
-        f"--resume: no intact checkpoint in {folder} ({problem}; {len(candidates)} step folders, "
-        "none complete); start a new run with another --out"
-    )
-
-
-def _checkpoint_state(path: Path) -> dict:
-    state = _read_json(path / "state.json", "checkpoint state")
-    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-        raise TrainingError(f"{path / 'state.json'}: not a {CHECKPOINT_FORMAT} file")
-    _check_count(state.get("timesteps"), "timesteps", path / "state.json")
-    files = state.get("files")
-    if not isinstance(files, dict) or "model" not in files:
-        raise TrainingError(f"{path / 'state.json'}: files must name the model")
-    for name in files.values():
-        _inside(path, name)
-    return state
-
-
-def _intact(path: Path) -> str | None:
-    """None if the checkpoint folder is complete and readable, else why not."""
-    try:
-        state = _checkpoint_state(path)
-        for name in state["files"].values():
-            if not (path / name).is_file():
-                return f"{name} is missing"
-        if (path / "evaluations.json").exists():
-            _check_evaluations(
-                _read_json(path / "evaluations.json", "evaluations"),
-                path / "evaluations.json",
-                state["timesteps"],
-            )
-    except TrainingError as exc:
-        return str(exc)
-    return None
-
-
-def _lock(out: Path):
-    """Hold an exclusive OS lock on ``out/train.lock`` (freed by the OS when the process
-    dies, so a restarted worker never meets a stale lock)."""
-    fh = open(out / LOCK_FILE, "a+")
-    try:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        fh.seek(0)
-        holder = fh.read().strip() or "?"
-        fh.close()
-        raise TrainingError(
-            f"{out} is being trained into by another process (pid {holder}); wait for it or "
-            "use another --out"
-        ) from None
-    fh.seek(0)
-    fh.truncate()
-    fh.write(str(os.getpid()))
-    fh.flush()
-    return fh
-
-
-def restore_run(checkpoint_dir: str | Path, out: str | Path) -> Path:
-    """Make ``out`` a run folder that ``--resume`` continues from ``checkpoint_dir`` (a
-    ``step_<N>`` folder as passed to ``report``, e.g. restored by Ray Tune). ``out`` must be
-    empty, absent, or the run the checkpoint came from. Returns ``out``."""
-    src, out = Path(checkpoint_dir), Path(out)
-    reason = _intact(src)
-    if reason is not None:
-        raise TrainingError(f"{src} is not an intact checkpoint: {reason}")
-    record = _read_json(src / "run.json", "run record")
-    if (out / "run.json").exists():
-        current = _read_json(out / "run.json", "run record")
-        _compare_records(current, record, out)
-    elif out.exists() and any(p.name in RUN_OUTPUTS for p in out.iterdir()):
-        _clear_outputs(out)
-    steps = _checkpoint_state(src)["timesteps"]
-    dest = out / "checkpoints" / f"step_{steps}"  # whatever the copy's folder is called
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    if dest.resolve() != src.resolve():
-        if dest.exists():
-            shutil.rmtree(dest)
-        shutil.copytree(src, dest)
-    _write_json(out / "checkpoints" / "latest.json", {"checkpoint": dest.name, "timesteps": steps})
-    _write_json(out / "run.json", record)
-    if (dest / "evaluations.json").exists():
-        shutil.copyfile(dest / "evaluations.json", out / "evaluations.json")
-    if (dest / "best").is_dir():
-        shutil.rmtree(out / "best", ignore_errors=True)
-        shutil.copytree(dest / "best", out / "best")
-    return out
-
-
-def _clear_outputs(out: Path) -> None:
-    for name in RUN_OUTPUTS:
-        path = out / name
-        if path.is_dir():
-            shutil.rmtree(path)
-        elif path.exists():
-            path.unlink()
-
-
-def _canonical(value):
-    return json.loads(json.dumps(jsonable(value), sort_keys=True, default=str))
-
-
-def _compare_records(old: dict, new: dict, out: Path) -> None:
-    if not isinstance(old, dict) or old.get("format") != RUN_FORMAT:
-        raise TrainingError(
-            f"{out / 'run.json'} is not a {RUN_FORMAT} run record; resume it with the version "
-            "that wrote it or use another --out"
-        )
-    for key in sorted(set(old) | set(new)):
-        if key in RESUMABLE_CHANGES:
-            continue
-        a, b = _canonical(old.get(key)), _canonical(new.get(key))
-        if a != b:
-            if isinstance(a, dict) and isinstance(b, dict):
-                sub = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
-                detail = ", ".join(f"{key}.{k}: {a.get(k)!r} -> {b.get(k)!r}" for k in sub)
-            else:
-                detail = f"{key}: {a!r} -> {b!r}"
-            raise TrainingError(
-                f"--resume: the run in {out} differs in field {key!r} ({detail}); resume with "
-                f"the same settings (only {', '.join(RESUMABLE_CHANGES[:3])} may change) or use "
-                "another --out"
-            )
-
-
-class _Run:
-    """The state of one run folder while it trains."""
+class _Run(RunFolder):
+    """A run folder while it trains: the held-out evaluations that fill it (the folder's
+    bookkeeping is :class:`train.run_folder.RunFolder`'s)."""
 
     def __init__(self, args, record: dict, out: Path):
-        self.args, self.record, self.out = args, record, out
+        seeds = [HELD_OUT_SEED + k for k in range(int(record["train"]["eval_episodes"]))]
+        super().__init__(out, record, args.keep_checkpoints, seeds)
         self.env_id = record["env_id"]
         self.env_kwargs = record["env_kwargs"]
         self.eval_freq = max(int(record["train"]["eval_freq"]), 1)
         self.checkpoint_freq = max(int(record["train"]["checkpoint_freq"]), 1)
-        self.seeds = [HELD_OUT_SEED + k for k in range(int(record["train"]["eval_episodes"]))]
-        self.history: list[dict] = []
-        self.baseline: dict | None = None
-        self.best = -math.inf
-        self.last_eval = 0
-        self.last_checkpoint = 0
         self.last_flat: dict = {}
 
-    # evaluations
     def ensure_baseline(self) -> None:
         if self.baseline is None:
             from baselines import PaperHybridPolicy  # zero action in gains mode
@@ -590,12 +276,9 @@ class _Run:
             logger.dump(steps)
         if summary["return"] > self.best:
             self.best = summary["return"]
-            _save_model(model, self.out / "best")
-        _write_json(self.out / "evaluations.json", self.evaluations())
+            save_model(model, self.out / "best")
+        write_json(self.out / "evaluations.json", self.evaluations())
         return point
-
-    def evaluations(self) -> dict:
-        return {"baseline": self.baseline, "seeds": self.seeds, "history": self.history}
 
     def report_metrics(self) -> dict[str, float]:
         metrics = dict(self.last_flat)
@@ -604,80 +287,33 @@ class _Run:
             metrics[f"baseline/{key}"] = value
         return metrics
 
-    # checkpoints
-    def save_checkpoint(self, model, steps: int) -> Path:
-        """A complete, self-contained checkpoint of this step; returns its folder."""
-        folder = self.out / "checkpoints"
-        final = folder / f"step_{steps}"
-        tmp = folder / f"step_{steps}.tmp"
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        files = _save_model(model, tmp, with_buffer=True)
-        if (self.out / "best").is_dir():
-            shutil.copytree(self.out / "best", tmp / "best")
-        if self.baseline is not None:
-            _write_json(tmp / "evaluations.json", self.evaluations())
-        _write_json(tmp / "run.json", self.record)
-        state = {
-            "format": CHECKPOINT_FORMAT,
-            "timesteps": steps,
-            "files": files,
-            "n_updates": int(getattr(model, "_n_updates", 0)),
-            "best_return": self.best if math.isfinite(self.best) else None,
-            "last_eval": self.last_eval,
-            "rng": _rng_state(model),
-            "time": time.time(),
-        }
-        _write_json(tmp / "state.json", state)
-        if final.exists():
-            shutil.rmtree(final)
-        os.replace(tmp, final)
-        _write_json(folder / "latest.json", {"checkpoint": final.name, "timesteps": steps})
-        self.last_checkpoint = steps
-        if not (self.out / "run.json").exists():  # the run record follows the first checkpoint
-            _write_json(self.out / "run.json", self.record)
-        old = sorted(
-            (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name)),
-            key=lambda p: int(p.name.split("_")[1]),
-        )
-        for stale in old[: -self.args.keep_checkpoints]:
-            shutil.rmtree(stale, ignore_errors=True)
-        return final
 
-    def restore(self, checkpoint: Path, model) -> None:
-        """Roll the folder's evaluations and ``best/`` back to ``checkpoint``."""
-        state = _checkpoint_state(checkpoint)
-        self.last_checkpoint = state["timesteps"]
-        self.last_eval = int(state.get("last_eval", 0) or 0)
-        best = state.get("best_return")
-        self.best = float(best) if isinstance(best, (int, float)) else -math.inf
-        evals = checkpoint / "evaluations.json"
-        if evals.exists():
-            data = _check_evaluations(_read_json(evals, "evaluations"), evals)
-            self.baseline, self.history = data["baseline"], data["history"]
-            shutil.copyfile(evals, self.out / "evaluations.json")
-        else:
-            (self.out / "evaluations.json").unlink(missing_ok=True)
-        if (self.out / "best").exists():
-            shutil.rmtree(self.out / "best")
-        if (checkpoint / "best").is_dir():
-            shutil.copytree(checkpoint / "best", self.out / "best")
+class RunCallback(BaseCallback):
+    """Held-out evaluations and checkpoints at fixed multiples of ``eval_freq`` /
+    ``checkpoint_freq`` timesteps (the same steps whether or not the run was resumed).
 
+    An evaluation scores the agent (deterministic) and logs it with the built-in controller's
+    score on the same validation seeds to TensorBoard (``eval/<metric>``, ``baseline/<metric>``,
+    names of :func:`eval.metrics.flatten_metrics`, plus SB3's ``eval/mean_reward`` and
+    ``eval/mean_ep_length``), keeps the best model in ``best/``, saves a checkpoint and then calls
+    ``report(metrics, checkpoint_dir)``."""
 
-def _save_model(model, folder: Path, with_buffer: bool = False) -> dict:
-    """Model (+ VecNormalize statistics as JSON, + the replay buffer as npz if asked) into
-    ``folder``; returns the file names (those :mod:`eval.evaluate` looks for)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    files = {"model": "model.zip"}
-    atomic_write(folder / files["model"], lambda p: model.save(p))
-    venv = model.get_env()
-    if isinstance(venv, VecNormalize):
-        files["vecnormalize"] = NORMALIZATION_FILE
-        atomic_write(folder / NORMALIZATION_FILE, lambda p: save_normalization(venv, p))
-    if with_buffer and getattr(model, "replay_buffer", None) is not None:
-        files["replay_buffer"] = "replay_buffer.npz"
-        _save_buffer(model.replay_buffer, folder / files["replay_buffer"])
-    return files
+    def __init__(self, run: _Run, report: Callable | None):
+        super().__init__()
+        self.run = run
+        self.report = report
+
+    def _on_step(self) -> bool:
+        steps, r = int(self.num_timesteps), self.run
+        due_eval = steps // r.eval_freq > r.last_eval // r.eval_freq
+        due_ckpt = steps // r.checkpoint_freq > r.last_checkpoint // r.checkpoint_freq
+        if due_eval:
+            r.evaluate(self.model, steps, self.logger)
+        if due_eval or due_ckpt:
+            folder = r.save_checkpoint(self.model, steps)
+            if due_eval and self.report is not None:
+                self.report(r.report_metrics(), folder)
+        return True
 
 
 # --- the run --------------------------------------------------------------------------------------
@@ -727,19 +363,14 @@ def train(args, report: Callable | None = None) -> dict:
     record = _record(args, config)
     torch.set_num_threads(1)
     out.mkdir(parents=True, exist_ok=True)
-    _check_writable(out)
-    lock = _lock(out)
+    check_writable(out)
+    lock = lock_folder(out)
     try:
         if args.resume_from is not None:
             restore_run(args.resume_from, out)
         return _train_locked(args, record, out, report)
     finally:
         lock.close()
-
-
-def _check_writable(out: Path) -> None:
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise TrainingError(f"--out {out} is not writable")
 
 
 def _train_locked(args, record: dict, out: Path, report) -> dict:
@@ -754,10 +385,10 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
     if args.resume:
         if not (out / "run.json").exists():
             raise TrainingError(f"--resume: {out} holds no run (no run.json)")
-        old = _read_json(out / "run.json", "run record")
-        _compare_records(old, record, out)
+        old = read_json(out / "run.json", "run record")
+        compare_records(old, record, out)
         checkpoint = find_checkpoint(out)
-        state = _checkpoint_state(checkpoint)
+        state = checkpoint_state(checkpoint)
         done = state["timesteps"]
         files = state["files"]
         venv = make_vec_env(args.env, record["n_envs"], args.seed + done, record["env_kwargs"])
@@ -766,27 +397,27 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
                 raise TrainingError(f"--resume: {checkpoint} holds no normalisation statistics")
             try:
                 stats = load_normalization(
-                    _inside(checkpoint, files["vecnormalize"]), venv.observation_space.shape
+                    inside(checkpoint, files["vecnormalize"]), venv.observation_space.shape
                 )
                 venv = make_vecnormalize(venv, stats)
             except ModelError as exc:
                 raise TrainingError(f"--resume: {exc}") from None
         model = build_model(args.algo, venv, hyper, seed=args.seed, tensorboard_log=str(out / "tb"))
         try:
-            load_weights(model, _inside(checkpoint, files["model"]))
+            load_weights(model, inside(checkpoint, files["model"]))
         except ModelError as exc:
             raise TrainingError(f"--resume: checkpoint {exc}") from None
         if "replay_buffer" in files and model.replay_buffer is not None:
-            _load_buffer(model.replay_buffer, _inside(checkpoint, files["replay_buffer"]))
+            load_buffer(model.replay_buffer, inside(checkpoint, files["replay_buffer"]))
         model.num_timesteps = done
         model._n_updates = int(state.get("n_updates", 0))
         run.restore(checkpoint, model)
-        _set_rng_state(model, state["rng"])
+        set_rng_state(model, state["rng"])
         print(f"resuming {out} at {done} timesteps from {checkpoint.name}")
     else:
         if (out / "run.json").exists():
             raise TrainingError(f"{out} already holds a run; pass --resume or choose another --out")
-        _clear_outputs(out)  # leftovers of a start that never reached its first checkpoint
+        clear_outputs(out)  # leftovers of a start that never reached its first checkpoint
         venv = make_vec_env(args.env, record["n_envs"], args.seed, record["env_kwargs"])
         if norm is not None:
             venv = make_vecnormalize(venv, **norm)
@@ -814,7 +445,7 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
             report(run.report_metrics(), folder)
     elif run.last_checkpoint != steps:
         run.save_checkpoint(model, steps)
-    _save_model(model, out / "final")
+    save_model(model, out / "final")
     _learning_curve(out)
     from eval.evaluate import evaluate
 

@@ -128,6 +128,7 @@ def train_trial(config: dict, out: str) -> None:
     from ray import tune
 
     from train import train as T
+    from train.run_folder import find_checkpoint
 
     checkpoint = tune.get_checkpoint()
     trial = trial_folder(out, tune.get_context().get_trial_id())
@@ -153,7 +154,7 @@ def train_trial(config: dict, out: str) -> None:
         with checkpoint.as_directory() as path:
             _start(out, config, _checkpoint_timesteps(Path(path)))
             T.train(T.parse_args([*argv, "--resume-from", str(path)]), report=report)
-    steps = _checkpoint_timesteps(T.find_checkpoint(run_dir))
+    steps = _checkpoint_timesteps(find_checkpoint(run_dir))
     (trial / "done.json").write_text(json.dumps({"timesteps": steps}))
 
 
