@@ -63,9 +63,8 @@ import numpy as np
 import hexapod_env
 from baselines import POLICIES, make_policy
 from baselines.models import ModelError, ModelPolicy, load_trained_policy, run_metadata
-from eval.metrics import (
-    aggregate_body_metrics,
-    aggregate_leg_metrics,
+from eval.metrics import (  # aggregate_metrics: re-exported, it lived here
+    aggregate_metrics,
     body_metrics,
     jsonable,
     leg_metrics,
@@ -456,45 +455,6 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
             for i, s in enumerate(legs)
         }
     return pooled
-
-
-def aggregate_metrics(per_episode: list[dict]) -> dict:
-    """Mean over episodes (max errors: the worst episode)."""
-    out: dict = {}
-    for axis in ("x", "y", "z"):
-        out[axis] = {
-            "mean_mm": float(np.mean([m[axis]["mean_mm"] for m in per_episode])),
-            "max_mm": float(np.max([m[axis]["max_mm"] for m in per_episode])),
-        }
-    out["phases"] = {}
-    for phase in per_episode[0]["phases"]:
-        out["phases"][phase] = {}
-        for axis in ("x", "y", "z"):
-            means = [m["phases"][phase][axis]["mean_mm"] for m in per_episode]
-            maxes = [m["phases"][phase][axis]["max_mm"] for m in per_episode]
-            seen = [k for k, v in enumerate(means) if not np.isnan(v)]  # episodes with the phase
-            out["phases"][phase][axis] = {
-                "mean_mm": float(np.mean([means[k] for k in seen])) if seen else float("nan"),
-                "max_mm": float(np.max([maxes[k] for k in seen])) if seen else float("nan"),
-            }
-    means = ("error_3d_mean_mm", "switches", "energy_J", "return", "steps", "time_dynamic_s")
-    means += ("time_kinematic_s", "time_dynamic_fraction", "time_kinematic_fraction")
-    terms = sorted({k for m in per_episode for k in m if k.startswith("reward_")})
-    for key in means:
-        out[key] = float(np.mean([m[key] for m in per_episode]))
-    for key in terms:  # a term an episode never reported contributed 0 to its return
-        out[key] = float(np.mean([m.get(key, 0.0) for m in per_episode]))
-    out["error_3d_max_mm"] = float(np.max([m["error_3d_max_mm"] for m in per_episode]))
-    out["return_std"] = float(np.std([m["return"] for m in per_episode]))
-    out["diverged_episodes"] = int(sum(m["diverged"] for m in per_episode))
-    if "body" in per_episode[0]:
-        out["body"] = aggregate_body_metrics([m["body"] for m in per_episode])
-    if "legs" in per_episode[0]:
-        out["legs"] = {
-            name: aggregate_leg_metrics([m["legs"][name] for m in per_episode])
-            for name in per_episode[0]["legs"]
-        }
-    return out
 
 
 @functools.lru_cache(maxsize=8)

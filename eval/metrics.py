@@ -1,12 +1,22 @@
 """Metrics of a run: foot error per axis and per phase, switches, time per law, energy; for a
 walking robot also the body's walk (distance, speed against the command, height, tilt, drift,
-falls) and per-leg tracking.
+falls) and per-leg tracking; and how the episodes of one policy combine into its summary.
 
 Pure numpy on per-tick (or per-step) arrays, so the evaluation, the reproduction of the paper,
 the training callbacks and the tests compute the same numbers the same way.
+
+Every metric an episode reports is declared once in :data:`METRICS` (a :class:`Metric`: where it
+sits, how episodes combine, unit, one doc line); :func:`aggregate_metrics` and its sections
+(:func:`aggregate_body_metrics`, :func:`aggregate_leg_metrics`) read only that registry, and an
+episode metric without a declaration raises :class:`MetricError` instead of dropping out.
 """
 
 from __future__ import annotations
+
+import functools
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -16,13 +26,20 @@ __all__ = [
     "AXES",
     "BODY_METRICS",
     "LEG_PHASES",
+    "METRICS",
     "PHASE_NAMES",
+    "REDUCTIONS",
+    "Metric",
+    "MetricError",
     "aggregate_body_metrics",
     "aggregate_leg_metrics",
+    "aggregate_metrics",
     "body_metrics",
     "flatten_metrics",
     "jsonable",
     "leg_metrics",
+    "lookup_metric",
+    "reduce_episodes",
     "tracking_metrics",
 ]
 
@@ -101,25 +118,6 @@ def tracking_metrics(
     return out
 
 
-# how each body metric combines over episodes: the mean, or the worst episode
-BODY_METRICS = {
-    "distance_m": "mean",
-    "walk_time_s": "mean",
-    "forward_speed_mps": "mean",
-    "command_speed_mps": "mean",
-    "speed_error_mps": "mean",
-    "speed_error_fraction": "mean",
-    "height_min_mm": "min",
-    "height_max_mm": "max",
-    "height_mean_mm": "mean",
-    "tilt_max_deg": "max",
-    "tilt_mean_deg": "mean",
-    "lateral_drift_m": "mean",
-    "lateral_drift_max_m": "max",
-    "yaw_drift_deg": "mean",
-    "fell": "sum",
-    "fall_time_s": "min",
-}
 LEG_PHASES = ("swing", "support")  # the phases a walking leg's metrics keep (no homing)
 
 
@@ -205,35 +203,6 @@ def body_metrics(
     return out
 
 
-def _nan_reduce(values, how: str) -> float:
-    """``how`` ("mean", "min", "max", "sum") over the finite values (NaN if none)."""
-    finite = [v for v in values if v is not None and np.isfinite(v)]
-    if not finite:
-        return 0.0 if how == "sum" else float("nan")
-    return float({"mean": np.mean, "min": np.min, "max": np.max, "sum": np.sum}[how](finite))
-
-
-def aggregate_body_metrics(per_episode: list[dict[str, float]]) -> dict[str, float]:
-    """:func:`body_metrics` of several episodes combined: the mean, or the worst episode
-    (:data:`BODY_METRICS`: lowest ``height_min_mm``, highest ``height_max_mm``,
-    ``tilt_max_deg``, ``lateral_drift_max_m``, earliest ``fall_time_s``), ``falls`` the number
-    of episodes that fell, and the spread over episodes: ``forward_speed_min_mps``,
-    ``forward_speed_max_mps`` and ``speed_error_fraction_worst`` (the largest |fraction|).
-    Episodes without a walk (NaN) are left out of the means and extremes."""
-    out: dict[str, float] = {}
-    for key, how in BODY_METRICS.items():
-        if key == "fell":
-            out["falls"] = _nan_reduce([m[key] for m in per_episode], "sum")
-        else:
-            out[key] = _nan_reduce([m[key] for m in per_episode], how)
-    speeds = [m["forward_speed_mps"] for m in per_episode]
-    out["forward_speed_min_mps"] = _nan_reduce(speeds, "min")
-    out["forward_speed_max_mps"] = _nan_reduce(speeds, "max")
-    fractions = [abs(m["speed_error_fraction"]) for m in per_episode]
-    out["speed_error_fraction_worst"] = _nan_reduce(fractions, "max")
-    return out
-
-
 def leg_metrics(
     reference: np.ndarray,
     foot: np.ndarray,
@@ -261,22 +230,365 @@ def leg_metrics(
     return out
 
 
+# ---------------------------------------------------------------------------------------------
+# The registry: every metric an episode reports, and how a policy's episodes combine into its
+# summary (``metrics.json``'s ``"policies"`` entries, the training's evaluations, the scores).
+
+
+class MetricError(LookupError):
+    """Episodes whose metrics the registry cannot combine: a metric without a declaration in
+    :data:`METRICS`, or one that some episodes report and others lack."""
+
+
+def _reduce_count(values: Sequence) -> int:
+    return int(sum(bool(v) for v in values))
+
+
+def _reduce_max_abs(values: Sequence) -> float:
+    return float(np.max([abs(v) for v in values]))
+
+
+# how the episodes of one metric combine: name -> function of the episodes' values (in order)
+REDUCTIONS: dict[str, Callable[[Sequence], float | int]] = {
+    "mean": lambda values: float(np.mean(values)),
+    "max": lambda values: float(np.max(values)),  # the worst episode (errors, tilt)
+    "min": lambda values: float(np.min(values)),
+    "sum": lambda values: float(np.sum(values)),
+    "std": lambda values: float(np.std(values)),  # population spread over the episodes
+    "count": _reduce_count,  # the number of episodes where it is true (an int)
+    "max_abs": _reduce_max_abs,  # the largest magnitude
+}
+# the result of a reduction when every episode's value is undefined (skip_undefined)
+_EMPTY = {"sum": 0.0, "count": 0}
+
+
+@functools.cache
+def _wildcard_regex(template: str) -> re.Pattern:
+    """``"legs/*/phases/*/x/mean_mm"`` -> a regex of the concrete paths, one group per
+    wildcard segment (``*`` stands for one name, or the rest of a name: ``reward_*``)."""
+    segments = []
+    for segment in template.split("/"):
+        if "*" in segment:
+            segments.append("(" + "[^/]+".join(re.escape(p) for p in segment.split("*")) + ")")
+        else:
+            segments.append(re.escape(segment))
+    return re.compile("/".join(segments))
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One metric of an episode, and how the episodes of a policy combine into its summary.
+
+    Args:
+        key: where it sits in one episode's metrics (:func:`eval.evaluate.episode_metrics`),
+            ``"/"``-joined; a segment with ``*`` stands for names known at run time: a phase, a
+            leg (``legs/*/switches``), a reward term (``reward_*``).
+        reduce: how the episodes combine, a key of :data:`REDUCTIONS`; None: the metric stays
+            per episode (``per_episode`` in ``metrics.json``) and has no summary entry.
+        unit: ``"mm"``, ``"s"``, ``"J"``, ...; ``"1"`` if dimensionless, ``"count"`` for a count.
+        doc: what it is, one line.
+        summary: its name in the summary if not ``key`` (the same ``*`` segments, in order):
+            one episode metric may have several summaries (``return`` and ``return_std``).
+        skip_undefined: episodes where it is undefined (NaN or None: an unvisited phase, a walk
+            that never started) are left out (NaN if none is left, 0 for a sum or a count);
+            without it an undefined episode makes the summary undefined.
+        default: the value of an episode that lacks it (None: every episode must report it if
+            one does). Such a metric's names are listed sorted, as no one episode has them all.
+    """
+
+    key: str
+    reduce: str | None
+    unit: str
+    doc: str
+    summary: str | None = None
+    skip_undefined: bool = False
+    default: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.reduce is not None and self.reduce not in REDUCTIONS:
+            raise ValueError(
+                f"metric {self.key!r}: reduce {self.reduce!r} is none of "
+                f"{', '.join(REDUCTIONS)} (or None: kept per episode only)"
+            )
+        if not self.unit or not self.doc:
+            raise ValueError(f"metric {self.key!r} needs a unit ('1' if none) and a doc line")
+        if self.summary is not None and self.summary.count("*") != self.key.count("*"):
+            raise ValueError(
+                f"metric {self.key!r}: summary {self.summary!r} needs the same '*' segments"
+            )
+
+    @property
+    def summary_name(self) -> str:
+        """The name (template) of its entry in the summary."""
+        return self.key if self.summary is None else self.summary
+
+    def matches(self, path: str) -> bool:
+        """Whether ``path`` (a concrete ``"/"``-joined episode metric) is this metric."""
+        return _wildcard_regex(self.key).fullmatch(path) is not None
+
+    def summary_path(self, path: str) -> str:
+        """The summary name of the concrete episode metric ``path``."""
+        names = iter(_wildcard_regex(self.key).fullmatch(path).groups())
+        return "/".join(next(names) if "*" in s else s for s in self.summary_name.split("/"))
+
+    def combine(self, values: Sequence) -> float | int:
+        """The episodes' ``values`` of one concrete metric, reduced (see the class doc)."""
+        if self.skip_undefined:
+            values = [v for v in values if v is not None and np.isfinite(v)]
+            if not values:
+                return _EMPTY.get(self.reduce, float("nan"))
+        return REDUCTIONS[self.reduce](values)
+
+
+def _axis_errors(prefix: str, where: str, skip_undefined: bool) -> tuple[Metric, ...]:
+    """Mean and max |reference - foot| per axis (mm) under ``prefix``; max: the worst episode."""
+    return tuple(
+        Metric(
+            f"{prefix}{axis}/{stat}_mm",
+            stat,
+            "mm",
+            f"{'mean' if stat == 'mean' else 'largest'} |reference - foot| along {axis}{where}",
+            skip_undefined=skip_undefined,
+        )
+        for axis in AXES
+        for stat in ("mean", "max")
+    )
+
+
+# The order is the summary's order. Tracking: every leg's 1 kHz ticks pooled (legs summed for
+# switches and energy); an error over the whole run is undefined only if the simulation produced
+# NaN, which must show in the summary, not be averaged away.
+_TRACKING = (
+    *_axis_errors("", " over the run", skip_undefined=False),
+    *_axis_errors("phases/*/", " in the phase (undefined if unvisited)", skip_undefined=True),
+    Metric("phases/*/time_s", None, "s", "time in the phase (per episode only)"),
+    Metric("error_3d_mean_mm", "mean", "mm", "mean 3-D |reference - foot| over the run"),
+    Metric("switches", "mean", "count", "changes of the applied law, summed over the legs"),
+    Metric("energy_J", "mean", "J", "motor energy, integral of |sum tau q'|, legs summed"),
+    Metric("return", "mean", "1", "episode return (sum of the rewards)"),
+    Metric("steps", "mean", "count", "agent steps of the episode"),
+    Metric("time_dynamic_s", "mean", "s", "time under the dynamic law"),
+    Metric("time_kinematic_s", "mean", "s", "time under the kinematic law"),
+    Metric("time_dynamic_fraction", "mean", "1", "share of the ticks under the dynamic law"),
+    Metric("time_kinematic_fraction", "mean", "1", "share of the ticks under the kinematic law"),
+    Metric(
+        "reward_*",
+        "mean",
+        "1",
+        "a reward term summed over the episode (0: never reported)",
+        default=0.0,
+    ),
+    Metric("error_3d_max_mm", "max", "mm", "largest 3-D |reference - foot|, the worst episode"),
+    Metric("return", "std", "1", "spread of the return over the episodes", summary="return_std"),
+    Metric(
+        "diverged",
+        "count",
+        "count",
+        "episodes where the simulation diverged",
+        summary="diverged_episodes",
+    ),
+    Metric("torque_rms_Nm", "mean", "N m", "RMS joint torque (tracking_metrics given torque)"),
+)
+
+
+def _declare(prefix: str, rows, **options) -> tuple[Metric, ...]:
+    """Metrics under ``prefix`` from rows ``(key, reduce, unit, doc[, summary])``."""
+    return tuple(
+        Metric(prefix + key, how, unit, doc, (prefix + rest[0]) if rest else None, **options)
+        for key, how, unit, doc, *rest in rows
+    )
+
+
+# A walking robot's body, from the end of the stand (see body_metrics); no walk: undefined.
+_BODY = _declare(
+    "body/",
+    (
+        ("distance_m", "mean", "m", "forward displacement along the heading at the walk's start"),
+        ("walk_time_s", "mean", "s", "time from the walk's start to the episode's end"),
+        ("forward_speed_mps", "mean", "m/s", "distance_m / walk_time_s"),
+        ("command_speed_mps", "mean", "m/s", "mean commanded forward speed (ramp included)"),
+        ("speed_error_mps", "mean", "m/s", "forward speed minus commanded speed"),
+        ("speed_error_fraction", "mean", "1", "speed error over |commanded speed|"),
+        ("height_min_mm", "min", "mm", "lowest torso height minus the nominal, worst episode"),
+        ("height_max_mm", "max", "mm", "highest torso height minus the nominal, worst episode"),
+        ("height_mean_mm", "mean", "mm", "mean torso height minus the nominal"),
+        ("tilt_max_deg", "max", "deg", "largest tilt of the torso from the vertical"),
+        ("tilt_mean_deg", "mean", "deg", "mean tilt of the torso from the vertical"),
+        ("lateral_drift_m", "mean", "m", "|sideways displacement| at the end"),
+        ("lateral_drift_max_m", "max", "m", "largest |sideways displacement|"),
+        ("yaw_drift_deg", "mean", "deg", "heading change over the walk"),
+        ("fell", "sum", "count", "1 if it fell (standing included); falls: episodes", "falls"),
+        ("fall_time_s", "min", "s", "when it fell, the earliest episode"),
+        ("forward_speed_mps", "min", "m/s", "the slowest episode", "forward_speed_min_mps"),
+        ("forward_speed_mps", "max", "m/s", "the fastest episode", "forward_speed_max_mps"),
+        (
+            "speed_error_fraction",
+            "max_abs",
+            "1",
+            "the worst |speed error fraction|",
+            "speed_error_fraction_worst",
+        ),
+    ),
+    skip_undefined=True,
+)
+# Per leg of a walking robot (see leg_metrics): a phase an episode never visited is left out.
+_LEGS = (
+    *_axis_errors("legs/*/phases/*/", " in the phase, one leg", skip_undefined=True),
+    *_declare(
+        "legs/*/",
+        (
+            ("phases/*/time_s", "mean", "s", "time in the phase"),
+            ("error_3d_mean_mm", "mean", "mm", "mean 3-D |reference - foot| of the leg"),
+            ("error_3d_max_mm", "max", "mm", "largest 3-D |reference - foot|, worst episode"),
+            ("switches", "mean", "count", "changes of the leg's applied law"),
+            ("time_dynamic_fraction", "mean", "1", "share of the leg's ticks, dynamic law"),
+            ("energy_J", "mean", "J", "the leg's motor energy"),
+            ("contact_fraction", "mean", "1", "share of the samples with the foot down"),
+        ),
+        skip_undefined=True,
+    ),
+)
+METRICS: tuple[Metric, ...] = _TRACKING + _BODY + _LEGS
+
+
+def _check_registry(metrics: Sequence[Metric]) -> None:
+    names = [m.summary_name for m in metrics if m.reduce is not None]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ValueError(f"summary names declared twice: {twice}")
+
+
+_check_registry(METRICS)
+
+
+def _first_reductions(section: Sequence[Metric]) -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
+    for metric in section:
+        out.setdefault(metric.key, metric.reduce)
+    return out
+
+
+@functools.cache
+def _section(prefix: str) -> tuple[Metric, ...]:
+    """The metrics under ``prefix`` (``"body"``, ``"legs/*"``), named relative to it."""
+    head = prefix + "/"
+    return tuple(
+        Metric(
+            m.key[len(head) :],
+            m.reduce,
+            m.unit,
+            m.doc,
+            None if m.summary is None else m.summary.removeprefix(head),
+            m.skip_undefined,
+            m.default,
+        )
+        for m in METRICS
+        if m.key.startswith(head)
+    )
+
+
+# how each body metric combines over episodes (its first declaration): the mean, or the worst
+BODY_METRICS = _first_reductions(_section("body"))
+
+
+def _leaves(node: dict, prefix: str = ""):
+    for key, value in node.items():
+        if isinstance(value, dict):
+            yield from _leaves(value, f"{prefix}{key}/")
+        else:
+            yield f"{prefix}{key}", value
+
+
+def _put(tree: dict, path: str, value) -> None:
+    *parents, leaf = path.split("/")
+    for name in parents:
+        tree = tree.setdefault(name, {})
+    tree[leaf] = value
+
+
+def reduce_episodes(per_episode: Sequence[dict], metrics: Sequence[Metric] = METRICS) -> dict:
+    """The episodes' metrics (nested dicts, one per episode) combined into one summary by the
+    declarations ``metrics``, in their order; a wildcard's names in the order the episodes
+    first report them. A declared metric no episode reports is left out.
+
+    Raises:
+        MetricError: an episode reports a metric ``metrics`` does not declare, or lacks one
+            another episode reports (and that has no ``default``)."""
+    if not per_episode:
+        raise MetricError("no episodes to combine")
+    episodes = [dict(_leaves(m)) for m in per_episode]
+    paths = list(dict.fromkeys(p for episode in episodes for p in episode))
+    declared = [[p for p in paths if metric.matches(p)] for metric in metrics]
+    undeclared = sorted(set(paths).difference(*declared))
+    if undeclared:
+        raise MetricError(
+            f"episode metrics without a declaration: {', '.join(undeclared)}; declare each "
+            "once in eval.metrics.METRICS (key, reduce, unit, doc) so it reaches the summary "
+            "(reduce=None keeps it per episode only)"
+        )
+    out: dict = {}
+    for metric, found in zip(metrics, declared, strict=True):
+        if metric.reduce is None:
+            continue
+        for path in sorted(found) if metric.default is not None else found:
+            values = []
+            for k, episode in enumerate(episodes):
+                if path in episode:
+                    values.append(episode[path])
+                elif metric.default is not None:
+                    values.append(metric.default)
+                else:
+                    raise MetricError(
+                        f"episode {k} of {len(episodes)} lacks {path!r}, which another episode "
+                        "reports: every episode must report it (or declare a default)"
+                    )
+            _put(out, metric.summary_path(path), metric.combine(values))
+    return out
+
+
+def aggregate_metrics(per_episode: list[dict]) -> dict:
+    """The episodes of one policy (:func:`eval.evaluate.episode_metrics`) combined by
+    :data:`METRICS`: the mean over episodes, the worst episode for the maxima, the spread of the
+    return (``return_std``), the count of diverged episodes; a phase an episode never visited is
+    left out of that phase's errors; ``body`` and ``legs`` (a walking robot) as
+    :func:`aggregate_body_metrics` and :func:`aggregate_leg_metrics`."""
+    return reduce_episodes(per_episode, METRICS)
+
+
+def aggregate_body_metrics(per_episode: list[dict[str, float]]) -> dict[str, float]:
+    """:func:`body_metrics` of several episodes combined (the ``body/`` part of
+    :data:`METRICS`): the mean, or the worst episode (lowest ``height_min_mm``, highest
+    ``height_max_mm``, ``tilt_max_deg``, ``lateral_drift_max_m``, earliest ``fall_time_s``),
+    ``falls`` the number of episodes that fell, and the spread over episodes:
+    ``forward_speed_min_mps``, ``forward_speed_max_mps`` and ``speed_error_fraction_worst``
+    (the largest |fraction|). Episodes without a walk (NaN) are left out of the means and
+    extremes."""
+    return reduce_episodes(per_episode, _section("body"))
+
+
 def aggregate_leg_metrics(per_episode: list[dict]) -> dict:
-    """:func:`leg_metrics` of several episodes combined, leaf by leaf: maxima (``max_mm``,
-    ``error_3d_max_mm``) from the worst episode, everything else the mean over the episodes
-    that have it (a phase an episode never visited is left out)."""
+    """:func:`leg_metrics` of several episodes combined (the ``legs/*/`` part of
+    :data:`METRICS`), leaf by leaf: maxima (``max_mm``, ``error_3d_max_mm``) from the worst
+    episode, everything else the mean over the episodes that have it (a phase an episode never
+    visited is left out)."""
+    return reduce_episodes(per_episode, _section("legs/*"))
 
-    def combine(nodes: list, name: str):
-        if isinstance(nodes[0], dict):
-            return {k: combine([n[k] for n in nodes], k) for k in nodes[0]}
-        return _nan_reduce(nodes, "max" if name.endswith("max_mm") else "mean")
 
-    return combine(per_episode, "")
+def lookup_metric(name: str) -> Metric:
+    """The declaration behind a summary name, flattened (:func:`flatten_metrics`):
+    ``"legs/rear_left/phases/swing/z/max_mm"``, ``"return_std"``, ``"reward_tracking"``.
+
+    Raises:
+        MetricError: no metric of :data:`METRICS` has that summary name."""
+    for metric in METRICS:
+        if metric.reduce is not None and _wildcard_regex(metric.summary_name).fullmatch(name):
+            return metric
+    raise MetricError(f"{name!r} is no summary name of eval.metrics.METRICS")
 
 
 def flatten_metrics(summary: dict) -> dict[str, float]:
     """The metrics of one policy's summary (an entry of ``metrics.json``'s ``"policies"``, or of
-    :func:`eval.evaluate.aggregate_metrics`) as flat ``"/"``-joined names -> floats:
+    :func:`aggregate_metrics`) as flat ``"/"``-joined names -> floats:
     ``x/mean_mm``, ``phases/swing/z/max_mm``, ``switches``, ``energy_J``, ``return``,
     ``reward_tracking``, ``time_dynamic_fraction``, ...
 

@@ -16,8 +16,8 @@ import gymnasium as gym
 
 from baselines.policies import ConstantActionPolicy
 from baselines.tuned import gains_action
-from eval.evaluate import aggregate_metrics, episode_metrics, run_episode
-from eval.metrics import flatten_metrics
+from eval.evaluate import episode_metrics, run_episode
+from eval.metrics import aggregate_metrics, flatten_metrics
 
 __all__ = ["score_gain_factors"]
 

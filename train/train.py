@@ -208,7 +208,8 @@ def score_policy(
 ) -> tuple[dict, dict]:
     """(summary, flat metrics) of a policy on ``seeds``: ``make_policy(env)`` is called with the
     env it is scored on, so a policy that reads its env's internals reads the right one."""
-    from eval.evaluate import aggregate_metrics, episode_metrics, run_episode
+    from eval.evaluate import episode_metrics, run_episode
+    from eval.metrics import aggregate_metrics
 
     env = gym.make(env_id, **env_kwargs)
     try:
