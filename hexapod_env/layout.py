@@ -1,11 +1,11 @@
 """Every column layout of the project, defined once, by name.
 
-The compiled loop (:mod:`hexapod_env.controllers.kernel`) works on flat float64 arrays for speed;
-this module names their columns. Each :class:`Layout` is an ordered table of named fields with a
+The compiled layer (:mod:`hexapod_env.compiled`) works on flat float64 arrays for speed; this
+module names their columns. Each :class:`Layout` is an ordered table of named fields with a
 size and a description; the offsets (``S_KIN_POS``, ``R_PHASE``, ``L_FOOT``, ...) are derived from
-the tables, never typed as numbers, and the kernel, the numpy controller
+the tables, never typed as numbers, and the compiled code, the numpy controller
 (:mod:`hexapod_env.controllers.hybrid`), the simulation, the envs and the baselines import them
-from here (``hexapod_env.controllers.kernel`` re-exports them under the same names).
+from here (the old path ``hexapod_env.controllers.kernel`` re-exports them under the same names).
 
 * ``STATE`` (``S_*``): controller state, (n_legs, STATE_SIZE);
 * ``REFERENCE`` (``R_*``): reference of one tick, rows of the episode table (n_legs, REF_SIZE);
@@ -18,16 +18,18 @@ from here (``hexapod_env.controllers.kernel`` re-exports them under the same nam
   sensor reading in the latency ring;
 * ``NOISE`` (``N_*``): the pre-drawn standard-normal sensor noise of a tick;
 * ``ACCUMULATOR`` (``A_*``): per-call sums for the env's reward;
-* ``WORK`` (``W_*``): the kernel's scratch vector (a tick allocates nothing);
+* ``WORK`` (``W_*``): the compiled tick's scratch vector (a tick allocates nothing);
 * ``GAINS`` (``G_*``): rows of the effective gains (``GAIN_NAMES`` is built from it);
 * ``OBSERVATION`` (``O_*``): the envs' per-leg observation, with its bounds;
 * ``PLAN`` (``PL_*``), ``BODY_CONFIG`` (``BC_*``), ``BODY_STATE`` (``BS_*``): the hexapod's body
-  layer in the compiled loop: the packed per-tick body plan (:class:`hexapod_env.gait.BodyPlan`),
-  its constants (posture gains, IMU addresses, hips) and its persistent state.
+  layer in the compiled loop: the packed per-tick body plan
+  (:class:`hexapod_env.body_plan.BodyPlan`), its constants (posture gains, IMU addresses, hips)
+  and its persistent state.
 
-The compiled kernel caches its machine code keyed on its own source file, and numba freezes
-these offsets into it as constants: :data:`FINGERPRINT` (a hash of every table) lets the kernel
-notice at import that a cache was built for other layouts and drop it.
+numba caches the compiled layer's machine code keyed on each source file, and freezes these
+offsets into it as constants: :data:`FINGERPRINT` (a hash of every table), part of
+:data:`hexapod_env.compiled.cache_guard.FINGERPRINT`, lets the layer notice at import that a
+cache was built for other layouts and drop it.
 """
 
 from __future__ import annotations
@@ -418,7 +420,7 @@ A_ERROR = ACCUMULATOR.offset("error")
 A_WORK = ACCUMULATOR.offset("work")
 ACC_SIZE = ACCUMULATOR.size
 
-# --- the kernel's scratch vector ----------------------------------------------------------------
+# --- the compiled tick's scratch vector ---------------------------------------------------------
 WORK = Layout(
     "work",
     (
@@ -493,7 +495,7 @@ O_DECIDED = OBSERVATION.offset("decided_law")
 O_APPLIED = OBSERVATION.offset("applied_law")
 OBSERVATION_SIZE = OBSERVATION.size
 
-# --- the hexapod's body layer (hexapod_env.gait in the compiled loop) ---------------------------
+# --- the hexapod's body layer in the compiled loop (hexapod_env.compiled.body_layer) -------------
 PLAN = Layout(
     "body plan",
     (
@@ -519,7 +521,7 @@ BODY_CONFIG = Layout(
         ("quat_adr", 1, "sensordata address of the IMU's framequat (w, x, y, z)"),
         ("gyro_adr", 1, "sensordata address of the IMU's gyro (rad/s, body frame)"),
         ("nominal_height", 1, "target torso height above the support (m)"),
-        ("kp_height", 1, "posture gains (hexapod_env.gait.PostureParams)"),
+        ("kp_height", 1, "posture gains (hexapod_env.posture.PostureParams)"),
         ("ki_height", 1, "1/s"),
         ("kp_pitch", 1, ""),
         ("ki_pitch", 1, "1/s"),

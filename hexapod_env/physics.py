@@ -16,7 +16,7 @@ import math
 import mujoco
 import numpy as np
 
-from hexapod_env.gait import attitude_from_quaternion
+from hexapod_env.body_frames import attitude_from_quaternion
 from hexapod_env.readouts import LegReadout
 
 __all__ = ["HexapodPhysics", "LegsPhysics"]
@@ -135,7 +135,7 @@ class HexapodPhysics(LegsPhysics):
 
     def torso_attitude(self) -> tuple[float, float, float]:
         """(roll, pitch, yaw) of the torso, rad (Z-Y-X, as
-        :func:`hexapod_env.gait.attitude_from_quaternion`)."""
+        :func:`hexapod_env.body_frames.attitude_from_quaternion`)."""
         return attitude_from_quaternion(
             self.data.qpos[self.root_qpos + 3 : self.root_qpos + 7].tolist()
         )

@@ -3,8 +3,11 @@
 :class:`LegSimulation` owns an ``MjData``, the controller, the per-tick reference table and the
 sensor models, and advances the physics by n ticks at a time with the controller deciding the
 torque every tick. Two backends give the same trajectories (tested): ``"numba"`` runs the whole
-loop compiled (:func:`hexapod_env.controllers.kernel.simulate`, calling MuJoCo's C ``mj_step``),
-``"python"`` runs it tick by tick in Python with the numpy reference controller.
+loop compiled (:func:`hexapod_env.compiled.world_loop.simulate`, calling MuJoCo's C ``mj_step``);
+``"python"`` runs the same loop's own Python (``simulate.py_func``, one source for both), with
+the numpy oracles in place of its compiled parts: the controller's tick in the controller's own
+backend (the numpy reference of the paper's equations for ``"python"``) and the body layer from
+:mod:`hexapod_env.posture` and :mod:`hexapod_env.kinematics`.
 
 Sensors lag the joints by one tick: MuJoCo computes ``sensordata`` inside ``mj_step`` from the
 state at the start of that step, as a real sampled sensor would.
@@ -24,31 +27,31 @@ import mujoco
 import numpy as np
 
 from hexapod_env import layout
-from hexapod_env.controllers import kernel
+from hexapod_env.body_frames import (
+    N_LEGS,
+    attitude_from_quaternion,
+    body_height_from_feet,
+    hip_positions,
+)
+from hexapod_env.body_plan import BodyPlan
+from hexapod_env.compiled import world_loop
+from hexapod_env.compiled.body_layer import body_row
+from hexapod_env.compiled.controller_tick import MODE_DECIDE
 from hexapod_env.controllers.hybrid import (
     BACKENDS,
     FEED_FORWARDS,
     HybridController,
-    JointReference,
     canonical_backend,
-)
-from hexapod_env.gait import (
-    N_LEGS,
-    BodyPlan,
-    PostureController,
-    PostureParams,
-    attitude_from_quaternion,
-    body_height_from_feet,
-    hip_positions,
 )
 from hexapod_env.kinematics import (
     UnreachableTargetError,
     forward_kinematics,
     joint_space_reference,
 )
+from hexapod_env.posture import PostureController, PostureParams
 from hexapod_env.readouts import LegReadout
 from hexapod_env.reference import FootReference, Phase
-from hexapod_env.robot import GRAVITY, BodyParams, LegParams
+from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 
 __all__ = [
@@ -62,9 +65,9 @@ __all__ = [
 
 SIM_BACKENDS = BACKENDS  # "numba", "python" ("numpy" is its synonym)
 _STATUS_TEXT = {
-    kernel.STATUS_OK: "ok",
-    kernel.STATUS_NONFINITE: "non-finite state",
-    kernel.STATUS_WARNING: "MuJoCo warning",
+    world_loop.STATUS_OK: "ok",
+    world_loop.STATUS_NONFINITE: "non-finite state",
+    world_loop.STATUS_WARNING: "MuJoCo warning",
 }
 
 
@@ -180,14 +183,15 @@ class RailSupport:
 
 @dataclass(frozen=True)
 class BodyLayer:
-    """The hexapod's body layer in the 1 kHz loop: what turns a :class:`hexapod_env.gait.BodyPlan`
-    into each tick's reference row (``LegSimulation(..., body=BodyLayer())``).
+    """The hexapod's body layer in the 1 kHz loop: what turns a
+    :class:`hexapod_env.body_plan.BodyPlan` into each tick's reference row
+    (``LegSimulation(..., body=BodyLayer())``).
 
     Per tick, before the controller: roll and pitch from the IMU quaternion (sensordata
     ``imu_quat``) and their rates from the gyro (``imu_gyro``), the torso height from the
     forward kinematics of the planned stance legs (the controller's joint readings and leg
-    model, :func:`hexapod_env.gait.body_height_from_feet`), the posture PI/D
-    (:class:`hexapod_env.gait.PostureController`) -> a shift along each leg's z; the planned
+    model, :func:`hexapod_env.body_frames.body_height_from_feet`), the posture PI/D
+    (:class:`hexapod_env.posture.PostureController`) -> a shift along each leg's z; the planned
     foot (body frame) into the leg's paper frame plus the shift, analytic IK
     (:func:`hexapod_env.kinematics.joint_space_reference`, the controller's leg model) -> the
     row ``sim.table[tick]`` (``R_POS``, ``R_Q``, ``R_QD``, ``R_QDD``, ``R_PHASE`` SUPPORT when
@@ -232,13 +236,14 @@ class LegSimulation:
             the controller's model is given an error (:mod:`hexapod_env.realism`).
         proximity, force: sensor models.
         rail: rest-of-robot support for a rail mount, or None.
-        backend: ``"numba"`` (the compiled loop) or ``"python"`` (the Python loop; ``"numpy"``
-            is a synonym); the controller keeps its own backend (the envs give it the same).
+        backend: ``"numba"`` (the compiled loop) or ``"python"`` (the same loop's Python, with
+            the numpy body layer; ``"numpy"`` is a synonym); the controller keeps its own
+            backend (the envs give it the same).
         check_inputs: validate ``gain_scale`` in :meth:`advance` (the envs pass checked ones).
-        body: the hexapod's body layer (six legs in ``hexapod_env.gait.LEG_NAMES`` order, a
+        body: the hexapod's body layer (six legs in ``hexapod_env.body_frames.LEG_NAMES`` order, a
             model with the ``imu_quat`` and ``imu_gyro`` sensors, no rail), or None (the legs
             track a precomputed reference table). With a body layer :meth:`reset` takes a
-            :class:`hexapod_env.gait.BodyPlan` and each tick computes its own reference row
+            :class:`hexapod_env.body_plan.BodyPlan` and each tick computes its own reference row
             (:class:`BodyLayer`); the controller's feed-forward is set to the layer's.
     """
 
@@ -274,7 +279,7 @@ class LegSimulation:
         self.rail = rail
         self.n_legs = len(prefixes)
         self.dt = model.opt.timestep
-        self._step_fn = kernel.mj_step_function() if backend == "numba" else None
+        self._step_fn = world_loop.mj_step_function() if backend == "numba" else None
         if backend == "numba" and (self._step_fn is None or not hasattr(model, "_address")):
             warnings.warn(
                 "MuJoCo's C library (or the bindings' _address) was not found: the compiled loop "
@@ -431,7 +436,7 @@ class LegSimulation:
         self, qpos: np.ndarray, qvel: np.ndarray, references: list[FootReference] | BodyPlan
     ) -> None:
         """Start an episode from (qpos, qvel) with one foot reference per leg, or, with a body
-        layer, the episode's :class:`hexapod_env.gait.BodyPlan` (the table then has one row per
+        layer, the episode's :class:`hexapod_env.body_plan.BodyPlan` (the table then has one row per
         plan row, each computed by its tick; rows of ticks not yet run are 0, except the next
         tick's, which holds the plan with the current posture shift until its tick replaces it).
 
@@ -440,8 +445,8 @@ class LegSimulation:
         if self.body is not None:
             if not isinstance(references, BodyPlan):
                 raise TypeError(
-                    "a simulation with a body layer resets from a hexapod_env.gait.BodyPlan, got "
-                    f"{type(references).__name__}"
+                    "a simulation with a body layer resets from a hexapod_env.body_plan.BodyPlan, "
+                    f"got {type(references).__name__}"
                 )
         elif isinstance(references, BodyPlan):
             raise TypeError("a BodyPlan needs LegSimulation(..., body=BodyLayer())")
@@ -495,19 +500,20 @@ class LegSimulation:
         state[:] = 0.0
         # the readout before the first tick: the estimates of the initial state
         q, _ = self.joint_readings()
-        height, roll, pitch, _, _ = self._body_estimates(q, 0)
+        height, roll, pitch, _, _ = self._body_estimates(q, self.plan.stance[0])
         state[layout.BS_HEIGHT], state[layout.BS_ROLL], state[layout.BS_PITCH] = height, roll, pitch
-        self._body_row(0, np.zeros(N_LEGS))
+        self._body_row_numpy(self._plan[0], np.zeros(N_LEGS), self.table[0])
 
-    def _body_estimates(self, q: np.ndarray, plan_row: int):
-        """(height, roll, pitch, roll rate, pitch rate) from the joint readings and the IMU."""
+    def _body_estimates(self, q: np.ndarray, stance: np.ndarray):
+        """(height, roll, pitch, roll rate, pitch rate) from the joint readings and the IMU;
+        ``stance`` (6,): the legs planned in stance."""
         sd = self.data.sensordata
         quat = int(self._body_cfg[layout.BC_QUAT])
         gyro = int(self._body_cfg[layout.BC_GYRO])
         roll, pitch, _ = attitude_from_quaternion(sd[quat : quat + 4])
         height = body_height_from_feet(
             forward_kinematics(q, self.controller.params),
-            self.plan.stance[plan_row],
+            stance,
             roll,
             pitch,
             self._hips,
@@ -515,38 +521,38 @@ class LegSimulation:
         )
         return height, roll, pitch, sd[gyro], sd[gyro + 1]
 
-    def _body_row(self, tick: int, shift: np.ndarray) -> np.ndarray:
-        """Write the reference row of ``tick`` from the plan and the posture ``shift`` (6,)."""
-        k = min(tick, self.plan.n_ticks - 1)
-        plan = self._plan[k]
+    def _body_row_numpy(self, plan_row: np.ndarray, shift: np.ndarray, row: np.ndarray) -> None:
+        """The numpy oracle of :func:`hexapod_env.compiled.body_layer.body_row`: the reference
+        ``row`` (6, REF_SIZE) from the packed ``plan_row`` (6, PLAN_SIZE) and the posture
+        ``shift`` (6,), with the analytic IK of :mod:`hexapod_env.kinematics`."""
         flip = np.array([1.0, -1.0, -1.0])
-        pos = (plan[:, layout.PL_POS : layout.PL_POS + 3] - self._hips) * flip
+        pos = (plan_row[:, layout.PL_POS : layout.PL_POS + 3] - self._hips) * flip
         pos[:, 2] += shift
-        vel = plan[:, layout.PL_VEL : layout.PL_VEL + 3] * flip
-        acc = plan[:, layout.PL_ACC : layout.PL_ACC + 3] * flip
+        vel = plan_row[:, layout.PL_VEL : layout.PL_VEL + 3] * flip
+        acc = plan_row[:, layout.PL_ACC : layout.PL_ACC + 3] * flip
         q, qd, qdd = joint_space_reference(pos, vel, acc, self.controller.params)
-        row = self.table[min(tick, self.n_ticks - 1)]
         row[:, layout.R_POS : layout.R_POS + 3] = pos
         row[:, layout.R_Q : layout.R_Q + 3] = q
         row[:, layout.R_QD : layout.R_QD + 3] = qd
         row[:, layout.R_QDD : layout.R_QDD + 3] = qdd
         row[:, layout.R_PHASE] = np.where(
-            plan[:, layout.PL_STANCE] > 0.5, float(Phase.SUPPORT), float(Phase.SWING)
+            plan_row[:, layout.PL_STANCE] > 0.5, float(Phase.SUPPORT), float(Phase.SWING)
         )
-        row[:, layout.R_CYCLE] = plan[:, layout.PL_CYCLE]
-        row[:, layout.R_LOAD] = plan[:, layout.PL_LOAD]
+        row[:, layout.R_CYCLE] = plan_row[:, layout.PL_CYCLE]
+        row[:, layout.R_LOAD] = plan_row[:, layout.PL_LOAD]
         row[:, layout.R_SHIFT] = shift
-        return row
 
-    def _body_tick(self, tick: int, q: np.ndarray) -> None:
-        """The body layer's part of a tick (Python loop): posture update and the row."""
-        k = min(tick, self.plan.n_ticks - 1)
-        height, roll, pitch, roll_rate, pitch_rate = self._body_estimates(q, k)
-        shift = self._posture.update(self.dt, height, roll, pitch, roll_rate, pitch_rate)
+    def _posture_tick_numpy(self, q: np.ndarray, plan_row: np.ndarray, shift: np.ndarray) -> None:
+        """The numpy oracle of :func:`hexapod_env.compiled.body_layer.posture_tick`: the
+        estimates from the joint readings ``q`` of the legs ``plan_row`` plans in stance and the
+        IMU, the :class:`~hexapod_env.posture.PostureController` update into ``shift`` (6,) and
+        the body state."""
+        stance = plan_row[:, layout.PL_STANCE] > 0.5
+        height, roll, pitch, roll_rate, pitch_rate = self._body_estimates(q, stance)
+        shift[:] = self._posture.update(self.dt, height, roll, pitch, roll_rate, pitch_rate)
         state = self._body_state
         state[layout.BODY_STATE.slice("integral")] = self._posture.integral
         state[layout.BS_HEIGHT], state[layout.BS_ROLL], state[layout.BS_PITCH] = height, roll, pitch
-        self._body_row(tick, shift)
 
     def body_readout(self) -> dict:
         """The body layer at the last tick run (after a reset: the initial state, no shift).
@@ -609,7 +615,7 @@ class LegSimulation:
         self,
         n_ticks: int,
         noise: np.ndarray,
-        mode: int = kernel.MODE_DECIDE,
+        mode: int = MODE_DECIDE,
         blend: np.ndarray | None = None,
         command: np.ndarray | None = None,
         gain_scale: np.ndarray | None = None,
@@ -626,167 +632,84 @@ class LegSimulation:
         gains = self.controller.effective_gains(gain_scale, check=self._check_inputs)
         log = np.zeros((n_ticks, n, layout.LOG_SIZE))
         self.accumulated = np.zeros((n, layout.ACC_SIZE))
+        d = self.data
+        arguments = (
+            n_ticks,
+            self.tick,
+            self.controller.config,
+            gains,
+            self.controller.state,
+            d.qpos,
+            d.qvel,
+            d.sensordata,
+            d.ctrl,
+            d.site_xmat,
+            d.warning.number,
+            self.qpos_adr,
+            self.dof_adr,
+            self.act_adr,
+            self.force_adr,
+            self.range_adr,
+            self.prox_site,
+            self._sensor_cfg,
+            noise,
+            self.table,
+            mode,
+            blend,
+            command,
+            self._rail_cfg,
+            self.rail_schedule,
+            log,
+            self.accumulated,
+            self._chain,
+            self._sensor_buffer,
+            self._torque_buffer,
+            self._actuator,
+            self._body_cfg,
+            self._body_state,
+            self._plan,
+        )
         if self.backend == "numba":
-            d = self.data
-            ticks, status = kernel.simulate(
-                self._step_fn,
-                self.model._address,
-                d._address,
-                n_ticks,
-                self.tick,
-                self.controller.config,
-                gains,
-                self.controller.state,
-                d.qpos,
-                d.qvel,
-                d.sensordata,
-                d.ctrl,
-                d.site_xmat,
-                d.warning.number,
-                self.qpos_adr,
-                self.dof_adr,
-                self.act_adr,
-                self.force_adr,
-                self.range_adr,
-                self.prox_site,
-                self._sensor_cfg,
-                noise,
-                self.table,
-                mode,
-                blend,
-                command,
-                self._rail_cfg,
-                self.rail_schedule,
-                log,
-                self.accumulated,
-                self._chain,
-                self._sensor_buffer,
-                self._torque_buffer,
-                self._actuator,
-                self._body_cfg,
-                self._body_state,
-                self._plan,
+            ticks, status = world_loop.simulate(
+                self._step_fn, self.model._address, d._address, *arguments
             )
         else:
-            ticks, status = self._advance_python(
-                n_ticks, noise, mode, blend, command, gain_scale, log
-            )
+            ticks, status = self._python_loop()(self._python_step, 0, 0, *arguments)
         self.tick += ticks
         if self.body is not None and ticks and self.tick < self.n_ticks:
             # preview of the next tick's row: the plan with the current shift
             shift = self.table[self.tick - 1, :, layout.R_SHIFT].copy()
+            plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
             if self.backend == "numba":
-                plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
-                kernel.body_row(
+                body_row(
                     self.controller.config, self._body_cfg, plan_row, shift, self.table[self.tick]
                 )
             else:
-                self._body_row(self.tick, shift)
+                self._body_row_numpy(plan_row, shift, self.table[self.tick])
         return ticks, _STATUS_TEXT[status], log[:ticks]
 
-    def _advance_python(self, n_ticks, noise, mode, blend, command, gain_scale, log):
-        """The same loop as kernel.simulate, in Python with the controller's numpy backend."""
-        m, d = self.model, self.data
+    def _python_step(self, _model_ptr, _data_ptr) -> None:
+        """The Python loop's ``step_fn``: ``mj_step`` through the bindings (the pointers, which
+        the compiled loop hands to MuJoCo's C symbol, are unused)."""
+        mujoco.mj_step(self.model, self.data)
+
+    def _python_loop(self):
+        """The ``"python"`` backend's loop: :func:`hexapod_env.compiled.world_loop.simulate`'s
+        own Python (:func:`~hexapod_env.compiled.world_loop.python_simulate`), with the
+        controller's tick in the controller's own backend (the numpy reference of the paper's
+        equations for ``"python"``) and the numpy body layer (:meth:`_posture_tick_numpy`,
+        :meth:`_body_row_numpy`) in place of their compiled twins."""
         ctl = self.controller
-        chain = self._chain
-        lag_alpha = chain[layout.X_LAG_ALPHA]
-        dead = int(chain[layout.X_DEAD_TICKS])
-        latency = int(chain[layout.X_SENSOR_TICKS])
-        resolution = chain[layout.X_RESOLUTION]
-        plant = self.params
-        for k in range(n_ticks):
-            tick = self.tick + k
-            row = self.reference_row(tick)
-            t = tick * self.dt
-            q_true = np.array([leg.joint_angles(d) for leg in self.legs])
-            qd_true = np.array([leg.joint_velocities(d) for leg in self.legs])
-            q, qd = q_true.copy(), qd_true.copy()
-            if resolution > 0.0:
-                q = resolution * np.floor(q / resolution + 0.5)
-            force = np.array(
-                [
-                    self.force.measure(leg.foot_force(d), noise[k, i, layout.N_FORCE])
-                    for i, leg in enumerate(self.legs)
-                ]
-            )
-            gap = np.array(
-                [
-                    self.proximity.measure(
-                        leg.proximity_range(d),
-                        leg.proximity_cos_down(d),
-                        t,
-                        noise[k, i, layout.N_PROXIMITY],
-                    )
-                    for i, leg in enumerate(self.legs)
-                ]
-            )
-            if latency > 0:
-                ring = self._sensor_buffer
-                reading = ring[tick % len(ring)]
-                reading[:, layout.READING.slice("q")] = q
-                reading[:, layout.READING.slice("qd")] = qd
-                reading[:, layout.B_FORCE] = force
-                reading[:, layout.B_GAP] = gap
-                old = ring[max(tick - latency, 0) % len(ring)]
-                q = old[:, layout.READING.slice("q")].copy()
-                qd = old[:, layout.READING.slice("qd")].copy()
-                force, gap = old[:, layout.B_FORCE].copy(), old[:, layout.B_GAP].copy()
-            if self.body is not None:
-                self._body_tick(tick, q)
-            ref = JointReference.from_rows(row)
-            kwargs = {"gain_scale": gain_scale, "load": row[:, layout.R_LOAD]}
-            if mode == kernel.MODE_TORQUE:
-                kwargs["torque"] = command
-            else:
-                kwargs["residual"] = command
-                if mode == kernel.MODE_BLEND:
-                    kwargs["blend"] = blend
-            tau = ctl.tick(q, qd, force, gap, ref, **kwargs)
-            if dead > 0:
-                ring = self._torque_buffer
-                ring[tick % len(ring)] = tau
-                tau = ring[(tick - dead) % len(ring)].copy() if tick >= dead else np.zeros_like(tau)
-            if lag_alpha > 0.0:
-                self._actuator += lag_alpha * (tau - self._actuator)
-                tau = self._actuator.copy()
-            for i, leg in enumerate(self.legs):
-                d.ctrl[leg.actuator_ids] = tau[i]
-            log[k, :, layout.L_FOOT : layout.L_FOOT + 3] = forward_kinematics(q_true, plant)
-            log[k, :, layout.L_TAU : layout.L_TAU + 3] = tau
-            log[k, :, layout.L_FORCE] = force
-            log[k, :, layout.L_GAP] = gap
-            log[k, :, layout.L_LAW] = ctl.state[:, layout.S_LAW]
-            log[k, :, layout.L_BLEND] = ctl.state[:, layout.S_BLEND]
-            log[k, :, layout.L_MASSES : layout.L_MASSES + 4] = ctl.state[
-                :, layout.S_MASSES : layout.S_MASSES + 4
-            ]
-            log[k, :, layout.L_POWER] = np.sum(tau * qd_true, axis=1)
-            log[k, :, layout.L_Q : layout.L_Q + 3] = q
-            err = (
-                row[:, layout.R_POS : layout.R_POS + 3]
-                - log[k, :, layout.L_FOOT : layout.L_FOOT + 3]
-            )
-            self.accumulated[:, layout.A_ERROR] += np.linalg.norm(err, axis=1)
-            self.accumulated[:, layout.A_WORK] += np.abs(log[k, :, layout.L_POWER]) * self.dt
-            if self.rail is not None:
-                rail = self._rail_cfg
-                z, zd = d.qpos[int(rail[layout.RAIL_QPOS])], d.qvel[int(rail[layout.RAIL_DOF])]
-                row_k = min(self.tick + k, len(self.rail_schedule) - 1)
-                schedule = self.rail_schedule[row_k]
-                share = 1.0 - schedule[layout.SCHED_SHARE]
-                d.ctrl[int(rail[layout.RAIL_ACTUATOR])] = share * (
-                    rail[layout.RAIL_MASS] * GRAVITY
-                    - rail[layout.RAIL_KP] * z
-                    - rail[layout.RAIL_KD] * zd
-                )
-                x = d.qpos[int(rail[layout.RAIL_CARRIAGE_QPOS])]
-                xd = d.qvel[int(rail[layout.RAIL_CARRIAGE_DOF])]
-                d.ctrl[int(rail[layout.RAIL_CARRIAGE_ACTUATOR])] = rail[layout.RAIL_CARRIAGE_KP] * (
-                    schedule[layout.SCHED_X] - x
-                ) + rail[layout.RAIL_CARRIAGE_KD] * (schedule[layout.SCHED_XD] - xd)
-            mujoco.mj_step(m, d)
-            if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-                return k + 1, kernel.STATUS_NONFINITE
-            if np.any(d.warning.number > 0):
-                return k + 1, kernel.STATUS_WARNING
-        return n_ticks, kernel.STATUS_OK
+
+        def controller_tick(cfg, gains, state, q, qd, force, gap, ref, mode, blend, cmd, tau, work):
+            ctl.tick_arrays(q, qd, force, gap, ref, mode, blend, cmd, gains, tau)
+
+        def posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p):
+            self._posture_tick_numpy(q, plan_row, shift)
+
+        def body_row(cfg, body_cfg, plan_row, shift, ref):
+            self._body_row_numpy(plan_row, shift, ref)
+
+        return world_loop.python_simulate(
+            controller_tick=controller_tick, posture_tick=posture_tick, body_row=body_row
+        )

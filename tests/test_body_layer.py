@@ -1,4 +1,4 @@
-"""The hexapod's body layer in the 1 kHz loop: the episode plan (gait.plan_walk), the per-tick
+"""The hexapod's body layer in the 1 kHz loop: the episode plan (body_plan.plan_walk), the per-tick
 posture + IK + load rows (simulation.BodyLayer), both backends, and the walk they give."""
 
 from __future__ import annotations
@@ -10,23 +10,18 @@ import pytest
 
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, load_hexapod, load_leg
+from hexapod_env.body_frames import body_to_leg, hip_positions
+from hexapod_env.body_plan import BodyPlan, plan_walk
 from hexapod_env.controllers import HybridController
 from hexapod_env.controllers.hybrid import JointReference
-from hexapod_env.gait import (
-    BodyPlan,
-    GaitGenerator,
-    WalkParams,
-    body_to_leg,
-    hip_positions,
-    plan_walk,
-    robot_weight,
-    share_load,
-)
+from hexapod_env.gait import WalkParams
+from hexapod_env.gait_generator import GaitGenerator
 from hexapod_env.kinematics import (
     UnreachableTargetError,
     forward_kinematics,
     joint_space_reference,
 )
+from hexapod_env.load_sharing import robot_weight, share_load
 from hexapod_env.reference import FootReference, GaitParams, Phase
 from hexapod_env.robot import LegParams
 from hexapod_env.simulation import BodyLayer, LegSimulation
@@ -209,7 +204,7 @@ def test_each_tick_writes_its_row_from_the_plan_and_the_posture(model):
 @pytest.mark.parametrize("blend", [1.0, 0.0])
 def test_planned_feed_forward_is_the_same_in_both_controller_backends(blend):
     """feed_forward="plan" adds J^T (0, 0, load) to the output of whichever law runs, in the
-    numpy reference and the kernel alike."""
+    numpy reference and the compiled tick alike."""
     rng = np.random.default_rng(3)
     q = np.array([[0.1, 0.3, 0.5], [-0.1, 0.2, 0.7]])
     qd = rng.normal(0, 0.1, (2, 3))

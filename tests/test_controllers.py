@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
+import ast
+import importlib
+import inspect
+
 import mujoco
 import numpy as np
 import pytest
+from numba.core.caching import FunctionCache
+from numba.core.registry import CPUDispatcher
 
+from hexapod_env import layout
 from hexapod_env.assets import load_leg
-from hexapod_env.controllers import (
-    GAIN_NAMES,
-    ControllerGains,
-    HybridController,
-    JointReference,
-    kernel,
-)
+from hexapod_env.controllers import GAIN_NAMES, ControllerGains, HybridController, JointReference
 from hexapod_env.controllers.fuzzy import LEVELS, fuzzy_gain, table_5_level
 from hexapod_env.controllers.hybrid import extenics_law_map
 from hexapod_env.decision import extenics
@@ -237,7 +238,7 @@ def _track_with_smc(plant_params, seconds=3.0):
         ref = _ref(1, q=q_ref, qd=qd_ref, qdd=qdd_ref)
         data.ctrl[:] = c.tick(q, qd, [CONTACT[0]], [CONTACT[1]], ref, blend=[1.0])[0]
         mujoco.mj_step(model, data)
-        s_hist.append(c.state[0, kernel.S_S_PREV : kernel.S_S_PREV + 3].copy())
+        s_hist.append(c.state[0, layout.S_S_PREV : layout.S_S_PREV + 3].copy())
         e_hist.append(q_ref - q)
     return np.array(s_hist), np.array(e_hist)
 
@@ -350,7 +351,7 @@ def test_threshold_law_takes_over_bumplessly_where_the_paper_hybrid_restarts():
         if k == 200:  # lift-off: the kinematic law starts from the applied torque
             np.testing.assert_allclose(tau, before, atol=1e-9)
         if k == 400:  # touchdown: the dynamic integral kept its 200 ticks of contact
-            integral = trigger.state[0, kernel.S_SMC_INT : kernel.S_SMC_INT + 3]
+            integral = trigger.state[0, layout.S_SMC_INT : layout.S_SMC_INT + 3]
             np.testing.assert_allclose(integral, (HOME - q) * trigger.dt * 201)
     assert trigger.diagnostics["switches"][0] == 2
 
@@ -392,8 +393,8 @@ def test_forced_law_keeps_its_integrators_where_the_paper_hybrid_resets_them():
         hybrid.tick(q, np.zeros(3), [sensors[0]], [sensors[1]], _ref(1))
         forced.tick(q, np.zeros(3), [sensors[0]], [sensors[1]], _ref(1))
         if k == 400:  # first tick of the second contact
-            h_int = hybrid.state[0, kernel.S_SMC_INT : kernel.S_SMC_INT + 3]
-            f_int = forced.state[0, kernel.S_SMC_INT : kernel.S_SMC_INT + 3]
+            h_int = hybrid.state[0, layout.S_SMC_INT : layout.S_SMC_INT + 3]
+            f_int = forced.state[0, layout.S_SMC_INT : layout.S_SMC_INT + 3]
             e = (HOME - q) * hybrid.dt
             np.testing.assert_allclose(h_int, e)  # restarted: one tick of integral
             np.testing.assert_allclose(f_int, e * 401)  # integrated since tick 0
@@ -415,8 +416,6 @@ def test_bad_law_is_rejected():
 
 # --- the named layouts (hexapod_env.layout) ----------------------------------------------------
 def test_every_layout_tiles_its_columns_without_gaps_or_overlaps():
-    from hexapod_env import layout
-
     for table in layout.LAYOUTS:
         covered = np.zeros(table.size, dtype=int)
         for field in table:
@@ -427,22 +426,203 @@ def test_every_layout_tiles_its_columns_without_gaps_or_overlaps():
     assert layout.CONFIG_SIZE == layout.CONFIG.size and layout.REF_SIZE == layout.REFERENCE.size
 
 
-def test_kernel_reexports_the_layout_and_its_compiled_code_matches_it():
-    from hexapod_env import layout
-
-    names = [n for n in vars(layout) if n.isupper() and n[:2] in ("S_", "R_", "L_", "C_", "A_")]
-    assert len(names) > 40
-    for name in names:
-        assert getattr(kernel, name) == getattr(layout, name), name
-    # numba freezes the offsets into its cached code: the guard's compiled copy agrees
-    assert kernel._compiled_layout_fingerprint() == layout.FINGERPRINT
-    assert not kernel._drop_stale_cache()
+def test_gain_names_are_the_gain_layouts_rows():
     assert GAIN_NAMES == layout.GAINS.names
 
 
-def test_controller_state_is_read_through_the_named_columns():
-    from hexapod_env import layout
+# --- the compiled layer (hexapod_env.compiled) and its old path -----------------------------------
+COMPILED_MODULES = (
+    "leg_model",
+    "controller_tick",
+    "body_layer",
+    "world_loop",
+    "observation",
+    "walk_plan",
+)
 
+
+def _compiled_module(name):
+    return importlib.import_module(f"hexapod_env.compiled.{name}")
+
+
+def test_every_compiled_function_caches_and_its_module_is_guarded():
+    from hexapod_env.compiled import cache_guard
+
+    for name in COMPILED_MODULES:
+        module = _compiled_module(name)
+        functions = cache_guard.compiled_functions(vars(module))
+        assert len(functions) >= 2, name  # its own functions and the guard's fingerprint
+        for function in functions:
+            assert isinstance(function._cache, FunctionCache), function  # cache=True
+        # numba freezes the offsets and constants into its cached code: the module's compiled
+        # fingerprint, loaded from the same cache, agrees with the sources it runs
+        assert module._cache_fingerprint() == cache_guard.FINGERPRINT, name
+        assert not cache_guard.drop_stale_cache(vars(module)), name
+
+
+def test_no_compiled_code_lives_outside_the_compiled_layer():
+    import pkgutil
+
+    import hexapod_env
+
+    for info in pkgutil.walk_packages(hexapod_env.__path__, "hexapod_env."):
+        if info.name == "hexapod_env.controllers.kernel":
+            continue  # the old path: imports its names from the layer
+        module = importlib.import_module(info.name)
+        for value in vars(module).values():
+            if isinstance(value, CPUDispatcher):
+                assert value.py_func.__module__.startswith("hexapod_env.compiled."), (
+                    info.name,
+                    value,
+                )
+
+
+def test_the_constants_compiled_code_reads_are_covered_by_the_cache_fingerprint():
+    """Every global constant a compiled function reads is its module's own (the fingerprint
+    hashes the layer's sources), a layout offset, or one of the declared frozen constants."""
+    from hexapod_env.compiled import cache_guard
+
+    frozen = {  # by name: kinematics.AXIS_TOLERANCE -> AXIS_TOLERANCE, ...
+        key.rsplit(".", 1)[1]: value
+        for key, value in cache_guard.FROZEN_CONSTANTS.items()
+        if key != "layout.FINGERPRINT"  # the layouts: every offset is checked against them
+    }
+    for name in COMPILED_MODULES:
+        module = _compiled_module(name)
+        tree = ast.parse(inspect.getsource(module))
+        own = {
+            target.id
+            for node in tree.body
+            if isinstance(node, ast.Assign)
+            for target in ast.walk(node)
+            if isinstance(target, ast.Name) and isinstance(target.ctx, ast.Store)
+        }
+        for function in cache_guard.compiled_functions(vars(module)):
+            for global_name in function.py_func.__code__.co_names:
+                value = vars(module).get(global_name)
+                if isinstance(value, (bool, int, float, str)):
+                    assert (
+                        global_name in own
+                        or getattr(layout, global_name, None) == value
+                        or frozen.get(global_name) == value
+                        or (global_name, value) == ("FINGERPRINT", cache_guard.FINGERPRINT)
+                    ), (name, function, global_name)
+
+
+GUARDED_MODULE = """
+import os
+
+from hexapod_env.compiled import cache_guard
+
+if os.environ.get("FAKE_FINGERPRINT"):  # as if the layer's sources or layouts had changed
+    cache_guard.FINGERPRINT = os.environ["FAKE_FINGERPRINT"]
+from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
+
+
+@jit
+def answer():
+    return 42
+
+
+@jit
+def _cache_fingerprint():
+    return FINGERPRINT
+
+
+DROPPED = drop_stale_cache(globals())
+assert answer() == 42
+"""
+
+
+@pytest.mark.slow
+def test_the_cache_guard_drops_a_cache_built_for_another_fingerprint(tmp_path):
+    """A module's cache built under one fingerprint is dropped (once) under another, as after a
+    change to the layouts, a frozen constant or another file of the layer."""
+    import os
+    import subprocess
+    import sys
+
+    # written once: numba itself drops the cache of a file whose timestamp changed
+    (tmp_path / "guarded.py").write_text(GUARDED_MODULE, encoding="utf-8")
+
+    def dropped(fake=""):
+        result = subprocess.run(
+            [sys.executable, "-c", "import guarded; print(guarded.DROPPED)"],
+            cwd=tmp_path,
+            env={**os.environ, "FAKE_FINGERPRINT": fake},
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        return result.stdout.strip() == "True"
+
+    assert not dropped()  # first build: nothing cached yet
+    assert not dropped()  # the same fingerprint: the cache is used
+    assert dropped("other sources")  # built for the real fingerprint: dropped, rebuilt
+    assert not dropped("other sources")
+    assert dropped()  # and back
+
+
+KERNEL_NAMES = {
+    "controller_tick": (
+        "FEED_FORWARD_MEASURED",
+        "FEED_FORWARD_NONE",
+        "FEED_FORWARD_PLAN",
+        "FORCED_THRESHOLD",
+        "LAWS",
+        "MODE_BLEND",
+        "MODE_DECIDE",
+        "MODE_TORQUE",
+        "controller_tick",
+        "make_config",
+        "reset_state",
+    ),
+    "body_layer": ("body_row",),
+    "world_loop": (
+        "STATUS_NONFINITE",
+        "STATUS_OK",
+        "STATUS_WARNING",
+        "mj_step_function",
+        "simulate",
+    ),
+    "observation": ("leg_observation",),
+}
+
+
+def test_the_old_kernel_path_gives_the_same_objects():
+    """``hexapod_env.controllers.kernel`` (split into hexapod_env.compiled) works for one release:
+    every public name it had is the same object as at its new home."""
+    import sys
+    import warnings
+
+    from hexapod_env.controllers import kernel
+
+    assert set(kernel.__all__) == {name for names in KERNEL_NAMES.values() for name in names}
+    for module, names in KERNEL_NAMES.items():
+        for name in names:
+            assert getattr(kernel, name) is getattr(_compiled_module(module), name), name
+    # the column offsets it re-exported (kernel.R_POS, kernel.L_TAU, kernel.WORK_SIZE, ...)
+    names = [n for n in vars(layout) if n.isupper() and n[:2] in ("S_", "R_", "L_", "C_", "A_")]
+    assert len(names) > 40 and set(names) <= set(kernel.LAYOUT_NAMES)
+    for name in (*kernel.LAYOUT_NAMES, "WORK_SIZE", "REF_SIZE", "OBSERVATION_SIZE"):
+        assert getattr(kernel, name) == getattr(layout, name), name
+    # it warns once nothing in the project imports it any more (WARN_ON_IMPORT); until then not
+    saved = sys.modules.pop("hexapod_env.controllers.kernel")
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            again = importlib.import_module("hexapod_env.controllers.kernel")
+    finally:  # the one module object again, for the rest of the session
+        sys.modules["hexapod_env.controllers.kernel"] = saved
+        importlib.import_module("hexapod_env.controllers").kernel = saved
+    moved = [w for w in caught if issubclass(w.category, DeprecationWarning)]
+    assert len(moved) == int(kernel.WARN_ON_IMPORT)
+    if moved:
+        assert "moved to hexapod_env.compiled" in str(moved[0].message)
+    assert again.simulate is kernel.simulate
+
+
+def test_controller_state_is_read_through_the_named_columns():
     ctl = HybridController()
     ref = JointReference.from_rows(np.zeros((1, layout.REF_SIZE)))
     ctl.tick(np.zeros((1, 3)), np.zeros((1, 3)), [0.0], [0.5], ref)

@@ -1,5 +1,5 @@
-"""The hexapod's body layer (hexapod_env.gait): gait patterns, frames vs MuJoCo, continuity of
-the references, posture correction signs, load sharing."""
+"""The hexapod's body layer (hexapod_env.gait and its pieces): gait patterns, frames vs MuJoCo,
+continuity of the references, posture correction signs, load sharing."""
 
 from __future__ import annotations
 
@@ -10,26 +10,21 @@ import numpy as np
 import pytest
 
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, load_hexapod
-from hexapod_env.gait import (
-    GAITS,
+from hexapod_env.body_frames import (
     LEG_NAMES,
-    MIN_DUTY_FACTOR,
-    GaitGenerator,
-    PostureController,
-    PostureParams,
-    WalkParams,
     attitude_from_quaternion,
     body_height_from_feet,
     body_to_leg,
-    gait_phase_offsets,
     hip_positions,
     leg_to_body,
     nominal_body_height,
     planar_flow,
-    robot_weight,
-    share_load,
 )
+from hexapod_env.gait import GAITS, MIN_DUTY_FACTOR, WalkParams, gait_phase_offsets
+from hexapod_env.gait_generator import GaitGenerator
 from hexapod_env.kinematics import forward_kinematics
+from hexapod_env.load_sharing import robot_weight, share_load
+from hexapod_env.posture import PostureController, PostureParams
 from hexapod_env.readouts import LegReadout
 from hexapod_env.reference import tripod_phase_offsets
 from hexapod_env.robot import GRAVITY
@@ -428,3 +423,25 @@ def test_load_weight_ramps_and_the_shares_follow_the_gait():
     feet = r["body"][..., :2]
     sums = [share_load(weight, w, xy).sum() for w, xy in zip(load, feet, strict=True)]
     np.testing.assert_allclose(sums, weight)
+
+
+# --- the old path of the moved names -------------------------------------------------------------
+def test_the_names_that_moved_out_of_gait_are_the_same_objects_from_the_old_path():
+    """``from hexapod_env.gait import X`` keeps working for one release for every name that moved
+    to the body layer's own modules (a warning once nothing in the project uses the old path)."""
+    import importlib
+    import warnings
+
+    from hexapod_env import gait
+
+    moved = dict(gait._MOVED_TO)
+    assert set(moved) >= {"plan_walk", "BodyPlan", "GaitGenerator", "share_load", "hip_positions"}
+    assert set(gait.__all__) <= set(vars(gait)) | set(moved)
+    for name, module in moved.items():
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            value = getattr(gait, name)
+        assert value is getattr(importlib.import_module(module), name), name
+        assert len(caught) == int(gait.WARN_MOVED), name
+    with pytest.raises(AttributeError, match="has no attribute 'nope'"):
+        gait.nope  # noqa: B018

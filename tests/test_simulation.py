@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hexapod_env import layout
 from hexapod_env.assets import load_leg
-from hexapod_env.controllers import HybridController, kernel
+from hexapod_env.compiled import world_loop
+from hexapod_env.controllers import HybridController
 from hexapod_env.kinematics import inverse_kinematics
 from hexapod_env.reference import FootReference, GaitParams, Phase
 from hexapod_env.robot import GRAVITY, LegParams
@@ -14,11 +16,19 @@ from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 from hexapod_env.simulation import LegSimulation, RailSupport, load_share
 
 
-def _sim(backend, variant="paper", mount="fixed", payload=0.0, noise=True, **controller_kwargs):
+def _sim(
+    backend,
+    variant="paper",
+    mount="fixed",
+    payload=0.0,
+    noise=True,
+    controller_backend=None,
+    **controller_kwargs,
+):
     model = load_leg(mount=mount, payload_kg=payload)
-    controller = HybridController(
-        variant=variant, backend="numba" if backend == "numba" else "numpy", **controller_kwargs
-    )
+    if controller_backend is None:  # the loop's own
+        controller_backend = "numba" if backend == "numba" else "numpy"
+    controller = HybridController(variant=variant, backend=controller_backend, **controller_kwargs)
     sim = LegSimulation(
         model,
         [""],
@@ -47,6 +57,32 @@ def test_compiled_and_python_loops_give_the_same_trajectory(variant, mount):
     np.testing.assert_allclose(logs[0][1], logs[1][1], atol=1e-12)
 
 
+@pytest.mark.parametrize(("variant", "mount"), [("paper", "fixed"), ("improved", "rail")])
+def test_the_python_loop_is_the_compiled_loops_own_code(variant, mount):
+    """With the compiled controller tick in both, the Python loop (simulate's own Python, run by
+    the interpreter) and the compiled loop give the same trajectory bit for bit."""
+    noise = np.random.default_rng(6).standard_normal((1500, 1, 2))
+    runs = []
+    for backend in ("numba", "python"):
+        payload = 8.0 if mount == "rail" else 0.0
+        sim = _sim(backend, variant, mount, payload, controller_backend="numba")
+        assert sim.backend == backend
+        ticks, status, log = sim.advance(1500, noise)
+        assert (ticks, status) == (1500, "ok")
+        runs.append((log, sim.data.qpos.copy(), sim.accumulated.copy(), sim.controller.state))
+    for compiled, python in zip(*runs, strict=True):
+        np.testing.assert_array_equal(compiled, python)
+
+
+def test_python_simulate_is_simulate_with_its_compiled_callees_swapped():
+    loop = world_loop.python_simulate(posture_tick=print)
+    assert loop.__code__ is world_loop.simulate.py_func.__code__
+    assert loop.__globals__["posture_tick"] is print
+    assert loop.__globals__["foot_position"] is world_loop.foot_position.py_func
+    with pytest.raises(ValueError, match="calls no compiled function named"):
+        world_loop.python_simulate(leg_observation=print)
+
+
 def test_advance_in_chunks_equals_one_advance():
     noise = np.random.default_rng(1).standard_normal((1000, 1, 2))
     one = _sim("numba")
@@ -69,13 +105,13 @@ def test_the_leg_carries_the_payload_in_support_on_the_rail():
     sim = _sim("numba", "improved", "rail", payload, noise=False)
     ticks, status, log = sim.advance(sim.n_ticks, np.zeros((sim.n_ticks, 1, 2)))
     assert status == "ok"
-    phase = sim.table[:ticks, 0, kernel.R_PHASE]
+    phase = sim.table[:ticks, 0, layout.R_PHASE]
     share = sim.rail_schedule[:ticks, 0]
     carried = (payload + LegParams().total_mass) * GRAVITY
     full = (phase == Phase.SUPPORT) & (share == 1.0)
-    assert np.median(log[full, 0, kernel.L_FORCE]) == pytest.approx(carried, rel=0.05)
-    lifted = sim.table[:ticks, 0, kernel.R_POS + 2] < 1.1 - 0.02  # swing, 2 cm above the ground
-    assert np.all(log[lifted, 0, kernel.L_FORCE] == 0.0)
+    assert np.median(log[full, 0, layout.L_FORCE]) == pytest.approx(carried, rel=0.05)
+    lifted = sim.table[:ticks, 0, layout.R_POS + 2] < 1.1 - 0.02  # swing, 2 cm above the ground
+    assert np.all(log[lifted, 0, layout.L_FORCE] == 0.0)
     # the body walked forward by three strokes
     assert sim.data.qpos[0] == pytest.approx(3 * GaitParams().step_length, abs=0.01)
 
@@ -107,8 +143,8 @@ def test_the_threshold_law_follows_the_measured_force_in_the_loop():
     log = logs[0][:, 0]
     threshold = sim.controller.force_profile.threshold
     # the law of each tick is the trigger on the force the controller measured at that tick
-    np.testing.assert_array_equal(log[:, kernel.L_BLEND], log[:, kernel.L_FORCE] > threshold)
-    assert set(np.unique(log[:, kernel.L_BLEND])) == {0.0, 1.0}
+    np.testing.assert_array_equal(log[:, layout.L_BLEND], log[:, layout.L_FORCE] > threshold)
+    assert set(np.unique(log[:, layout.L_BLEND])) == {0.0, 1.0}
 
 
 @pytest.mark.parametrize("law", ["kinematic", "dynamic"])
@@ -122,8 +158,8 @@ def test_a_forced_law_is_applied_throughout_and_the_log_reports_the_decision(law
         logs.append(log)
     np.testing.assert_allclose(logs[0], logs[1], atol=1e-9)
     log = logs[0]
-    assert np.all(log[:, 0, kernel.L_BLEND] == float(law == "dynamic"))  # applied: the forced law
-    decided = log[:, 0, kernel.L_LAW]
+    assert np.all(log[:, 0, layout.L_BLEND] == float(law == "dynamic"))  # applied: the forced law
+    decided = log[:, 0, layout.L_LAW]
     assert set(np.unique(decided)) == {0.0, 1.0}  # decided: support reads dynamic, swing not
 
 

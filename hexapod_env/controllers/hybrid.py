@@ -46,7 +46,7 @@ multiplies the gains, ``torque`` bypasses both laws (the decision still runs, fo
 observations). Torques are clipped to the motor limits.
 
 Two backends compute exactly the same thing: ``"numba"`` (compiled, the default and what the
-envs use, :mod:`hexapod_env.controllers.kernel`) and ``"python"`` (or its synonym ``"numpy"``:
+envs use, :mod:`hexapod_env.compiled.controller_tick`) and ``"python"`` (or its synonym ``"numpy"``:
 this module's readable composition of the laws and the decision modules, the reference the
 compiled one is tested against; the simulation and the envs use the same two names).
 """
@@ -59,7 +59,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexapod_env import layout
-from hexapod_env.controllers import kernel
+from hexapod_env.compiled.controller_tick import (
+    FORCED_THRESHOLD,
+    LAWS,
+    MODE_BLEND,
+    MODE_DECIDE,
+    MODE_TORQUE,
+    controller_tick,
+    make_config,
+    reset_state,
+)
 from hexapod_env.controllers.gains import GAIN_NAMES, ControllerGains
 from hexapod_env.controllers.kinematic import KinematicLaw
 from hexapod_env.controllers.sliding_mode import SlidingModeLaw
@@ -90,10 +99,9 @@ __all__ = [
 ]
 
 VARIANTS = ("paper", "improved")
-# the load the dynamic law feeds forward as J^T (0, 0, F): index = kernel.FEED_FORWARD_*
+# the load the dynamic law feeds forward as J^T (0, 0, F): index = controller_tick.FEED_FORWARD_*
 FEED_FORWARDS = ("none", "measured", "plan")
-LAWS = kernel.LAWS  # ("decide", "kinematic", "dynamic", "threshold"): the ``law`` option
-# "numba": the compiled kernel; "python" and "numpy" (synonyms): this module's numpy reference
+# "numba": the compiled tick; "python" and "numpy" (synonyms): this module's numpy reference
 # (the simulation's and the envs' "python" backend runs it in the Python loop)
 BACKENDS = ("numba", "python", "numpy")
 
@@ -140,7 +148,7 @@ class JointReference:
 
     @classmethod
     def from_rows(cls, rows: np.ndarray) -> JointReference:
-        """From reference-table rows (n, layout.REF_SIZE), see ``kernel.R_*``."""
+        """From reference-table rows (n, layout.REF_SIZE), see ``layout.R_*``."""
         return cls(
             position=rows[:, layout.R_POS : layout.R_POS + 3],
             q=rows[:, layout.R_Q : layout.R_Q + 3],
@@ -204,7 +212,7 @@ class HybridController:
             variant's, ``"measured"`` for ``improved``, ``"none"`` for ``paper``.
 
     State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
-    by the ``kernel.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
+    by the ``layout.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
     fused masses, decided law and applied blend of the last tick.
     """
 
@@ -288,7 +296,7 @@ class HybridController:
             forced_law=self._forced,
             feed_forward=FEED_FORWARDS.index(feed_forward),
         )
-        self.config = kernel.make_config(params=params, **self._config_kwargs)
+        self.config = make_config(params=params, **self._config_kwargs)
         self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
         self._nominal_per_leg = np.ascontiguousarray(
             np.broadcast_to(self.nominal_gains, (self.n_legs, *self.nominal_gains.shape))
@@ -302,20 +310,20 @@ class HybridController:
     def set_params(self, params: LegParams) -> None:
         """Replace the leg model the controller uses (f_hat, the Jacobian, FK), in place.
 
-        For per-episode model error (:mod:`hexapod_env.realism`): the compiled kernel reads the
+        For per-episode model error (:mod:`hexapod_env.realism`): the compiled tick reads the
         model from :attr:`config`, which is rewritten, so nothing recompiles. The state is kept;
         call :meth:`reset` (the simulation's reset does) to start an episode.
         """
         if not isinstance(params, LegParams):
             raise TypeError(f"params must be a LegParams, got {type(params).__name__}")
-        self.config[:] = kernel.make_config(params=params, **self._config_kwargs)
+        self.config[:] = make_config(params=params, **self._config_kwargs)
         self.params = params
         self._kinematic.params = params
         self._sliding.params = params
 
     def set_feed_forward(self, feed_forward: str) -> None:
         """Change the dynamic law's load feed-forward (see the ``feed_forward`` argument), in
-        place (the compiled kernel reads it from :attr:`config`)."""
+        place (the compiled tick reads it from :attr:`config`)."""
         _check_feed_forward(feed_forward)
         self._config_kwargs["feed_forward"] = FEED_FORWARDS.index(feed_forward)
         self.config[layout.C_FEED_FORWARD] = FEED_FORWARDS.index(feed_forward)
@@ -324,7 +332,7 @@ class HybridController:
     # --- state ---------------------------------------------------------------------------------
     def reset(self) -> None:
         """Zero every integrator and filter, decide kinematic, forget the last torque."""
-        kernel.reset_state(self.state)
+        reset_state(self.state)
         self._kinematic.reset()
         self._sliding.reset()
 
@@ -403,21 +411,39 @@ class HybridController:
         ref[:, layout.R_PHASE] = reference.phase
         if load is not None:
             ref[:, layout.R_LOAD] = _vector(load, n, "load")
-        mode = kernel.MODE_DECIDE
+        mode = MODE_DECIDE
         command = np.zeros((n, 3))
         blend_arr = np.zeros(n)
         if torque is not None:
-            mode = kernel.MODE_TORQUE
+            mode = MODE_TORQUE
             command = _vector(torque, n, "torque", 3)
         elif blend is not None:
-            mode = kernel.MODE_BLEND
+            mode = MODE_BLEND
             blend_arr = np.clip(_vector(blend, n, "blend"), 0.0, 1.0)
         if residual is not None:
             command = command + _vector(residual, n, "residual", 3)
         gains = self.effective_gains(gain_scale)
         tau = np.empty((n, 3))
+        self.tick_arrays(q, qd, force, gap, ref, mode, blend_arr, command, gains, tau)
+        return tau
+
+    def tick_arrays(self, q, qd, force, gap, ref, mode, blend, command, gains, tau) -> None:
+        """One tick on the loop's own arrays, unchecked, in this controller's backend: what
+        :meth:`tick` runs once it has packed its arguments, and what the simulation's Python
+        loop calls (the compiled loop calls the compiled tick itself).
+
+        Args:
+            q, qd, force, gap: the readings, (n_legs, 3), (n_legs, 3), (n_legs,), (n_legs,).
+            ref: reference rows (n_legs, layout.REF_SIZE).
+            mode: ``MODE_DECIDE``, ``MODE_BLEND`` or ``MODE_TORQUE``
+                (:mod:`hexapod_env.compiled.controller_tick`).
+            blend: (n_legs,) dynamic-law weights in [0, 1] (read in ``MODE_BLEND``).
+            command: (n_legs, 3) the residual torque, or in ``MODE_TORQUE`` the torque.
+            gains: (n_legs, 9, 3) effective gains (:meth:`effective_gains`).
+            tau: (n_legs, 3) output, the joint torques, N m.
+        """
         if self.backend == "numba":
-            kernel.controller_tick(
+            controller_tick(
                 self.config,
                 gains,
                 self.state,
@@ -427,18 +453,18 @@ class HybridController:
                 gap,
                 ref,
                 mode,
-                blend_arr,
+                blend,
                 command,
                 tau,
                 self._work,
             )
         else:
-            self._reference_tick(q, qd, force, gap, ref, mode, blend_arr, command, gains, tau)
-        return tau
+            self._reference_tick(q, qd, force, gap, ref, mode, blend, command, gains, tau)
 
     # --- reference implementation ----------------------------------------------------------------
     def _reference_tick(self, q, qd, force, gap, ref, mode, blend, command, gains, tau) -> None:
-        """Numpy reference of :func:`kernel.controller_tick`, built from the readable modules."""
+        """Numpy reference of :func:`hexapod_env.compiled.controller_tick.controller_tick`,
+        built from the readable modules."""
         s = self.state
         dt = self.dt
         law_support, law_swing = self.law_map
@@ -469,15 +495,15 @@ class HybridController:
             if law != s[i, layout.S_LAW] and (homing or not held):
                 s[i, layout.S_LAW] = law
                 s[i, layout.S_SINCE] = 0.0
-        if mode == kernel.MODE_TORQUE:
+        if mode == MODE_TORQUE:
             out = np.clip(command, -self.torque_limit, self.torque_limit)
             tau[:] = out
             s[:, layout.S_BLEND] = np.nan
             s[:, layout.S_TAU_PREV : layout.S_TAU_PREV + 3] = out
             return
-        if mode == kernel.MODE_BLEND:
+        if mode == MODE_BLEND:
             w = blend
-        elif self._forced == kernel.FORCED_THRESHOLD:
+        elif self._forced == FORCED_THRESHOLD:
             w = (force > self.force_profile.threshold) * 1.0
         elif self._forced >= 0:
             w = np.full(self.n_legs, float(self._forced))
@@ -500,7 +526,7 @@ class HybridController:
         qd_ref = ref[:, layout.R_QD : layout.R_QD + 3]
         qdd_ref = ref[:, layout.R_QDD : layout.R_QDD + 3]
         # improved: a kinematic law taking over matches the torque being applied (its speed
-        # integrator holds what the other law was giving, e.g. gravity); see the kernel
+        # integrator holds what the other law was giving, e.g. gravity); see the compiled tick
         track = (kin_new & had_prev & (w == 0.0)) if bumpless else None
         tau_kin = self._kinematic.step(
             q,

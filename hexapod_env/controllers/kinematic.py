@@ -1,8 +1,8 @@
 """The kinematic control law (paper Sec. 5.1, Fig. 6, Algorithm 1, Eq. 8 and 15).
 
 Reference implementation in plain numpy, batched over legs (arrays (n_legs, 3)); the compiled
-controller (:mod:`hexapod_env.controllers.kernel`) is tested against it. No dynamic model: the
-law sees only the foot reference, the measured joint angles and speeds, and the Jacobian.
+controller (:mod:`hexapod_env.compiled.controller_tick`) is tested against it. No dynamic model:
+the law sees only the foot reference, the measured joint angles and speeds, and the Jacobian.
 
 Per tick of length dt:
 

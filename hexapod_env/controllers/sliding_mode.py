@@ -1,7 +1,7 @@
 """The dynamic control law: PID sliding-mode control with a fuzzy gain (paper Sec. 5.2, Fig. 7).
 
 Reference implementation in plain numpy, batched over legs (arrays (n_legs, 3)); the compiled
-controller (:mod:`hexapod_env.controllers.kernel`) is tested against it. The joint reference
+controller (:mod:`hexapod_env.compiled.controller_tick`) is tested against it. The joint reference
 (q_d, q_d', q_d'') comes from the analytic IK of the foot reference
 (:func:`hexapod_env.kinematics.joint_space_reference`). With e = q_d - q:
 

@@ -23,7 +23,9 @@ from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.error import ResetNeeded
 
 from hexapod_env import layout
-from hexapod_env.controllers import GAIN_NAMES, LAWS, HybridController, kernel
+from hexapod_env.compiled.controller_tick import MODE_BLEND, MODE_DECIDE, MODE_TORQUE
+from hexapod_env.compiled.observation import leg_observation
+from hexapod_env.controllers import GAIN_NAMES, LAWS, HybridController
 from hexapod_env.controllers.hybrid import canonical_backend
 from hexapod_env.decision.dsmt import RULES
 from hexapod_env.physics import LegsPhysics
@@ -307,7 +309,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _decode_action(
         self, action
     ) -> tuple[int, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
-        """Checked action -> (kernel mode, blend, command torque, gain scale)."""
+        """Checked action -> (loop mode ``MODE_*``, blend, command torque, gain scale)."""
         action = np.asarray(action, dtype=np.float64)
         if action.shape != self.action_space.shape:
             raise ValueError(
@@ -321,14 +323,14 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         clipped = np.minimum(np.maximum(action, -1.0), 1.0)
         if self.control_mode == "gains":
             # the power before the per-leg layout: a shared action is raised once per gain
-            return kernel.MODE_DECIDE, None, None, self._per_leg_action(self.gain_range**clipped)
+            return MODE_DECIDE, None, None, self._per_leg_action(self.gain_range**clipped)
         a = self._per_leg_action(clipped)
         limit = self._torque_limit_legs
         if self.control_mode == "residual":
-            return kernel.MODE_DECIDE, None, a * self._residual_fraction * limit, None
+            return MODE_DECIDE, None, a * self._residual_fraction * limit, None
         if self.control_mode == "switch":
-            return kernel.MODE_BLEND, (a[:, 0] + 1.0) / 2.0, None, None
-        return kernel.MODE_TORQUE, None, a * limit, None
+            return MODE_BLEND, (a[:, 0] + 1.0) / 2.0, None, None
+        return MODE_TORQUE, None, a * limit, None
 
     def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
         """The clipped action (in ``gains`` mode: the gain factors it gives, elementwise) as
@@ -499,9 +501,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _leg_observation(self, out: np.ndarray) -> None:
         """The per-leg observation blocks into ``out`` (n_legs, LEG_OBSERVATION_SIZE) float32."""
         q, qd = self.sim.joint_readings()
-        kernel.leg_observation(
-            q, qd, self._last_log[-1], self._last_row(), _LEG_LOW, _LEG_HIGH, out
-        )
+        leg_observation(q, qd, self._last_log[-1], self._last_row(), _LEG_LOW, _LEG_HIGH, out)
 
     def next_reference(self) -> np.ndarray:
         """The reference (n_legs, REF_SIZE) the controller follows at the next tick, for

@@ -15,6 +15,8 @@ from gymnasium import spaces, utils
 
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, HEXAPOD_SCENE_XML, hexapod_spec
+from hexapod_env.body_frames import nominal_body_height
+from hexapod_env.body_plan import plan_walk
 from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.controllers.gains import ControllerGains
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
@@ -24,17 +26,11 @@ from hexapod_env.envs.base import (
     HybridControlEnv,
     check_law,
 )
-from hexapod_env.gait import (
-    GAIT_SHAPES,
-    GAITS,
-    PostureParams,
-    WalkParams,
-    nominal_body_height,
-    plan_walk,
-)
+from hexapod_env.gait import GAIT_SHAPES, GAITS, WalkParams
 from hexapod_env.kinematics import forward_kinematics
 from hexapod_env.layout import Layout
 from hexapod_env.physics import HexapodPhysics
+from hexapod_env.posture import PostureParams
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.scenario import Scenario, check_choice, check_number
 from hexapod_env.simulation import BodyLayer

@@ -1,0 +1,170 @@
+"""The hexapod's body layer inside the compiled 1 kHz loop: posture from the IMU and the feet,
+and each tick's reference row from the plan.
+
+Scalar forms of :class:`hexapod_env.posture.PostureController` (on
+:func:`hexapod_env.body_frames.attitude_from_quaternion` and
+:func:`~hexapod_env.body_frames.body_height_from_feet`) and of the planned foot taken into each
+leg's paper frame and through the analytic IK
+(:func:`hexapod_env.kinematics.joint_space_reference`); :class:`hexapod_env.simulation.BodyLayer`
+describes the layer, the tests compare the two. Arrays: ``body_cfg`` (columns ``BC_*``),
+``body_state`` (``BS_*``), plan rows (n_legs, PLAN_SIZE) (``PL_*``), reference rows (``R_*``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
+from hexapod_env.compiled.leg_model import foot_position, joint_space_reference
+from hexapod_env.layout import (
+    BC_FOOT_RADIUS,
+    BC_GYRO,
+    BC_HIPS,
+    BC_KD_PITCH,
+    BC_KD_ROLL,
+    BC_KI_HEIGHT,
+    BC_KI_PITCH,
+    BC_KI_ROLL,
+    BC_KP_HEIGHT,
+    BC_KP_PITCH,
+    BC_KP_ROLL,
+    BC_MAX_SHIFT,
+    BC_NOMINAL_HEIGHT,
+    BC_QUAT,
+    BS_HEIGHT,
+    BS_INTEGRAL,
+    BS_PITCH,
+    BS_ROLL,
+    C_DT,
+    C_L1,
+    C_L2,
+    C_L3,
+    PL_ACC,
+    PL_CYCLE,
+    PL_LOAD,
+    PL_POS,
+    PL_STANCE,
+    PL_VEL,
+    R_CYCLE,
+    R_LOAD,
+    R_PHASE,
+    R_POS,
+    R_SHIFT,
+)
+
+__all__ = ["body_row", "posture_tick"]
+
+_SUPPORT, _SWING = 2.0, 1.0  # hexapod_env.reference.Phase
+
+
+@jit
+def body_row(cfg, body_cfg, plan_row, shift, ref):
+    """The reference row (n_legs, REF_SIZE) of a tick from its plan row (n_legs, PLAN_SIZE) and
+    the posture shift (n_legs,): the planned foot in each leg's paper frame
+    (``p_leg = diag(1, -1, -1) (p_body - hip)``) plus the shift on z, its IK with the
+    controller's leg model (``cfg``), the planned phase, cycle and load."""
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    for leg in range(ref.shape[0]):
+        pr = plan_row[leg]
+        r = ref[leg]
+        hip = BC_HIPS + 3 * leg
+        px = pr[PL_POS] - body_cfg[hip]
+        py = (pr[PL_POS + 1] - body_cfg[hip + 1]) * -1.0
+        pz = (pr[PL_POS + 2] - body_cfg[hip + 2]) * -1.0 + shift[leg]
+        joint_space_reference(
+            l1,
+            l2,
+            l3,
+            px,
+            py,
+            pz,
+            pr[PL_VEL],
+            pr[PL_VEL + 1] * -1.0,
+            pr[PL_VEL + 2] * -1.0,
+            pr[PL_ACC],
+            pr[PL_ACC + 1] * -1.0,
+            pr[PL_ACC + 2] * -1.0,
+            r,
+        )
+        r[R_POS], r[R_POS + 1], r[R_POS + 2] = px, py, pz
+        r[R_PHASE] = _SUPPORT if pr[PL_STANCE] > 0.5 else _SWING
+        r[R_CYCLE] = pr[PL_CYCLE]
+        r[R_LOAD] = pr[PL_LOAD]
+        r[R_SHIFT] = shift[leg]
+
+
+@jit
+def posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p):
+    """posture.PostureController.update on the IMU (attitude_from_quaternion, gyro) and the height
+    from the stance feet (body_height_from_feet, FK of the joint readings ``q``): writes the
+    per-leg shift (n_legs,) and the body state (integrators, estimates)."""
+    qa = int(body_cfg[BC_QUAT])
+    w, x, y, z = sensordata[qa], sensordata[qa + 1], sensordata[qa + 2], sensordata[qa + 3]
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+    ga = int(body_cfg[BC_GYRO])
+    roll_rate, pitch_rate = sensordata[ga], sensordata[ga + 1]
+    # world z of body-frame vectors: row 2 of Ry(pitch) Rx(roll)
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    up0, up1, up2 = -sp, cp * sr, cp * cr
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    total = 0.0
+    count = 0
+    for leg in range(shift.shape[0]):
+        if plan_row[leg, PL_STANCE] > 0.5:
+            foot_position(l1, l2, l3, q[leg], p)
+            hip = BC_HIPS + 3 * leg
+            fx = p[0] + body_cfg[hip]
+            fy = p[1] * -1.0 + body_cfg[hip + 1]
+            fz = p[2] * -1.0 + body_cfg[hip + 2]
+            total += fx * up0 + fy * up1 + fz * up2
+            count += 1
+    dt = cfg[C_DT]
+    if count > 0:
+        height = -(total / count) + body_cfg[BC_FOOT_RADIUS]
+        e0 = body_cfg[BC_NOMINAL_HEIGHT] - height
+    else:
+        height = math.nan
+        e0 = 0.0
+    i0 = body_state[BS_INTEGRAL]
+    i1 = body_state[BS_INTEGRAL + 1]
+    i2 = body_state[BS_INTEGRAL + 2]
+    t0, t1, t2 = i0 + e0 * dt, i1 + roll * dt, i2 + pitch * dt
+    kp0, kp1, kp2 = body_cfg[BC_KP_HEIGHT], body_cfg[BC_KP_ROLL], body_cfg[BC_KP_PITCH]
+    ki0, ki1, ki2 = body_cfg[BC_KI_HEIGHT], body_cfg[BC_KI_ROLL], body_cfg[BC_KI_PITCH]
+    d1 = body_cfg[BC_KD_ROLL] * roll_rate
+    d2 = body_cfg[BC_KD_PITCH] * pitch_rate
+    u0 = kp0 * e0 + ki0 * t0 + 0.0
+    u1 = kp1 * roll + ki1 * t1 + d1
+    u2 = kp2 * pitch + ki2 * t2 + d2
+    limit = body_cfg[BC_MAX_SHIFT]
+    inside = True
+    for leg in range(shift.shape[0]):
+        hip = BC_HIPS + 3 * leg
+        shift[leg] = u0 + body_cfg[hip] * u2 - body_cfg[hip + 1] * u1
+        if abs(shift[leg]) > limit:
+            inside = False
+    if inside:
+        body_state[BS_INTEGRAL], body_state[BS_INTEGRAL + 1] = t0, t1
+        body_state[BS_INTEGRAL + 2] = t2
+    else:  # anti-windup: the integrators stay where they were
+        u0 = kp0 * e0 + ki0 * i0 + 0.0
+        u1 = kp1 * roll + ki1 * i1 + d1
+        u2 = kp2 * pitch + ki2 * i2 + d2
+        for leg in range(shift.shape[0]):
+            hip = BC_HIPS + 3 * leg
+            shift[leg] = u0 + body_cfg[hip] * u2 - body_cfg[hip + 1] * u1
+    for leg in range(shift.shape[0]):
+        shift[leg] = min(max(shift[leg], -limit), limit)
+    body_state[BS_HEIGHT] = height
+    body_state[BS_ROLL] = roll
+    body_state[BS_PITCH] = pitch
+
+
+# --- the cache guard (hexapod_env.compiled.cache_guard) -----------------------------------------
+@jit
+def _cache_fingerprint():
+    return FINGERPRINT
+
+
+drop_stale_cache(globals())
