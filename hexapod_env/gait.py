@@ -202,9 +202,6 @@ _MOVED = {
     "hexapod_env.body_plan": ("BodyPlan", "plan_walk"),
 }
 _MOVED_TO = {name: module for module, names in _MOVED.items() for name in names}
-# True once nothing in the project imports a moved name from here (eval/, train/ and the tests
-# still do): then the old path warns for its last release
-WARN_MOVED = False
 
 
 def __getattr__(name: str):
@@ -212,13 +209,12 @@ def __getattr__(name: str):
     module = _MOVED_TO.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    if WARN_MOVED:
-        warnings.warn(
-            f"hexapod_env.gait.{name} moved to {module}.{name}; import it from there (the old "
-            "path works for one release)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
+    warnings.warn(
+        f"hexapod_env.gait.{name} moved to {module}.{name}; import it from there (the old path "
+        "works for one release)",
+        DeprecationWarning,
+        stacklevel=2,
+    )
     return getattr(importlib.import_module(module), name)
 
 

@@ -595,7 +595,9 @@ def test_the_old_kernel_path_gives_the_same_objects():
     import sys
     import warnings
 
-    from hexapod_env.controllers import kernel
+    with warnings.catch_warnings():  # its warning is checked below, on a fresh import
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from hexapod_env.controllers import kernel
 
     assert set(kernel.__all__) == {name for names in KERNEL_NAMES.values() for name in names}
     for module, names in KERNEL_NAMES.items():
@@ -606,7 +608,7 @@ def test_the_old_kernel_path_gives_the_same_objects():
     assert len(names) > 40 and set(names) <= set(kernel.LAYOUT_NAMES)
     for name in (*kernel.LAYOUT_NAMES, "WORK_SIZE", "REF_SIZE", "OBSERVATION_SIZE"):
         assert getattr(kernel, name) == getattr(layout, name), name
-    # it warns once nothing in the project imports it any more (WARN_ON_IMPORT); until then not
+    # importing it warns, naming the new place
     saved = sys.modules.pop("hexapod_env.controllers.kernel")
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -616,9 +618,7 @@ def test_the_old_kernel_path_gives_the_same_objects():
         sys.modules["hexapod_env.controllers.kernel"] = saved
         importlib.import_module("hexapod_env.controllers").kernel = saved
     moved = [w for w in caught if issubclass(w.category, DeprecationWarning)]
-    assert len(moved) == int(kernel.WARN_ON_IMPORT)
-    if moved:
-        assert "moved to hexapod_env.compiled" in str(moved[0].message)
+    assert len(moved) == 1 and "moved to hexapod_env.compiled" in str(moved[0].message)
     assert again.simulate is kernel.simulate
 
 

@@ -428,7 +428,7 @@ def test_load_weight_ramps_and_the_shares_follow_the_gait():
 # --- the old path of the moved names -------------------------------------------------------------
 def test_the_names_that_moved_out_of_gait_are_the_same_objects_from_the_old_path():
     """``from hexapod_env.gait import X`` keeps working for one release for every name that moved
-    to the body layer's own modules (a warning once nothing in the project uses the old path)."""
+    to the body layer's own modules, with a DeprecationWarning naming the new place."""
     import importlib
     import warnings
 
@@ -442,6 +442,7 @@ def test_the_names_that_moved_out_of_gait_are_the_same_objects_from_the_old_path
             warnings.simplefilter("always")
             value = getattr(gait, name)
         assert value is getattr(importlib.import_module(module), name), name
-        assert len(caught) == int(gait.WARN_MOVED), name
+        assert [w.category for w in caught] == [DeprecationWarning], name
+        assert f"hexapod_env.gait.{name} moved to {module}.{name}" in str(caught[0].message)
     with pytest.raises(AttributeError, match="has no attribute 'nope'"):
         gait.nope  # noqa: B018

@@ -19,11 +19,13 @@ import hexapod_env  # noqa: F401  (registers the envs)
 from baselines import make_policy
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, load_hexapod
+from hexapod_env.body_plan import plan_walk
 from hexapod_env.controllers import HybridController
 from hexapod_env.controllers.gains import ControllerGains
 from hexapod_env.envs import HexapodEnv
 from hexapod_env.envs.hexapod_v0 import BODY_OBSERVATION, BODY_OFFSET, VARIANT_DEFAULTS
-from hexapod_env.gait import WalkParams, plan_walk, robot_weight
+from hexapod_env.gait import WalkParams
+from hexapod_env.load_sharing import robot_weight
 from hexapod_env.simulation import BodyLayer, LegSimulation
 
 FAST = {"walk_time": 1.5}

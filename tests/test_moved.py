@@ -34,12 +34,27 @@ def test_old_study_command_runs_the_moved_script():
     assert "moved to 'python -m eval.studies.extenics'" in result.stderr
 
 
-def test_the_library_imports_no_old_path():
-    """Importing the library and the studies by their new paths warns about nothing."""
+# the old paths themselves, which warn by design
+OLD_PATHS = {f"eval.{name}" for name in STUDIES} | {"hexapod_env.controllers.kernel"}
+
+
+def test_no_module_of_the_project_imports_an_old_path():
+    """Importing every module of the project by its new path warns about nothing moved."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    modules = sorted(
+        ".".join(p.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+        for package in ("hexapod_env", "baselines", "eval", "train")
+        for p in (root / package).rglob("*.py")
+    )
+    modules = [m for m in modules if m not in OLD_PATHS and m != "eval._moved"]
+    assert "eval.studies.law_study" in modules and "hexapod_env.compiled.world_loop" in modules
     code = (
-        "import warnings; warnings.simplefilter('error', DeprecationWarning);"
-        "import eval.evaluate, eval.aggregate, eval.scoring, eval.metrics, eval.plots;"
-        + "".join(f"import eval.studies.{n};" for n in STUDIES)
+        "import warnings; warnings.simplefilter('error', DeprecationWarning)\n"
+        + "".join(f"import {m}\n" for m in modules)
+        # a moved name read through hexapod_env.gait's module __getattr__ would warn here
+        + "import hexapod_env.gait as g; assert not any(n in vars(g) for n in g._MOVED_TO)\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
     with warnings.catch_warnings():

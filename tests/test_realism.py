@@ -8,8 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from hexapod_env import layout
 from hexapod_env.assets import load_leg
-from hexapod_env.controllers import HybridController, JointReference, kernel
+from hexapod_env.compiled.controller_tick import MODE_DECIDE, MODE_TORQUE
+from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.kinematics import forward_kinematics, inverse_kinematics, jacobian
 from hexapod_env.realism import ControllerModel, Realism, RealismParams, draw_episode
 from hexapod_env.reference import FootReference, GaitParams, Phase
@@ -58,7 +60,7 @@ def _reset(sim):
     sim.reset(qpos, np.zeros(sim.model.nv), [ref])
 
 
-def _run(sim, ticks, mode=kernel.MODE_DECIDE, command=None, seed=4):
+def _run(sim, ticks, mode=MODE_DECIDE, command=None, seed=4):
     noise = np.random.default_rng(seed).standard_normal((ticks, 1, 2))
     n, status, log = sim.advance(ticks, noise, mode=mode, command=command)
     assert (n, status) == (ticks, "ok")
@@ -157,8 +159,8 @@ def test_actuator_lag_is_a_first_order_lag_with_the_set_time_constant(backend):
     sim = _sim(backend, mount="fixed")
     sim.set_signal_chain(actuator_lag=lag)
     _reset(sim)
-    log = _run(sim, 100, kernel.MODE_TORQUE, STEP)
-    applied = log[:, 0, kernel.L_TAU : kernel.L_TAU + 3]
+    log = _run(sim, 100, MODE_TORQUE, STEP)
+    applied = log[:, 0, layout.L_TAU : layout.L_TAU + 3]
     k = np.arange(1, 101)[:, None]
     np.testing.assert_allclose(applied, STEP * (1 - np.exp(-k * sim.dt / lag)), rtol=1e-12)
     # after one time constant the torque has covered 1 - 1/e of the step
@@ -170,9 +172,9 @@ def test_actuator_dead_time_delays_the_torque_by_whole_ticks(backend):
     sim = _sim(backend, mount="fixed")
     sim.set_signal_chain(actuator_delay_ticks=7)
     _reset(sim)
-    first = _run(sim, 30, kernel.MODE_TORQUE, STEP)
-    second = _run(sim, 30, kernel.MODE_TORQUE, -STEP)  # the line carries across calls
-    applied = np.concatenate([first, second])[:, 0, kernel.L_TAU : kernel.L_TAU + 3]
+    first = _run(sim, 30, MODE_TORQUE, STEP)
+    second = _run(sim, 30, MODE_TORQUE, -STEP)  # the line carries across calls
+    applied = np.concatenate([first, second])[:, 0, layout.L_TAU : layout.L_TAU + 3]
     np.testing.assert_array_equal(applied[:7], 0.0)
     np.testing.assert_array_equal(applied[7:37], np.repeat(STEP, 30, axis=0))
     np.testing.assert_array_equal(applied[37:], np.repeat(-STEP, 23, axis=0))
@@ -187,13 +189,13 @@ def test_sensor_latency_delays_every_reading_the_controller_sees():
     logs = []
     for sim in (ideal, late):
         _reset(sim)
-        logs.append(_run(sim, 400, kernel.MODE_TORQUE, np.array([[0.0, 30.0, 20.0]])))
+        logs.append(_run(sim, 400, MODE_TORQUE, np.array([[0.0, 30.0, 20.0]])))
     a, b = logs[0][:, 0], logs[1][:, 0]
-    np.testing.assert_array_equal(a[:, kernel.L_FOOT : kernel.L_FOOT + 3], b[:, :3])  # same plant
-    for col in (kernel.L_FORCE, kernel.L_GAP, kernel.L_Q, kernel.L_Q + 1, kernel.L_Q + 2):
+    np.testing.assert_array_equal(a[:, layout.L_FOOT : layout.L_FOOT + 3], b[:, :3])  # same plant
+    for col in (layout.L_FORCE, layout.L_GAP, layout.L_Q, layout.L_Q + 1, layout.L_Q + 2):
         np.testing.assert_array_equal(b[latency:, col], a[:-latency, col])
         np.testing.assert_array_equal(b[:latency, col], a[0, col])  # the first reading
-    assert np.ptp(a[:, kernel.L_FORCE]) > 1.0  # the foot did land: the force changed
+    assert np.ptp(a[:, layout.L_FORCE]) > 1.0  # the foot did land: the force changed
 
 
 def test_encoders_quantise_the_measured_angles():
@@ -202,10 +204,10 @@ def test_encoders_quantise_the_measured_angles():
     sim.set_signal_chain(encoder_resolution=resolution)
     _reset(sim)
     log = _run(sim, 1500)
-    measured = log[:, 0, kernel.L_Q : kernel.L_Q + 3]
+    measured = log[:, 0, layout.L_Q : layout.L_Q + 3]
     steps = measured / resolution
     np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
-    true_q = inverse_kinematics(log[:, 0, kernel.L_FOOT : kernel.L_FOOT + 3])
+    true_q = inverse_kinematics(log[:, 0, layout.L_FOOT : layout.L_FOOT + 3])
     assert np.abs(measured - true_q).max() <= resolution / 2 + 1e-9
     assert len(np.unique(measured[:, 1])) > 5  # the femur did move through several steps
 
@@ -264,12 +266,12 @@ def test_the_reference_ik_uses_the_controllers_lengths():
     rows = sim.table[:, 0]
     model = sim.controller.params
     np.testing.assert_allclose(
-        forward_kinematics(rows[:, kernel.R_Q : kernel.R_Q + 3], model),
-        rows[:, kernel.R_POS : kernel.R_POS + 3],
+        forward_kinematics(rows[:, layout.R_Q : layout.R_Q + 3], model),
+        rows[:, layout.R_POS : layout.R_POS + 3],
         atol=1e-9,
     )
-    plant_fk = forward_kinematics(rows[:, kernel.R_Q : kernel.R_Q + 3], LegParams())
-    assert np.abs(plant_fk - rows[:, kernel.R_POS : kernel.R_POS + 3]).max() > 1e-3
+    plant_fk = forward_kinematics(rows[:, layout.R_Q : layout.R_Q + 3], LegParams())
+    assert np.abs(plant_fk - rows[:, layout.R_POS : layout.R_POS + 3]).max() > 1e-3
 
 
 # --- the plant --------------------------------------------------------------------------------
@@ -318,6 +320,6 @@ def test_friction_damping_and_ground_go_into_the_model_and_change_the_motion():
     ideal = _sim(mount="fixed")
     _reset(ideal)
     reference = _run(ideal, 2000)
-    assert np.abs(real[:, 0, kernel.L_TAU : kernel.L_TAU + 3] - reference[:, 0, 3:6]).max() > 0.5
+    assert np.abs(real[:, 0, layout.L_TAU : layout.L_TAU + 3] - reference[:, 0, 3:6]).max() > 0.5
     # softer ground: the loaded foot sinks deeper
-    assert real[:, 0, kernel.L_FOOT + 2].max() > reference[:, 0, kernel.L_FOOT + 2].max()
+    assert real[:, 0, layout.L_FOOT + 2].max() > reference[:, 0, layout.L_FOOT + 2].max()

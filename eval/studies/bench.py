@@ -5,7 +5,7 @@
 Sections:
 
 * ``controller``: one hybrid-controller tick (sensor beliefs -> DSmT -> Table 4 -> law ->
-  torque) per leg, for 1 leg and a batch of 6: the compiled kernel alone (in a compiled loop),
+  torque) per leg, for 1 leg and a batch of 6: the compiled tick alone (in a compiled loop),
   through ``HybridController.tick`` from Python, and the numpy reference;
 * ``physics``: the 1 kHz loop, ``LegSimulation.advance`` with the controller in the loop,
   against a bare ``mujoco.mj_step`` loop over the same model (and the hexapod model);
@@ -294,8 +294,8 @@ def bench_hexapod(quick: bool = False) -> dict[str, float]:
     import gymnasium as gym
 
     import hexapod_env  # noqa: F401  (registers the envs)
+    from hexapod_env.body_plan import plan_walk
     from hexapod_env.envs import CONTROL_MODES
-    from hexapod_env.gait import plan_walk
 
     # quick: 2 s of walking, 60 steps; full: the default 20 s episode (1050 steps), best of 3
     kwargs = {"walk_time": 2.0} if quick else {}

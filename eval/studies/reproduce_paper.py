@@ -31,8 +31,9 @@ from pathlib import Path
 import numpy as np
 
 from eval.metrics import AXES, tracking_metrics
+from hexapod_env import layout
 from hexapod_env.assets import load_leg
-from hexapod_env.controllers import HybridController, kernel
+from hexapod_env.controllers import HybridController
 from hexapod_env.decision.dsmt import RULES
 from hexapod_env.decision.neutrosophic import (
     FIXED_MOUNT_FORCE_PROFILE,
@@ -111,18 +112,18 @@ def run_paper_experiment(
     noise = np.random.default_rng(seed).standard_normal((n, 1, 2))
     ticks, status, log = sim.advance(n, noise)
     table = sim.table[:ticks, 0]
-    ref_pos = table[:, kernel.R_POS : kernel.R_POS + 3]
-    foot = log[:, 0, kernel.L_FOOT : kernel.L_FOOT + 3]
-    phase = table[:, kernel.R_PHASE].astype(int)
-    dynamic = log[:, 0, kernel.L_BLEND]
+    ref_pos = table[:, layout.R_POS : layout.R_POS + 3]
+    foot = log[:, 0, layout.L_FOOT : layout.L_FOOT + 3]
+    phase = table[:, layout.R_PHASE].astype(int)
+    dynamic = log[:, 0, layout.L_BLEND]
     metrics = tracking_metrics(
         ref_pos,
         foot,
         phase,
         dynamic,
         sim.dt,
-        power=log[:, 0, kernel.L_POWER],
-        torque=log[:, 0, kernel.L_TAU : kernel.L_TAU + 3],
+        power=log[:, 0, layout.L_POWER],
+        torque=log[:, 0, layout.L_TAU : layout.L_TAU + 3],
     )
     metrics["status"] = status
     metrics["variant"] = variant
@@ -134,8 +135,8 @@ def run_paper_experiment(
         foot=foot,
         phase=phase,
         dynamic=dynamic,
-        masses=log[:, 0, kernel.L_MASSES : kernel.L_MASSES + 4],
-        torque=log[:, 0, kernel.L_TAU : kernel.L_TAU + 3],
+        masses=log[:, 0, layout.L_MASSES : layout.L_MASSES + 4],
+        torque=log[:, 0, layout.L_TAU : layout.L_TAU + 3],
         status=status,
         metrics=metrics,
     )

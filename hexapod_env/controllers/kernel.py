@@ -69,14 +69,10 @@ LAYOUT_NAMES = tuple(
 """The column offsets and sizes of :mod:`hexapod_env.layout` this old path re-exports."""
 globals().update({name: getattr(_layout, name) for name in LAYOUT_NAMES})
 
-# True once nothing in the project imports this path (eval/ and tests/test_realism.py still
-# do): then importing it warns for its last release
-WARN_ON_IMPORT = False
-if WARN_ON_IMPORT:
-    warnings.warn(
-        "hexapod_env.controllers.kernel moved to hexapod_env.compiled (controller_tick, "
-        "body_layer, world_loop, observation) and hexapod_env.layout; import from there (the "
-        "old path works for one release)",
-        DeprecationWarning,
-        stacklevel=2,
-    )
+warnings.warn(
+    "hexapod_env.controllers.kernel moved to hexapod_env.compiled (controller_tick, "
+    "body_layer, world_loop, observation) and hexapod_env.layout; import from there (the "
+    "old path works for one release)",
+    DeprecationWarning,
+    stacklevel=2,
+)
