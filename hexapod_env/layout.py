@@ -351,6 +351,8 @@ LOG = Layout(
         ("masses", 4, "fused (D, C, D u C, D n C)"),
         ("power", 1, "mechanical power sum(tau * q') (W)"),
         ("q", 3, "joint angles the controller saw (after quantisation and latency), rad"),
+        ("contact", 1, "true contact force on the foot's touch sensor, no sensor model (N)"),
+        ("ground", 3, "the foot's centre in the world frame (m)"),
     ),
 )
 L_FOOT = LOG.offset("foot")
@@ -362,6 +364,8 @@ L_BLEND = LOG.offset("blend")
 L_MASSES = LOG.offset("masses")
 L_POWER = LOG.offset("power")
 L_Q = LOG.offset("q")
+L_CONTACT = LOG.offset("contact")
+L_GROUND = LOG.offset("ground")
 LOG_SIZE = LOG.size
 
 # --- signal chain -------------------------------------------------------------------------------

@@ -644,6 +644,7 @@ class LegSimulation:
             d.sensordata,
             d.ctrl,
             d.site_xmat,
+            d.site_xpos,
             d.warning.number,
             self.qpos_adr,
             self.dof_adr,

@@ -43,9 +43,11 @@ from hexapod_env.layout import (
     K_PROX_NOISE,
     K_PROX_PHASE,
     L_BLEND,
+    L_CONTACT,
     L_FOOT,
     L_FORCE,
     L_GAP,
+    L_GROUND,
     L_LAW,
     L_MASSES,
     L_POWER,
@@ -126,6 +128,7 @@ def simulate(
     sensordata,
     ctrl,
     site_xmat,
+    site_xpos,
     warnings,
     qpos_adr,
     dof_adr,
@@ -275,6 +278,8 @@ def simulate(
             log[k, leg, L_POWER] = power
             for j in range(3):
                 log[k, leg, L_Q + j] = q[leg, j]
+                log[k, leg, L_GROUND + j] = site_xpos[prox_site[leg], j]
+            log[k, leg, L_CONTACT] = sensordata[force_adr[leg]]
         if rail[RAIL_ENABLED] > 0.5:
             z = qpos[int(rail[RAIL_QPOS])]
             zd = qvel[int(rail[RAIL_DOF])]
