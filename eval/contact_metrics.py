@@ -19,7 +19,9 @@ here, by name and unit (``docs/metrics.md`` repeats the definitions):
   lands);
 * ``swing_contact_fraction`` (1): the share of planned-swing ticks with contact (scuffing; 1: it
   never lifts);
-* ``slip_mm`` (mm): horizontal foot travel over consecutive ticks in contact.
+* ``slip_mm`` (mm): horizontal foot travel over consecutive ticks in contact;
+* for a walking robot's leg (:func:`gait_contact_metrics`): ``touchdowns_per_cycle`` (count) and
+  the measured ``duty_factor`` (1) over the walk.
 
 Contact is a force above ``CONTACT_FORCE_N`` (1 N), so a grazing touch of a few mN is no
 landing. Phases are :class:`hexapod_env.reference.Phase` values; homing ticks count for none of
@@ -32,7 +34,13 @@ import numpy as np
 
 from hexapod_env.reference import Phase
 
-__all__ = ["CONTACT_FORCE_N", "CONTACT_METRICS", "TOUCHDOWN_WINDOW_S", "contact_metrics"]
+__all__ = [
+    "CONTACT_FORCE_N",
+    "CONTACT_METRICS",
+    "TOUCHDOWN_WINDOW_S",
+    "contact_metrics",
+    "gait_contact_metrics",
+]
 
 CONTACT_FORCE_N = 1.0  # N, a contact force above this is contact
 TOUCHDOWN_WINDOW_S = 0.05  # s, the window after a touchdown that holds its impact
@@ -120,4 +128,22 @@ def contact_metrics(
         "airborne_fraction": float((~contact[support]).mean()) if support.any() else nan,
         "swing_contact_fraction": float(contact[swing].mean()) if swing.any() else nan,
         "slip_mm": float(steps[both].sum() * 1e3),
+    }
+
+
+def gait_contact_metrics(
+    force: np.ndarray, walking: np.ndarray, dt: float, period: float
+) -> dict[str, float]:
+    """A walking robot's leg over its walk (``walking``: (ticks,) True from the walk's start):
+    ``touchdowns_per_cycle`` (touchdowns per gait ``period``; 1 is a clean gait) and
+    ``duty_factor`` (the measured share of the walk's ticks with contact, against the gait's
+    planned duty factor). NaN if the episode ended before the walk."""
+    walking = np.asarray(walking, bool)
+    contact = np.asarray(force, dtype=float)[walking] > CONTACT_FORCE_N
+    if not contact.size:
+        return {"touchdowns_per_cycle": float("nan"), "duty_factor": float("nan")}
+    cycles = contact.size * dt / period
+    return {
+        "touchdowns_per_cycle": float(len(_rising(contact)) / cycles),
+        "duty_factor": float(contact.mean()),
     }

@@ -448,7 +448,32 @@ _LEGS = (
         skip_undefined=True,
     ),
 )
-METRICS: tuple[Metric, ...] = _TRACKING + _BODY + _LEGS
+# Contact quality from the true contact force (eval.contact_metrics, where each is defined): the
+# leg's under contact/, a walking robot's per leg under legs/*/contact/; undefined (a foot that
+# never touched down, never supported) is left out.
+_CONTACT_ROWS = (
+    ("touchdowns", "mean", "count", "touchdowns (no contact -> contact)"),
+    ("touchdown_peak_N", "mean", "N", "largest force in the 50 ms after a touchdown, worst one"),
+    ("touchdown_impulse_Ns", "mean", "N s", "force integrated over 50 ms after a touchdown, worst"),
+    ("support_force_mean_N", "mean", "N", "mean contact force over landed support"),
+    ("support_force_std_N", "mean", "N", "its standard deviation over landed support"),
+    ("support_force_max_N", "max", "N", "largest contact force in landed support, worst episode"),
+    ("support_load_error_N", "mean", "N", "mean |contact force - intended load|, landed support"),
+    ("contact_breaks", "mean", "count", "times the foot leaves the ground in landed support"),
+    ("airborne_fraction", "mean", "1", "share of planned support without contact"),
+    ("swing_contact_fraction", "mean", "1", "share of planned swing with contact"),
+    ("slip_mm", "mean", "mm", "horizontal foot travel while in contact"),
+)
+_CONTACT = _declare("contact/", _CONTACT_ROWS, skip_undefined=True) + _declare(
+    "legs/*/contact/",
+    (
+        *_CONTACT_ROWS,
+        ("touchdowns_per_cycle", "mean", "count", "touchdowns per gait cycle of the walk"),
+        ("duty_factor", "mean", "1", "measured share of the walk's ticks with contact"),
+    ),
+    skip_undefined=True,
+)
+METRICS: tuple[Metric, ...] = _TRACKING + _BODY + _LEGS + _CONTACT
 
 
 def _check_registry(metrics: Sequence[Metric]) -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from eval.contact_metrics import CONTACT_METRICS, contact_metrics
+from eval.contact_metrics import CONTACT_METRICS, contact_metrics, gait_contact_metrics
 from hexapod_env.reference import Phase
 
 DT = 0.001
@@ -91,3 +91,16 @@ def test_scuffing_in_swing_and_bad_shapes():
     assert m["touchdowns"] == 0  # contact from the first tick is no touchdown
     with pytest.raises(ValueError, match="must be"):
         contact_metrics(phase, force, xy[:, :1], DT)
+
+
+def test_a_walking_legs_touchdowns_per_cycle_and_duty_factor():
+    period, dt = 1.0, DT
+    ticks = np.arange(5000)
+    walking = ticks >= 1000  # 1 s of standing, then 4 gait cycles
+    force = np.where((ticks % 1000) < 600, 50.0, 0.0)  # planned duty 0.6, one landing a cycle
+    m = gait_contact_metrics(force, walking, dt, period)
+    assert m["duty_factor"] == pytest.approx(0.6)
+    assert m["touchdowns_per_cycle"] == pytest.approx(3 / 4)  # the first walk tick is in contact
+    force[walking & ((ticks % 1000) == 300)] = 0.0  # a bounce in the middle of every stance
+    assert gait_contact_metrics(force, walking, dt, period)["touchdowns_per_cycle"] == 7 / 4
+    assert np.isnan(gait_contact_metrics(force, ticks < 0, dt, period)["duty_factor"])
