@@ -39,6 +39,7 @@ __all__ = [
     "jsonable",
     "leg_metrics",
     "lookup_metric",
+    "metrics_table",
     "reduce_episodes",
     "tracking_metrics",
 ]
@@ -654,3 +655,18 @@ def jsonable(value):
     if isinstance(value, (float, np.floating)):
         return float(value) if np.isfinite(value) else None
     return value
+
+
+def metrics_table(metrics: Sequence[Metric] = METRICS) -> str:
+    """The registry as a Markdown table (``docs/metrics.md`` holds it; a test keeps it current):
+    the per-episode key, how the episodes combine into the summary name, unit and doc."""
+    lines = [
+        "| metric | over episodes | summary name | unit | what it is |",
+        "|---|---|---|---|---|",
+    ]
+    for m in metrics:
+        how = "per episode only" if m.reduce is None else m.reduce
+        summary = "" if m.reduce is None else f"`{m.summary_name}`"
+        doc = m.doc.replace("|", "\\|")
+        lines.append(f"| `{m.key}` | {how} | {summary} | {m.unit} | {doc} |")
+    return "\n".join(lines) + "\n"

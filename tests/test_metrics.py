@@ -243,3 +243,15 @@ def test_undefined_episodes_are_left_out_only_where_declared():
     assert reduce_episodes([{"hit": float("nan")}], [counted]) == {"hit": 0}
     with pytest.raises(ValueError, match="median"):
         Metric("x", "median", "mm", "a reduction the registry does not know")
+
+
+def test_docs_metrics_md_holds_the_current_registry():
+    """docs/metrics.md's table is the registry's (regenerate it with metrics_table())."""
+    from pathlib import Path
+
+    from eval.metrics import METRICS, metrics_table
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "metrics.md").read_text()
+    assert text.endswith(metrics_table()), "docs/metrics.md is out of date: see its header"
+    for metric in METRICS:
+        assert f"| `{metric.key}` |" in text
