@@ -78,3 +78,66 @@ def test_the_default_force_profile_follows_the_mount():
         force_profile=reproduce_paper.FORCE_PROFILES["loaded"],
     )
     np.testing.assert_array_equal(rail.foot, rail_loaded.foot)
+
+
+# --- the opt-in options of docs/paper_fidelity.md -------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    return reproduce_paper.main(["--preset", "paper-loaded", "--fidelity"])
+
+
+def test_paper_loaded_puts_the_oz_error_into_support(loaded, capsys):
+    """The paper's pattern (Sec. 7: the error in the support phase, where the leg carries the
+    platform), with its bounds OY < 1 mm and OX mean < 1 cm, and OZ of the paper's size."""
+    m = loaded["paper"]
+    assert m["status"] == "ok"
+    assert m["phases"]["support"]["z"]["mean_mm"] > 1.5 * m["phases"]["swing"]["z"]["mean_mm"]
+    assert m["x"]["mean_mm"] < 10.0 and m["y"]["max_mm"] < 1.0
+    assert 7.0 < m["z"]["mean_mm"] < 13.0 and 30.0 < m["z"]["max_mm"] < 60.0
+    f = m["fidelity"]
+    # the dwell is a "specific point" of the stable-state input: kinematic; the stroke dynamic
+    assert f["law_share_dynamic"]["dwell"] == 0.0 and f["law_share_dynamic"]["stroke"] > 0.99
+    assert f["oz"]["support_mean_mm"] > f["oz"]["swing_mean_mm"]
+
+
+def test_a_preset_is_overridden_by_explicit_options(loaded):
+    lighter = reproduce_paper.main(["--preset", "paper-loaded", "--payload-kg", "10"])
+    assert lighter["paper"]["z"]["mean_mm"] < loaded["paper"]["z"]["mean_mm"]
+    with pytest.raises(SystemExit):
+        reproduce_paper.main(["--kinematic-gain-scale", "0"])
+
+
+def test_default_fidelity_numbers_show_the_reversed_pattern():
+    """On the fixed mount the OZ error is in swing and the kinematic error is the one that
+    turns more often (the numbers of docs/paper_fidelity.md)."""
+    run = reproduce_paper.run_paper_experiment("paper")
+    f = reproduce_paper.fidelity_numbers(run)
+    assert f["oz"]["swing_mean_mm"] > 10 * f["oz"]["support_mean_mm"]
+    osc = f["oscillation"]
+    assert osc["kinematic"]["turning_points_per_s"] > 2 * osc["dynamic"]["turning_points_per_s"]
+    assert osc["kinematic"]["ripple_mm"] > osc["dynamic"]["ripple_mm"]
+    assert len(f["switch_times_s"]) == run.metrics["switches"] == 7
+
+
+def test_stable_state_dwell_holds_the_kinematic_law_and_keeps_the_true_phase():
+    base = reproduce_paper.run_paper_experiment("paper")
+    dwell = reproduce_paper.run_paper_experiment("paper", stable_state="homing+dwell")
+    np.testing.assert_array_equal(base.phase, dwell.phase)
+    mask = reproduce_paper.dwell_mask(reproduce_paper.GaitParams(), dwell.t)
+    assert mask.sum() == 3000  # three 1 s dwells
+    assert np.all(dwell.dynamic[mask] == 0.0) and base.dynamic[mask].mean() > 0.9
+    with pytest.raises(ValueError, match="stable_state"):
+        reproduce_paper.run_paper_experiment("paper", stable_state="points")
+
+
+def test_printed_model_runs_and_moves_the_error():
+    """The printed H, C, G (numpy controller, ~10 s): the spurious G1 drives the coxa, OY is
+    no longer 0, and the support error grows."""
+    correct = reproduce_paper.run_paper_experiment("paper").metrics
+    printed = reproduce_paper.run_paper_experiment("paper", model="printed").metrics
+    assert printed["status"] == "ok"
+    assert correct["y"]["max_mm"] < 1e-9 and printed["y"]["max_mm"] > 1.0
+    support = [m["phases"]["support"]["x"]["mean_mm"] for m in (correct, printed)]
+    assert support[1] > 3 * support[0]

@@ -45,6 +45,12 @@ decision (tau = (1 - w) tau_kin + w tau_dyn), ``residual`` adds torque, ``gain_s
 multiplies the gains, ``torque`` bypasses both laws (the decision still runs, for
 observations). Torques are clipped to the motor limits.
 
+Dynamic model: ``model="correct"`` (the default) builds f_hat from :mod:`hexapod_env.dynamics`,
+equal to MuJoCo's; ``"printed"`` from the paper's printed Eq. 21-26 with their errors
+(:mod:`hexapod_env.paper_printed_model`), ``"printed_gravity"`` only its G
+(:data:`~hexapod_env.controllers.sliding_mode.MODELS`). A printed model runs on the
+``"python"`` backend only (the compiled tick carries the correct model).
+
 Two backends compute exactly the same thing: ``"numba"`` (compiled, the default and what the
 envs use, :mod:`hexapod_env.compiled.controller_tick`) and ``"python"`` (or its synonym ``"numpy"``:
 this module's readable composition of the laws and the decision modules, the reference the
@@ -71,7 +77,7 @@ from hexapod_env.compiled.controller_tick import (
 )
 from hexapod_env.controllers.gains import GAIN_NAMES, ControllerGains
 from hexapod_env.controllers.kinematic import KinematicLaw
-from hexapod_env.controllers.sliding_mode import SlidingModeLaw
+from hexapod_env.controllers.sliding_mode import MODELS, SlidingModeLaw
 from hexapod_env.decision import extenics
 from hexapod_env.decision.dsmt import RULES, combine
 from hexapod_env.decision.neutrosophic import (
@@ -210,6 +216,10 @@ class HybridController:
             of whichever law runs, since a support leg must carry its share under the kinematic
             law too: measured on the hexapod, docs/hexapod_walking.md); None (default): the
             variant's, ``"measured"`` for ``improved``, ``"none"`` for ``paper``.
+        model: the H, C, G of the dynamic law's f_hat, a name of
+            :data:`~hexapod_env.controllers.sliding_mode.MODELS`: ``"correct"`` (default),
+            ``"printed"`` (the paper's printed Eq. 21-26) or ``"printed_gravity"`` (only its G);
+            anything but ``"correct"`` needs ``backend="python"``.
 
     State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
     by the ``layout.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
@@ -234,6 +244,7 @@ class HybridController:
         backend: str = "numba",
         law: str = "decide",
         feed_forward: str | None = None,
+        model: str = "correct",
     ):
         if law not in LAWS:
             raise ValueError(f"law must be one of {LAWS}, got {law!r}")
@@ -242,6 +253,13 @@ class HybridController:
         if rule not in RULES:
             raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
         backend = canonical_backend(backend)
+        if model not in MODELS:
+            raise ValueError(f"model must be one of {tuple(MODELS)}, got {model!r}")
+        if model != "correct" and backend != "python":
+            raise ValueError(
+                f"model={model!r} runs on backend='python' only (the numpy laws); the compiled "
+                "tick carries the correct model"
+            )
         if not (isinstance(n_legs, (int, np.integer)) and n_legs >= 1):
             raise ValueError(f"n_legs must be a positive int, got {n_legs!r}")
         for name, value in (("dt", dt), ("blend_time", blend_time)):
@@ -274,6 +292,7 @@ class HybridController:
         self.min_dwell = float(min_dwell)
         self.law_map = law_map if law_map is not None else extenics_law_map()
         self.backend = backend
+        self.model = model
         self.forced_law = law
         self._forced = LAWS.index(law) - 1  # -1 decide, 0 kinematic, 1 dynamic
         if feed_forward is None:
@@ -304,7 +323,9 @@ class HybridController:
         self.state = np.zeros((self.n_legs, layout.STATE_SIZE))
         self._work = np.empty(layout.WORK_SIZE)
         self._kinematic = KinematicLaw(params, gains.kinematic, self.torque_limit, self.n_legs)
-        self._sliding = SlidingModeLaw(params, gains.sliding, self.torque_limit, self.n_legs)
+        self._sliding = SlidingModeLaw(
+            params, gains.sliding, self.torque_limit, self.n_legs, model=model
+        )
         self.reset()
 
     def set_params(self, params: LegParams) -> None:

@@ -20,6 +20,11 @@ The integral does not integrate into a saturated torque (conditional anti-windup
 (``improved`` variant) the measured foot force F adds ``J^T (0, 0, F)``: the torque that holds
 the ground reaction, so a payload is carried by measurement rather than by a slowly winding
 integral that becomes a disturbance the moment the foot unloads.
+
+The model f_hat uses is :mod:`hexapod_env.dynamics` (equal to MuJoCo's H, C, G); ``model=``
+``"printed"`` swaps in the paper's printed Eq. 21-26 (:mod:`hexapod_env.paper_printed_model`)
+and ``"printed_gravity"`` only its G, to measure what the printed errors do (:data:`MODELS`;
+the numpy law only: the compiled tick has the correct model).
 """
 
 from __future__ import annotations
@@ -30,10 +35,22 @@ from hexapod_env.controllers.fuzzy import FUZZY_GAIN_MIN, fuzzy_gain
 from hexapod_env.controllers.gains import SlidingModeGains
 from hexapod_env.dynamics import coriolis_matrix, gravity_vector, inertia_matrix
 from hexapod_env.kinematics import jacobian
+from hexapod_env.paper_printed_model import (
+    printed_coriolis_matrix,
+    printed_gravity_vector,
+    printed_inertia_matrix,
+)
 from hexapod_env.readouts import default_torque_limit
 from hexapod_env.robot import LegParams
 
-__all__ = ["SlidingModeLaw"]
+__all__ = ["MODELS", "SlidingModeLaw"]
+
+# name -> (H, C, G) functions of f_hat; "correct" is the default and the compiled tick's
+MODELS = {
+    "correct": (inertia_matrix, coriolis_matrix, gravity_vector),
+    "printed": (printed_inertia_matrix, printed_coriolis_matrix, printed_gravity_vector),
+    "printed_gravity": (inertia_matrix, coriolis_matrix, printed_gravity_vector),
+}
 
 
 def saturation(x):
@@ -46,6 +63,8 @@ class SlidingModeLaw:
 
     State (arrays (n_legs, 3) unless noted): ``error_integral`` int(e) (rad s), ``s_prev`` the
     last s, ``s_dot`` its filtered derivative, ``primed`` (n_legs,) whether s_prev is valid.
+    ``model``: the name in :data:`MODELS` of the H, C, G that f_hat uses (default
+    ``"correct"``).
     """
 
     def __init__(
@@ -54,7 +73,12 @@ class SlidingModeLaw:
         gains: SlidingModeGains = SlidingModeGains(),
         torque_limit=None,
         n_legs: int = 1,
+        model: str = "correct",
     ):
+        if model not in MODELS:
+            raise ValueError(f"model must be one of {tuple(MODELS)}, got {model!r}")
+        self.model = model
+        self._h, self._c, self._g = MODELS[model]
         self.params = params
         self.gains = gains
         if torque_limit is None:  # the leg's MJCF motors
@@ -102,12 +126,12 @@ class SlidingModeLaw:
         s = e_dot + lam1 * e + lam2 * self.error_integral
         qr_dot = qd_ref + lam1 * e + lam2 * self.error_integral
         qr_ddot = qdd_ref + lam1 * e_dot + lam2 * e
-        h = inertia_matrix(q, self.params)
-        c = coriolis_matrix(q, qd, self.params)
+        h = self._h(q, self.params)
+        c = self._c(q, qd, self.params)
         f_hat = (
             np.einsum("nij,nj->ni", h, qr_ddot)
             + np.einsum("nij,nj->ni", c, qr_dot)
-            + gravity_vector(q, self.params)
+            + self._g(q, self.params)
         )
         raw_rate = np.where(self.primed[:, None], (s - self.s_prev) / dt, 0.0)
         alpha = dt / (g.sdot_filter + dt)
