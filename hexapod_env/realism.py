@@ -50,7 +50,14 @@ import numpy as np
 from hexapod_env.robot import ContactParams, LegParams
 from hexapod_env.simulation import LegSimulation
 
-__all__ = ["ControllerModel", "EpisodeRealism", "Realism", "RealismParams", "draw_episode"]
+__all__ = [
+    "ControllerModel",
+    "EpisodeRealism",
+    "Realism",
+    "RealismParams",
+    "allowed",
+    "draw_episode",
+]
 
 
 @dataclass(frozen=True)
@@ -144,6 +151,21 @@ class RealismParams:
             "sensor_latency_ticks": int(self.sensor_latency_ticks),
             "encoder_resolution": float(self.encoder_resolution),
         }
+
+
+def allowed(field: str) -> tuple[str, str]:
+    """(what :class:`RealismParams` allows for ``field``, in words; its unit): the envs'
+    Arguments tables read the bounds from here."""
+    if field in _MAGNITUDES:
+        upper, unit = _MAGNITUDES[field]
+        return f"[0, {upper:g}]", unit
+    if field in _TICKS:
+        return f"[0, {_TICKS[field]}]", "ticks"
+    if field in _RANGES:
+        upper, unit = _RANGES[field]
+        return f"(lo, hi), 0 <= lo <= hi <= {upper:g}", unit
+    upper, unit = _OPTIONAL_RANGES[field]
+    return f"None or (lo, hi), 0 < lo <= hi <= {upper:g}".replace("e+0", "e"), unit
 
 
 def _is_number(value) -> bool:

@@ -15,172 +15,287 @@ after the env's own draws (its start state), model error and realism
 off draws nothing, so turning realism on leaves the terrain, masses and start of a seed as they
 were. Pushes are drawn before each agent step (:meth:`ScenarioRuntime.before_step`).
 
-The argument checks :func:`check_number`, :func:`check_int` and :func:`check_choice` are shared
-with the envs: numbers are ints or floats (numpy's too), never bools or strings, and an error
-names the allowed range.
+Each setting is declared once in :data:`SETTINGS` (:class:`hexapod_env.settings.Setting`: name,
+default, allowed values, unit, doc line): :class:`Scenario`'s fields, defaults and checks, both
+envs' signatures and their Arguments tables come from there. The argument checks
+:func:`check_number`, :func:`check_int` and :func:`check_choice` (from
+:mod:`hexapod_env.settings`) are shared with the envs: numbers are ints or floats (numpy's
+too), never bools or strings, and an error names the allowed range.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import ClassVar
 
 import mujoco
 import numpy as np
 
 from hexapod_env.realism import EpisodeRealism, Realism, RealismParams
+from hexapod_env.realism import allowed as realism_allowed
 from hexapod_env.robot import ContactParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
+from hexapod_env.settings import (
+    Choice,
+    Number,
+    Setting,
+    Settings,
+    Text,
+    check_choice,
+    check_int,
+    check_number,
+)
 from hexapod_env.terrain import TERRAINS, TerrainParams, randomize_terrain
 
 __all__ = [
     "REALISM_KWARGS",
+    "SETTINGS",
+    "RealismField",
     "Scenario",
     "ScenarioRuntime",
     "check_choice",
     "check_int",
     "check_number",
+    "scenario_class",
 ]
 
 
-# --- argument checks ---------------------------------------------------------------------------
-def check_choice(name: str, value, allowed) -> None:
-    """Raise ``ValueError`` naming the allowed values unless ``value`` is one of them."""
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {tuple(allowed)}, got {value!r}")
+# --- the declarations ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RealismField:
+    """A setting that is a field of :class:`~hexapod_env.realism.RealismParams` (under the env
+    kwarg's name, :data:`REALISM_KWARGS`): checked, normalised and bounded there."""
+
+    field: str
+
+    @property
+    def annotation(self) -> str:
+        return {f.name: f.type for f in dataclasses.fields(RealismParams)}[self.field]
+
+    def __call__(self, name: str, value):
+        try:
+            params = RealismParams(**{self.field: value})
+        except ValueError as exc:  # name the env kwarg, not the RealismParams field
+            message = str(exc)
+            if name != self.field and message.startswith(self.field + " "):
+                message = name + message[len(self.field) :]
+            raise ValueError(message) from None
+        return getattr(params, self.field)
+
+    def allowed(self) -> str:
+        return realism_allowed(self.field)[0]
 
 
-def check_number(
-    name: str,
-    value,
-    minimum: float = 0.0,
-    strict: bool = False,
-    maximum: float = math.inf,
-    strict_max: bool = False,
-) -> float:
-    """``value`` as a float if it is a real number (not a bool or a string) in the range."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number (int or float), got {value!r}")
-    value = float(value)
-    low_ok = value > minimum if strict else value >= minimum
-    high_ok = value < maximum if strict_max else value <= maximum
-    if not (math.isfinite(value) and low_ok and high_ok):
-        low = f"{'(' if strict else '['}{minimum:g}"
-        high = f"{maximum:g}{')' if strict_max or maximum == math.inf else ']'}"
-        raise ValueError(f"{name} must be finite and in {low}, {high}, got {value!r}")
-    return value
+def _realism(name: str, field: str, doc: str) -> Setting:
+    default = {f.name: f.default for f in dataclasses.fields(RealismParams)}[field]
+    unit = realism_allowed(field)[1]
+    return Setting(name, default, doc, RealismField(field), unit, "realism")
 
 
-def check_int(name: str, value, minimum: int, maximum: int | None = None) -> int:
-    """``value`` as an int if it is an integer (not a bool, float or string) in the range."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-    if not (ok and minimum <= value and (maximum is None or value <= maximum)):
-        allowed = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
-        raise ValueError(f"{name} must be an int {allowed}, got {value!r}")
-    return int(value)
-
+# the scenario's settings, in the order of the envs' kwargs; an env adds notes and its own
+# defaults (Setting.but) where the robot changes them
+SETTINGS = Settings(
+    (
+        Setting(
+            "terrain",
+            "flat",
+            "the ground: flat, a rough heightfield (redrawn at every reset) or a step (an "
+            "obstacle, its height drawn at every reset)",
+            Choice(TERRAINS),
+            group="terrain",
+        ),
+        Setting(
+            "roughness",
+            0.015,
+            "height range of the rough terrain (+-)",
+            Number(0, True),
+            "m",
+            "terrain",
+        ),
+        Setting(
+            "step_height",
+            0.03,
+            "largest height of the step terrain",
+            Number(0, True),
+            "m",
+            "terrain",
+        ),
+        Setting(
+            "ground_stiffness",
+            5000.0,
+            "foot-ground contact stiffness k of the spring-damper (Eq. 12, `ContactParams`)",
+            Number(0, True),
+            "1/s^2",
+            "contact",
+        ),
+        Setting(
+            "ground_damping",
+            141.0,
+            "foot-ground contact damping c (Eq. 12, `ContactParams`)",
+            Number(0, True),
+            "1/s",
+            "contact",
+        ),
+        Setting(
+            "ground_friction",
+            1.0,
+            "foot-ground friction coefficient",
+            Number(0, True),
+            group="contact",
+        ),
+        Setting(
+            "force_noise_std",
+            0.0,
+            "white noise on the foot force sensor",
+            Number(),
+            "N",
+            "sensors",
+        ),
+        Setting(
+            "proximity_noise_std",
+            0.0,
+            "white noise on the foot proximity sensor",
+            Number(),
+            "m",
+            "sensors",
+        ),
+        Setting(
+            "proximity_error_amplitude",
+            0.002,
+            "the paper's sinusoidal proximity error",
+            Number(),
+            "m",
+            "sensors",
+        ),
+        Setting(
+            "push_force",
+            0.0,
+            "magnitude of random pushes (0: none)",
+            Number(),
+            "N",
+            "push",
+        ),
+        Setting(
+            "push_probability",
+            0.5,
+            "pushes started per second (Poisson)",
+            Number(),
+            "1/s",
+            "push",
+        ),
+        Setting("push_duration", 0.1, "how long a push lasts", Number(0, True), "s", "push"),
+        Setting(
+            "push_target",
+            "foot",
+            "the body the pushes act on, one of the env's `PUSH_TARGETS`",
+            Text(),
+            group="push",
+        ),
+        Setting(
+            "mass_randomization",
+            0.0,
+            "r: segment masses (and inertias) x U(1 - r, 1 + r) per reset; the controller keeps "
+            "the nominal model",
+            Number(0, False, 1.0, True),  # a factor U(1 - r, 1 + r) must stay positive
+            group="randomization",
+        ),
+        Setting(
+            "friction_randomization",
+            0.0,
+            "r: foot friction x U(1 - r, 1 + r) per reset",
+            Number(0, False, 1.0, True),
+            group="randomization",
+        ),
+        # model error and realism (hexapod_env.realism.RealismParams, via REALISM_KWARGS)
+        _realism(
+            "mass_error",
+            "mass_error",
+            "model error e: the controller's link masses x (1 + U(-e, e)) per link and "
+            "episode; the plant keeps the true ones",
+        ),
+        _realism(
+            "inertia_error",
+            "inertia_error",
+            "model error e: the controller's bar moments x (1 + U(-e, e)) per segment and episode",
+        ),
+        _realism(
+            "length_error",
+            "length_error",
+            "model error e: the controller's l_i, r_i x (1 + U(-e, e)) (FK, Jacobian, the "
+            "reference's IK, f_hat)",
+        ),
+        _realism(
+            "payload_range",
+            "payload_kg",
+            "a point mass U(lo, hi) at each foot, in the plant only (unknown to the controller)",
+        ),
+        _realism(
+            "joint_friction",
+            "joint_friction",
+            "MuJoCo `frictionloss` += U(lo, hi) per joint and episode",
+        ),
+        _realism(
+            "joint_damping",
+            "joint_damping",
+            "MuJoCo `damping` += U(lo, hi) per joint and episode",
+        ),
+        _realism(
+            "actuator_lag",
+            "actuator_lag",
+            "first-order lag time constant on the applied torque",
+        ),
+        _realism("actuator_delay_ticks", "actuator_delay_ticks", "dead time on the torque"),
+        _realism(
+            "sensor_latency_ticks",
+            "sensor_latency_ticks",
+            "the controller reads the joints, force and proximity of that many ticks ago",
+        ),
+        _realism(
+            "encoder_resolution",
+            "encoder_resolution",
+            "joint angles measured rounded to this step",
+        ),
+        _realism(
+            "ground_stiffness_range",
+            "ground_stiffness",
+            "foot-ground contact stiffness drawn U(lo, hi) per episode; None: `ground_stiffness`",
+        ),
+        _realism(
+            "ground_damping_range",
+            "ground_damping",
+            "foot-ground contact damping drawn U(lo, hi) per episode; None: `ground_damping`",
+        ),
+    )
+)
 
 # env kwarg -> hexapod_env.realism.RealismParams field (renamed where an env kwarg of the same name
 # already means something else: payload_kg is the rail's platform, ground_stiffness the contact)
-REALISM_KWARGS = {
-    "mass_error": "mass_error",
-    "inertia_error": "inertia_error",
-    "length_error": "length_error",
-    "payload_range": "payload_kg",
-    "joint_friction": "joint_friction",
-    "joint_damping": "joint_damping",
-    "actuator_lag": "actuator_lag",
-    "actuator_delay_ticks": "actuator_delay_ticks",
-    "sensor_latency_ticks": "sensor_latency_ticks",
-    "encoder_resolution": "encoder_resolution",
-    "ground_stiffness_range": "ground_stiffness",
-    "ground_damping_range": "ground_damping",
-}
+REALISM_KWARGS = {s.name: s.rule.field for s in SETTINGS.group("realism")}
 
 
-@dataclass(frozen=True)
-class Scenario:
-    """The shared scenario arguments of the envs (see each env's Arguments table).
+class _ScenarioMethods:
+    """What every scenario class does (:func:`scenario_class` adds the declared fields)."""
 
-    Checked at construction (``ValueError`` naming the allowed range); numbers are stored as
-    floats, ranges as ``(lo, hi)`` tuples (lists are accepted). ``push_target`` is a name the
-    env resolves to one of its bodies (the env checks it against its own targets).
-    """
-
-    terrain: str = "flat"
-    roughness: float = 0.015
-    step_height: float = 0.03
-    ground_stiffness: float = 5000.0
-    ground_damping: float = 141.0
-    ground_friction: float = 1.0
-    force_noise_std: float = 0.0
-    proximity_noise_std: float = 0.0
-    proximity_error_amplitude: float = 0.002
-    push_force: float = 0.0
-    push_probability: float = 0.5
-    push_duration: float = 0.1
-    push_target: str = "foot"
-    mass_randomization: float = 0.0
-    friction_randomization: float = 0.0
-    # model error and realism (hexapod_env.realism.RealismParams, via REALISM_KWARGS)
-    mass_error: float = 0.0
-    inertia_error: float = 0.0
-    length_error: float = 0.0
-    payload_range: tuple[float, float] = (0.0, 0.0)
-    joint_friction: tuple[float, float] = (0.0, 0.0)
-    joint_damping: tuple[float, float] = (0.0, 0.0)
-    actuator_lag: float = 0.0
-    actuator_delay_ticks: int = 0
-    sensor_latency_ticks: int = 0
-    encoder_resolution: float = 0.0
-    ground_stiffness_range: tuple[float, float] | None = None
-    ground_damping_range: tuple[float, float] | None = None
+    SETTINGS: ClassVar[Settings]
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        check_choice("terrain", self.terrain, TERRAINS)
-        positive = ("roughness", "step_height", "ground_stiffness", "ground_damping")
-        for name in (*positive, "ground_friction", "push_duration"):
-            set_(self, name, check_number(name, getattr(self, name), 0, True))
-        for name in (
-            "force_noise_std",
-            "proximity_noise_std",
-            "proximity_error_amplitude",
-            "push_force",
-            "push_probability",
-        ):
-            set_(self, name, check_number(name, getattr(self, name)))
-        for name in ("mass_randomization", "friction_randomization"):
-            # a factor U(1 - r, 1 + r) must stay positive
-            set_(self, name, check_number(name, getattr(self, name), 0, False, 1.0, True))
-        if not isinstance(self.push_target, str):
-            raise ValueError(f"push_target must be a str, got {self.push_target!r}")
-        realism = self._realism_params()
-        for kwarg, field in REALISM_KWARGS.items():  # the checked, normalised values
-            set_(self, kwarg, getattr(realism, field))
+        for setting in self.SETTINGS:  # in declaration order; the checked, normalised values
+            object.__setattr__(self, setting.name, setting.check(getattr(self, setting.name)))
 
     def _realism_params(self) -> RealismParams:
         values = {field: getattr(self, kwarg) for kwarg, field in REALISM_KWARGS.items()}
-        try:
-            return RealismParams(**values)
-        except ValueError as exc:  # name the env kwarg, not the RealismParams field
-            message = str(exc)
-            for kwarg, field in REALISM_KWARGS.items():
-                if kwarg != field and message.startswith(field + " "):
-                    message = kwarg + message[len(field) :]
-            raise ValueError(message) from None
+        return RealismParams(**values)
 
     # --- conversion ------------------------------------------------------------------------------
     @classmethod
     def names(cls) -> tuple[str, ...]:
         """The scenario's kwargs, in declaration order."""
-        return tuple(f.name for f in dataclasses.fields(cls))
+        return cls.SETTINGS.names()
 
     @classmethod
-    def from_kwargs(cls, kwargs: Mapping) -> Scenario:
+    def from_kwargs(cls, kwargs: Mapping):
         """A scenario from env kwargs (missing ones take their defaults); an unknown name raises
         ``TypeError`` listing the scenario's kwargs."""
         unknown = sorted(set(kwargs) - set(cls.names()))
@@ -219,6 +334,34 @@ class Scenario:
             noise_std=self.proximity_noise_std,
             foot_radius=foot_radius,
         )
+
+
+def scenario_class(settings: Settings, name: str = "Scenario", doc: str | None = None) -> type:
+    """A frozen dataclass with one field per setting (its default), checked at construction by
+    the settings, with :class:`Scenario`'s methods: how :class:`Scenario` is built from
+    :data:`SETTINGS` (and how a test builds one with a setting more)."""
+    namespace = {
+        "__annotations__": {s.name: s.annotation for s in settings},
+        **{s.name: s.default for s in settings},
+        "SETTINGS": settings,
+        "__module__": __name__,
+        "__qualname__": name,
+        "__doc__": doc,
+    }
+    return dataclass(frozen=True)(type(name, (_ScenarioMethods,), namespace))
+
+
+Scenario = scenario_class(
+    SETTINGS,
+    doc="""The shared scenario arguments of the envs, one field per declaration of
+    :data:`SETTINGS` (see each env's Arguments table).
+
+    Checked at construction by the declarations (``ValueError`` naming the allowed range);
+    numbers are stored as floats, ranges as ``(lo, hi)`` tuples (lists are accepted).
+    ``push_target`` is a name the env resolves to one of its bodies (the env checks it against
+    its own targets).
+    """,
+)
 
 
 class ScenarioRuntime:

@@ -353,7 +353,8 @@ def test_reward_terms_come_by_name_and_sum_to_the_reward(env_id):
         )
         # the step's (reward, reward_info), recomputed from the same accumulators
         switches = np.atleast_1d(info["switches"]) * 0
-        total, terms = env._get_rew(env._last_step_ticks, switches, terminated)
+        total, terms = env.task.reward(env._last_step_ticks, switches, terminated)
+        assert env.REWARD_TERMS == env.TASK.TERMS == env.task.TERMS
         assert tuple(terms) == REWARD_TERMS
         assert {k: info[k] for k in REWARD_TERMS} == terms
         assert reward == total == sum(terms.values())

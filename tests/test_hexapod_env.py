@@ -226,7 +226,7 @@ def test_reward_terms_by_name_and_the_fall_penalty():
             break
         assert info["reward_termination"] == 0.0 and not info["fell"]
     assert terminated and info["fell"] and not info["diverged"]
-    lo, _ = env._healthy_height
+    lo, _ = env.task.healthy_height
     assert info["body_height"] < lo or info["tilt"] > env.max_tilt
     left = env.episode_steps - steps
     assert left > 0

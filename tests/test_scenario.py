@@ -11,24 +11,26 @@ import pytest
 import hexapod_env
 from hexapod_env.envs import HexapodEnv, HexapodLegEnv
 from hexapod_env.layout import OBSERVATION_SIZE
-from hexapod_env.scenario import REALISM_KWARGS, Scenario
+from hexapod_env.scenario import REALISM_KWARGS, SETTINGS, Scenario
 
 ENTRY_CLASSES = {"HexapodLeg-v1": HexapodLegEnv, "Hexapod-v0": HexapodEnv}
-# scenario defaults an env sets otherwise: what it can push
-OWN_DEFAULTS = {"Hexapod-v0": {"push_target": "torso"}}
 # per-env kwargs that keep these tests fast (a hexapod tick costs ~6x the leg's) and the
 # leg-only ones (its rail mount)
 FAST = {"Hexapod-v0": {"walk_time": 1.5}}
 
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
-def test_every_scenario_kwarg_is_an_env_kwarg_with_the_same_default(env_id):
-    parameters = inspect.signature(ENTRY_CLASSES[env_id]).parameters
-    own = OWN_DEFAULTS.get(env_id, {})
-    defaults = {**Scenario().to_kwargs(), **own}
-    for name, default in defaults.items():
-        assert name in parameters, name
-        assert parameters[name].default == default, name
+def test_every_scenario_setting_is_an_env_kwarg_with_the_declared_default(env_id):
+    """The one declaration (hexapod_env.scenario.SETTINGS), or the env's declared override."""
+    cls = ENTRY_CLASSES[env_id]
+    parameters = inspect.signature(cls).parameters
+    own = {
+        name: change["default"]
+        for name, change in cls.SCENARIO_OVERRIDES.items()
+        if "default" in change
+    }
+    for setting in SETTINGS:
+        assert parameters[setting.name].default == own.get(setting.name, setting.default)
     env = gym.make(env_id).unwrapped
     assert env.scenario == Scenario(**own)
 

@@ -12,8 +12,9 @@ keys, kwargs) is documented on each env class.
 from __future__ import annotations
 
 import copy
-import math
+import functools
 import os
+import types
 from typing import ClassVar
 
 import mujoco
@@ -27,7 +28,8 @@ from hexapod_env.compiled.controller_tick import MODE_BLEND, MODE_DECIDE, MODE_T
 from hexapod_env.compiled.observation import leg_observation
 from hexapod_env.controllers import GAIN_NAMES, LAWS, HybridController
 from hexapod_env.controllers.hybrid import canonical_backend
-from hexapod_env.decision.dsmt import RULES
+from hexapod_env.envs.arguments import CONTROL_MODES, ENV_SETTINGS
+from hexapod_env.envs.tasks import REWARD_TERMS, Task, TrackingTask
 from hexapod_env.physics import LegsPhysics
 from hexapod_env.reference import FootReference
 from hexapod_env.scenario import (
@@ -35,26 +37,27 @@ from hexapod_env.scenario import (
     ScenarioRuntime,
     check_choice,
     check_int,
-    check_number,
     upload_heightfield,
 )
-from hexapod_env.simulation import SIM_BACKENDS, LegSimulation
+from hexapod_env.settings import Settings, arguments_table
+from hexapod_env.simulation import LegSimulation
 
-__all__ = ["CONTROL_MODES", "LEG_OBSERVATION", "REWARD_TERMS", "HybridControlEnv", "check_law"]
+__all__ = [
+    "CONTROL_MODES",
+    "ENV_SETTINGS",
+    "LEG_OBSERVATION",
+    "REWARD_TERMS",
+    "HybridControlEnv",
+    "check_law",
+]
 
-CONTROL_MODES = ("gains", "residual", "switch", "torque")
-# the reward's terms, by name, in the order they are summed (each one is an ``info`` key)
-REWARD_TERMS = ("reward_tracking", "reward_energy", "reward_switch", "reward_termination")
 
 # per-leg observation: (name, size, low, high), from the named table hexapod_env.layout.OBSERVATION;
 # values are clipped to [low, high]
 LEG_OBSERVATION = tuple((f.name, f.size, f.low, f.high) for f in layout.OBSERVATION)
 LEG_OBSERVATION_SIZE = layout.OBSERVATION_SIZE
-# joint speed bound of the reward's energy worst case: the observation's speed range (rad/s)
-MAX_JOINT_SPEED = layout.OBSERVATION["joint_speeds"].high
 _LEG_LOW = np.concatenate([np.full(f.size, f.low) for f in layout.OBSERVATION]).astype(np.float32)
 _LEG_HIGH = np.concatenate([np.full(f.size, f.high) for f in layout.OBSERVATION]).astype(np.float32)
-_FOOT_ERROR = layout.OBSERVATION.slice("foot_error")
 
 
 def check_law(law: str, control_mode: str) -> None:
@@ -76,18 +79,22 @@ MAX_RENDER_SIZE = 8192
 class HybridControlEnv(MujocoEnv, utils.EzPickle):
     """Base class; see :class:`hexapod_env.envs.leg_v1.HexapodLegEnv` for the documented env.
 
-    Subclasses set ``self._prefixes`` (leg name prefixes), ``self.leg_params`` and
-    ``self.scenario`` (a :class:`~hexapod_env.scenario.Scenario`, the shared scenario kwargs)
-    before calling ``__init__``, declare :attr:`PUSH_TARGETS`, and implement
+    Subclasses declare their kwargs (:attr:`ARGUMENT_LAYOUT`: settings of
+    :mod:`hexapod_env.settings`, the scenario's by group, with :attr:`SCENARIO_OVERRIDES`; the
+    signature and the docstring's ``{arguments}`` table are generated from them), take them
+    with :meth:`_bind_arguments` (which records them for EzPickle, builds ``self.scenario``
+    and checks the rest into ``self.arguments``), set ``self._prefixes`` (leg name prefixes),
+    ``self.leg_params`` and ``self.task`` (their :attr:`TASK`, the reward and episode end:
+    :mod:`hexapod_env.envs.tasks`), then call :meth:`_build`; they declare
+    :attr:`PUSH_TARGETS`, and implement
     :meth:`_build_model` (returning the compiled model), :meth:`_segment_bodies`,
     :meth:`_foot_geoms` and :meth:`_episode_setup` (the initial state and what the simulation
     follows: one foot reference per leg, or a body plan, drawing from ``self.np_random``). The
     scenario is applied here at every reset (:class:`~hexapod_env.scenario.ScenarioRuntime`);
     the physics readouts are :attr:`physics` (:class:`~hexapod_env.physics.LegsPhysics`).
 
-    Optional hooks: :attr:`REWARD_TERMS` (with :meth:`_reward_terms`), :attr:`PUSH_AXES`,
-    :meth:`_terrain_params`, :meth:`_simulation_kwargs`, :meth:`_per_leg_action` (an action
-    that is not one block per leg) and :attr:`step_termination_penalty`.
+    Optional hooks: :attr:`PUSH_AXES`, :meth:`_terrain_params`, :meth:`_simulation_kwargs`
+    and :meth:`_per_leg_action` (an action that is not one block per leg).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array", "depth_array"]}
@@ -97,39 +104,96 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     PLATFORM_JOINT: ClassVar[str | None] = None
     # world axes of the push directions (a random direction in their plane)
     PUSH_AXES: ClassVar[tuple[int, int]] = (0, 2)
-    # the reward's terms, by name, in the order they are summed (each one is an info key)
+    # the reward and episode end (hexapod_env.envs.tasks), and its terms by name, in the order
+    # they are summed (each one is an info key; set from TASK)
+    TASK: ClassVar[type[Task]] = TrackingTask
     REWARD_TERMS: ClassVar[tuple[str, ...]] = REWARD_TERMS
+    # the scenario class whose settings the env takes (hexapod_env.scenario.Scenario)
+    SCENARIO: ClassVar[type] = Scenario
+    # the env's kwargs in signature order: Settings, and names of the scenario's groups (where
+    # those go; a scenario group not named goes after the last one named)
+    ARGUMENT_LAYOUT: ClassVar[tuple] = ()
+    # {scenario setting: {"default": ..., "note": ...}}: what this robot changes
+    SCENARIO_OVERRIDES: ClassVar[dict[str, dict]] = {}
+    # the env's settings in signature order (generated from the two above at class creation)
+    ARGUMENTS: ClassVar[Settings] = Settings(())
 
-    def __init__(
+    def __init_subclass__(cls, **kwargs):
+        """Generate the env's settings (:attr:`ARGUMENTS`), its signature (on the class and its
+        ``__init__``, for ``inspect``, ``help()`` and EzPickle) and its docstring's Arguments
+        table (the ``{arguments}`` line of the docstring) from the declarations."""
+        super().__init_subclass__(**kwargs)
+        cls.REWARD_TERMS = cls.TASK.TERMS
+        if not cls.ARGUMENT_LAYOUT:
+            return
+        cls.ARGUMENTS = _expand_layout(
+            cls.ARGUMENT_LAYOUT, cls.SCENARIO.SETTINGS.but(cls.SCENARIO_OVERRIDES)
+        )
+        cls.__signature__ = cls.ARGUMENTS.signature()
+        init = cls.__dict__.get("__init__")
+        if init is None:  # a subclass without its own __init__: the inherited one, re-signed
+
+            @functools.wraps(cls.__init__)
+            def init(self, *args, **kwargs):
+                super(cls, self).__init__(*args, **kwargs)
+
+            cls.__init__ = init
+        init.__signature__ = cls.ARGUMENTS.signature(self_parameter=True)
+        if "__doc__" in cls.__dict__ and cls.__doc__ and "{arguments}" in cls.__doc__:
+            cls._doc_template = cls.__doc__
+        template = getattr(cls, "_doc_template", None)
+        if template is not None:
+            cls.__doc__ = template.replace(
+                "{arguments}", arguments_table(cls.ARGUMENTS, indent="    ")
+            )
+
+    @classmethod
+    def default_config(cls) -> dict[str, dict]:
+        """The env's settings' defaults by group (``"terrain"``, ``"push"``, ``"reward"``, ...):
+        ``gym.make(env_id, **cls.config_kwargs({"push": {"push_force": 5.0}}))``."""
+        return cls.ARGUMENTS.grouped()
+
+    @classmethod
+    def config_kwargs(cls, config: dict[str, dict]) -> dict:
+        """The flat kwargs of a (partial) grouped config (:meth:`default_config`)."""
+        return cls.ARGUMENTS.flatten(config)
+
+    def _bind_arguments(self, args: tuple, kwargs: dict) -> tuple[types.SimpleNamespace, dict]:
+        """The constructor's arguments bound to the generated signature: every one recorded
+        for EzPickle by name, the scenario's into :attr:`scenario` (checked by it), the env's
+        own checked in signature order; returns (the env's own checked values, the kwargs
+        passed on to Gymnasium's ``MujocoEnv``)."""
+        bound = type(self).__signature__.bind(*args, **kwargs)
+        bound.apply_defaults()
+        values = dict(bound.arguments)
+        passed_on = values.pop("kwargs")
+        # every argument, by name, so pickling rebuilds the same env whatever the kwargs
+        utils.EzPickle.__init__(self, **values, **passed_on)
+        # the robot-agnostic scenario, checked by Scenario
+        names = self.SCENARIO.names()
+        self.scenario = self.SCENARIO.from_kwargs({k: values[k] for k in names})
+        own = {s.name: s.check(values[s.name]) for s in self.ARGUMENTS if s.name not in names}
+        self.arguments = types.SimpleNamespace(**own)
+        return self.arguments, passed_on
+
+    def _build(
         self,
         *,
         scene_xml: str,
-        control_mode: str,
-        variant: str,
-        switching_rule: str,
-        frame_skip: int,
-        tracking_weight: float,
-        energy_weight: float,
-        switch_weight: float,
-        gain_range: float,
-        residual_fraction: float,
-        max_tracking_error: float,
-        backend: str,
         controller_kwargs: dict,
         default_camera_config: dict | None,
         camera_name: str | None,
         **kwargs,
     ):
-        check_choice("control_mode", control_mode, CONTROL_MODES)
-        check_choice("variant", variant, ("paper", "improved"))
-        check_choice("switching_rule", switching_rule, RULES)
-        check_choice("backend", backend, SIM_BACKENDS)
-        if not isinstance(self.scenario, Scenario):
+        """Build the env from :attr:`arguments` (checked): the subclass has set its robot."""
+        a = self.arguments
+        control_mode, variant, switching_rule = a.control_mode, a.variant, a.switching_rule
+        frame_skip, backend = a.frame_skip, a.backend
+        if not isinstance(self.scenario, self.SCENARIO):
             raise TypeError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
         check_choice("push_target", self.scenario.push_target, tuple(self.PUSH_TARGETS))
         self.force_model = self.scenario.force_model()
         self.proximity_model = self.scenario.proximity_model(self.leg_params.foot_radius)
-        frame_skip = check_int("frame_skip", frame_skip, 1)  # the upper bound is checked below
         for size in ("width", "height"):
             if size in kwargs:
                 kwargs[size] = check_int(size, kwargs[size], 1, MAX_RENDER_SIZE)
@@ -145,12 +209,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self.control_mode = control_mode
         self.variant = variant
         self.switching_rule = switching_rule
-        self._tracking_weight = check_number("tracking_weight", tracking_weight)
-        self._energy_weight = check_number("energy_weight", energy_weight)
-        self._switch_weight = check_number("switch_weight", switch_weight)
-        self.gain_range = check_number("gain_range", gain_range, 1.0, strict=True)
-        self._residual_fraction = check_number("residual_fraction", residual_fraction, 0.0, True)
-        self._max_tracking_error = check_number("max_tracking_error", max_tracking_error, 0, True)
+        if not isinstance(self.task, Task):
+            raise TypeError(f"task must be a Task, got {type(self.task).__name__}")
+        self.gain_range = a.gain_range
+        self._residual_fraction = a.residual_fraction
         self.n_legs = len(self._prefixes)
         MujocoEnv.__init__(
             self,
@@ -284,6 +346,12 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         new.mujoco_renderer = fresh
         return new
 
+    def __setstate__(self, state):
+        """EzPickle's: rebuild from the constructor arguments (then the task reads this env,
+        not the one EzPickle built)."""
+        utils.EzPickle.__setstate__(self, state)
+        self.task.env = self
+
     # --- MujocoEnv plumbing --------------------------------------------------------------------
     def _initialize_simulation(self):
         model = self._build_model()
@@ -350,6 +418,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     def reset_model(self) -> np.ndarray:
         rng = self.np_random
+        self.task.reset()
         # draw order: the scenario's masses, friction, terrain; the env's start; then model
         # error and realism (off: no draw), so realism leaves a seed's world as it was
         self.scenario_runtime.randomize(rng)
@@ -382,7 +451,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return log
 
     def _get_reset_info(self) -> dict:
-        info = self._info(dict.fromkeys(self.REWARD_TERMS, 0.0))
+        info = self._info(dict.fromkeys(self.task.TERMS, 0.0))
         if not self.scenario.realism.is_ideal:  # what this episode drew (JSON-friendly)
             info["realism"] = self.scenario_runtime.episode_realism.as_dict()
         return info
@@ -412,74 +481,31 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         new_switches = self.controller.state[:, layout.S_SWITCHES] - switches_before
         self._switches += new_switches.astype(int)
         obs = self._get_obs()  # finite even after a divergence (NaN -> 0, clipped)
-        terminated = self._diverged or not self._is_healthy(obs)
-        truncated = not self._diverged and self.sim.tick >= self.sim.n_ticks - 1
-        reward, reward_info = self._get_rew(ticks, new_switches, terminated)
+        terminated = self.task.terminated(obs)
+        truncated = self.task.truncated()
+        reward, reward_info = self.task.reward(ticks, new_switches, terminated)
         info = self._info(reward_info)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, info
 
-    # --- reward --------------------------------------------------------------------------------
+    # --- reward and episode end: the task's -----------------------------------------------------
     @property
     def step_tracking_penalty(self) -> float:
         """The tracking penalty of one step with the foot at ``max_tracking_error`` (> 0)."""
-        return self._tracking_weight * self._max_tracking_error / 0.01
+        return self.task.step_tracking_penalty
 
     @property
     def step_termination_penalty(self) -> float:
-        """What each agent step left costs when an episode terminates early (> 0): here the
-        tracking penalty at ``max_tracking_error`` (:attr:`step_tracking_penalty`)."""
-        return self.step_tracking_penalty
+        """What each agent step left costs when an episode terminates early (> 0): the task's
+        (:attr:`hexapod_env.envs.tasks.Task.step_termination_penalty`)."""
+        return self.task.step_termination_penalty
 
     def step_energy_bound(self, ticks: int | None = None) -> float:
         """Worst-case energy penalty of a step of ``ticks`` ticks (default ``frame_skip``): every
-        joint at its torque limit and at :data:`MAX_JOINT_SPEED` (> 0 unless weight 0)."""
-        ticks = self.frame_skip if ticks is None else ticks
-        power = self._torque_limit_sum * MAX_JOINT_SPEED
-        return self._energy_weight * power * self.model.opt.timestep * ticks
-
-    def _get_rew(
-        self, ticks: int, new_switches: np.ndarray, terminated: bool = False
-    ) -> tuple[float, dict[str, float]]:
-        """(reward, reward_info) of the last step, as Gymnasium's MuJoCo envs return them:
-        reward_info holds the :attr:`REWARD_TERMS` by name (all <= 0), reward their sum."""
-        terms = self._reward_terms(ticks, new_switches, terminated)
-        reward = 0.0
-        for i, value in enumerate(terms.values()):
-            reward = value if i == 0 else reward + value  # summed in REWARD_TERMS order
-        return reward, terms
-
-    def _reward_terms(
-        self, ticks: int, new_switches: np.ndarray, terminated: bool = False
-    ) -> dict[str, float]:
-        """The reward terms of the last step by name (:data:`REWARD_TERMS`), all <= 0."""
-        tracking = energy = 0.0
-        if ticks:
-            acc = self.sim.accumulated
-            mean_error = float(acc[:, layout.A_ERROR].sum()) / (ticks * self.n_legs)
-            work = float(acc[:, layout.A_WORK].sum())
-            # after a divergence the state is meaningless: the step costs its worst case
-            if self._diverged or not math.isfinite(mean_error):
-                mean_error = self._max_tracking_error
-            tracking = -self._tracking_weight * mean_error / 0.01  # per cm of mean error
-            bound = self.step_energy_bound(ticks)
-            energy = -min(self._energy_weight * work, bound) if math.isfinite(work) else -bound
-        switch = -self._switch_weight * float(new_switches.sum())
-        # ending early must never beat tracking badly: the steps left cost what staying at the
-        # termination threshold would have cost
-        remaining = max(self.episode_steps - self._elapsed_steps, 0)
-        termination = -remaining * self.step_termination_penalty if terminated else 0.0
-        return dict(zip(REWARD_TERMS, (tracking, energy, switch, termination), strict=True))
-
-    def _is_healthy(self, obs: np.ndarray) -> bool:
-        """Every foot within ``max_tracking_error`` of its reference (obs holds the errors)."""
-        limit = self._max_tracking_error**2
-        for leg_obs in obs.reshape(self.n_legs, LEG_OBSERVATION_SIZE):
-            ex, ey, ez = leg_obs[_FOOT_ERROR]
-            if ex * ex + ey * ey + ez * ez > limit:
-                return False
-        return True
+        joint at its torque limit and at :data:`~hexapod_env.envs.tasks.MAX_JOINT_SPEED` (> 0
+        unless weight 0)."""
+        return self.task.energy_bound(self.frame_skip if ticks is None else ticks)
 
     # --- observation ---------------------------------------------------------------------------
     def _last_row(self) -> np.ndarray:
@@ -582,6 +608,24 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         if renderer is not None:
             renderer._viewers.clear()
             renderer.viewer = None
+
+
+def _expand_layout(layout: tuple, scenario: Settings) -> Settings:
+    """An env's settings in signature order: each Setting of ``layout`` as it is, each name of
+    a scenario group as that group's settings, and the scenario's groups that are not named
+    after the last one that is (a new group of the scenario reaches every env)."""
+    named = {item for item in layout if isinstance(item, str)}
+    unknown = named - {s.group for s in scenario}
+    if unknown:
+        raise ValueError(f"ARGUMENT_LAYOUT names no scenario group {sorted(unknown)}")
+    last = max(i for i, item in enumerate(layout) if isinstance(item, str))
+    rest = [s for s in scenario if s.group not in named]
+    out = []
+    for i, item in enumerate(layout):
+        out.extend(scenario.group(item) if isinstance(item, str) else (item,))
+        if i == last:
+            out.extend(rest)
+    return Settings(out)
 
 
 def _per_leg(values: np.ndarray, fresh: bool = False):

@@ -6,12 +6,11 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import numbers
 from typing import ClassVar
 
 import mujoco
 import numpy as np
-from gymnasium import spaces, utils
+from gymnasium import spaces
 
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, HEXAPOD_SCENE_XML, hexapod_spec
@@ -20,25 +19,24 @@ from hexapod_env.body_plan import plan_walk
 from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.controllers.gains import ControllerGains
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
-from hexapod_env.envs.base import (
-    LEG_OBSERVATION_SIZE,
-    REWARD_TERMS,
-    HybridControlEnv,
-    check_law,
-)
+from hexapod_env.envs.arguments import SETTINGS
+from hexapod_env.envs.base import LEG_OBSERVATION_SIZE, HybridControlEnv, check_law
+from hexapod_env.envs.tasks import HEXAPOD_REWARD_TERMS, Task, WalkingTask
 from hexapod_env.gait import GAIT_SHAPES, GAITS, WalkParams
 from hexapod_env.kinematics import forward_kinematics
 from hexapod_env.layout import Layout
 from hexapod_env.physics import HexapodPhysics
 from hexapod_env.posture import PostureParams
 from hexapod_env.robot import BodyParams, LegParams
-from hexapod_env.scenario import Scenario, check_choice, check_number
+from hexapod_env.scenario import check_number
+from hexapod_env.settings import Choice, Flag, Number, Optional, Setting, Settings, Span
 from hexapod_env.simulation import BodyLayer
 from hexapod_env.terrain import TerrainParams, add_terrain
 
 __all__ = [
     "BODY_OBSERVATION",
     "HEXAPOD_REWARD_TERMS",
+    "HEXAPOD_SETTINGS",
     "LOAD_FEED_FORWARDS",
     "VARIANT_DEFAULTS",
     "HexapodEnv",
@@ -78,12 +76,6 @@ _CONTACT = BODY_OBSERVATION.slice("foot_contact")
 _BODY_LOW = np.concatenate([np.full(f.size, f.low) for f in BODY_OBSERVATION])
 _BODY_HIGH = np.concatenate([np.full(f.size, f.high) for f in BODY_OBSERVATION])
 
-HEXAPOD_REWARD_TERMS = (
-    "reward_velocity",
-    "reward_height",
-    "reward_attitude",
-    *REWARD_TERMS,  # reward_tracking, reward_energy, reward_switch, reward_termination
-)
 
 MAX_COMMAND = 1.0  # m/s and rad/s: the command's observation range (fixed or drawn)
 PERIOD_RANGE = (0.5, 20.0)  # s, gait cycle: a swing of 0.2 s or more (tripod, duty 0.6)
@@ -92,10 +84,139 @@ MAX_STRIDE = 0.4  # m, the longest support stroke of any foot (modules are 0.55 
 MAX_PAYLOAD_KG = 30.0  # kg, 2.5 x the body's 12 kg (tested: 12 kg)
 MAX_RESET_NOISE = 0.05  # rad (and rad/s, m/s)
 HIP_RADIUS = 0.6  # m, hypot(0.55, 0.25) rounded: the farthest hip from the body's centre
-VELOCITY_ERROR_CAP = 0.5  # m/s (and rad/s): the velocity error the reward saturates at
 # the step terrain's near edge, world x: ahead of the front feet (x = 0.55 m at home)
 STEP_X_RANGE = (0.7, 0.9)
 _HFIELD_CELLS = 400_000  # the rough terrain's resolution coarsens beyond this many cells
+MAX_TERRAIN_HEIGHT = 0.05  # m, roughness and step height (the swing lifts 0.08 m)
+
+# the hexapod's own settings: its gains, the walk (the body layer's command and gait), the
+# payload, the fall limits and the body's reward weights
+HEXAPOD_SETTINGS = Settings(
+    (
+        Setting(
+            "per_leg_gains",
+            False,
+            '`"gains"`: one factor per gain and leg (54) instead of per gain (9)',
+            Flag(),
+            group="action",
+        ),
+        Setting(
+            "gain_scale",
+            None,
+            "every gain of every leg x this factor; None: the variant's (`paper` 2, `improved` "
+            "1: `VARIANT_DEFAULTS`)",
+            Optional(Number(0.25, False, 4.0)),
+            group="controller",
+        ),
+        Setting(
+            "load_feed_forward",
+            None,
+            'what the dynamic law feeds forward as J^T (0, 0, F): `"plan"` (the planned share '
+            'of the weight), `"measured"` (the measured foot force) or `"none"`; None: the '
+            'variant\'s (`paper` `"plan"`, `improved` `"measured"`)',
+            Optional(Choice(LOAD_FEED_FORWARDS)),
+            group="controller",
+        ),
+        Setting(
+            "gait", "tripod", "the gait (`hexapod_env.gait.GAITS`)", Choice(GAITS), group="walk"
+        ),
+        *(
+            Setting(
+                name,
+                default,
+                f"commanded {what}, body frame (the command's observation range), within the "
+                "legs' stroke (below)",
+                Number(-MAX_COMMAND, False, MAX_COMMAND),
+                unit,
+                "walk",
+            )
+            for name, default, what, unit in (
+                ("forward_speed", 0.1, "forward speed", "m/s"),
+                ("lateral_speed", 0.0, "lateral speed (left)", "m/s"),
+                ("yaw_rate", 0.0, "yaw rate", "rad/s"),
+            )
+        ),
+        *(
+            Setting(
+                f"{name}_range",
+                None,
+                f"draw `{name}` U(lo, hi) at every reset instead (None: the fixed value)",
+                Span(-MAX_COMMAND, MAX_COMMAND),
+                unit,
+                "walk",
+            )
+            for name, unit in (
+                ("forward_speed", "m/s"),
+                ("lateral_speed", "m/s"),
+                ("yaw_rate", "rad/s"),
+            )
+        ),
+        Setting(
+            "walk_time",
+            20.0,
+            "walking after `stand_time`",
+            Number(0.0, True, MAX_WALK_TIME),
+            "s",
+            "walk",
+        ),
+        Setting(
+            "stand_time",
+            1.0,
+            "standing on six feet before the first step",
+            Number(0.0, False, 10.0),
+            "s",
+            "walk",
+        ),
+        Setting(
+            "period",
+            None,
+            "gait cycle; None: the gait's (tripod 2.0 s, ripple 3.0, wave 4.0)",
+            Optional(Number(PERIOD_RANGE[0], False, PERIOD_RANGE[1])),
+            "s",
+            "walk",
+        ),
+        Setting(
+            "duty_factor",
+            None,
+            "support fraction of the cycle; None: the gait's (tripod 0.6, ripple 0.75, wave "
+            "0.875); at least 1/2, 2/3, 5/6",
+            Optional(Number(0.0, True, 1.0, True)),
+            group="walk",
+        ),
+        Setting(
+            "lift_height",
+            0.08,
+            "top of the swing above the ground",
+            Number(0.0, True, 0.3),
+            "m",
+            "walk",
+        ),
+        Setting(
+            "reference_shape",
+            None,
+            "swing shape; None: the variant's (paper -> paper, improved -> smooth)",
+            Optional(Choice(GAIT_SHAPES)),
+            group="walk",
+        ),
+        Setting(
+            "payload_kg",
+            0.0,
+            "on the torso (a 1.0 x 0.5 x 0.1 m slab centred 5 cm above it); the load sharing "
+            "knows it",
+            Number(0.0, False, MAX_PAYLOAD_KG),
+            "kg",
+            "robot",
+        ),
+        Setting(
+            "reset_noise_scale",
+            0.01,
+            "start noise on joint angles (rad) and velocities (rad/s, m/s)",
+            Number(0.0, False, MAX_RESET_NOISE),
+            "rad",
+            "robot",
+        ),
+    )
+)
 
 
 @functools.lru_cache(maxsize=4)
@@ -103,30 +224,6 @@ def _plan(walk, n_ticks, dt, body, leg, payload_kg):
     """The episode's plan (read-only arrays), shared by the envs and resets that walk the same
     command: a fixed command plans once per process."""
     return plan_walk(walk, n_ticks, dt, body=body, leg=leg, payload_kg=payload_kg)
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def _check_range(name: str, value, low: float, high: float):
-    """None or a pair (lo, hi) with low <= lo <= hi <= high, as floats."""
-    if value is None:
-        return None
-    try:
-        lo, hi = value
-    except (TypeError, ValueError):
-        lo = hi = None
-    ok = all(
-        isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(v)
-        for v in (lo, hi)
-    )
-    if not (ok and low <= lo <= hi <= high):
-        raise ValueError(
-            f"{name} must be None or a pair (lo, hi) with {low:g} <= lo <= hi <= {high:g}, "
-            f"got {value!r}"
-        )
-    return float(lo), float(hi)
 
 
 class HexapodEnv(HybridControlEnv):
@@ -256,45 +353,8 @@ class HexapodEnv(HybridControlEnv):
       - the simulation diverges (``info["diverged"]``; the observation stays finite).
 
     ## Arguments
-    | Parameter | Type | Default | Description |
-    |---|---|---|---|
-    | `control_mode` | str | `"gains"` | `"gains"`, `"residual"`, `"switch"` or `"torque"` (Action Space) |
-    | `per_leg_gains` | bool | False | `"gains"`: one factor per gain and leg (54) instead of per gain (9) |
-    | `variant` | str | `"paper"` | built-in controller: `"paper"` (hard switch) or `"improved"` (bumpless) |
-    | `gain_scale` | float or None | None | every gain of every leg x this factor, in [0.25, 4]; None: the variant's (`paper` 2, `improved` 1: `VARIANT_DEFAULTS`) |
-    | `load_feed_forward` | str or None | None | what the dynamic law feeds forward as J^T (0, 0, F): `"plan"` (the planned share of the weight), `"measured"` (the measured foot force) or `"none"`; None: the variant's (`paper` `"plan"`, `improved` `"measured"`) |
-    | `switching_rule` | str | `"dsm_classic"` | DSmT rule: `"dsm_classic"`, `"pcr5"`, `"dempster"` |
-    | `law` | str | `"decide"` | `"decide"`, or a law forced at every tick: `"kinematic"`, `"dynamic"`, `"threshold"` (`gains` / `residual` only) |
-    | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
-    | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step, at most the episode's ticks |
-    | `gait` | str | `"tripod"` | `"tripod"`, `"wave"` or `"ripple"` (`hexapod_env.gait.GAITS`) |
-    | `forward_speed`, `lateral_speed`, `yaw_rate` | float | 0.1, 0.0, 0.0 | commanded body velocity, m/s and rad/s, body frame, in [-1, 1] (the command's observation range) and within the legs' stroke (below) |
-    | `forward_speed_range`, `lateral_speed_range`, `yaw_rate_range` | (lo, hi) or None | None | draw that command U(lo, hi) at every reset instead (None: the fixed value), -1 <= lo <= hi <= 1 |
-    | `walk_time` | float | 20.0 | s of walking after `stand_time`, in (0, 60] |
-    | `stand_time` | float | 1.0 | s standing on six feet before the first step, in [0, 10] |
-    | `period`, `duty_factor` | float or None | None | gait cycle (s, in [0.5, 20]) and support fraction; None: the gait's defaults (tripod 2.0 s / 0.6, ripple 3.0 / 0.75, wave 4.0 / 0.875); duty at least 1/2, 2/3, 5/6 |
-    | `lift_height` | float | 0.08 | m, top of the swing above the ground, in (0, 0.3] |
-    | `reference_shape` | str or None | None | swing shape `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
-    | `payload_kg` | float | 0.0 | kg on the torso (a 1.0 x 0.5 x 0.1 m slab centred 5 cm above it), in [0, 30]; the load sharing knows it |
-    | `healthy_height_range` | (lo, hi) | (0.8, 1.5) | m, torso heights outside which the robot has fallen (lo < 1.15 < hi) |
-    | `max_tilt` | float | 30.0 | degrees, tilt above which the robot has fallen, in (0, 90] |
-    | `terminate_on_foot_error` | bool | False | also end the episode when a foot is farther than `max_tracking_error` from its reference |
-    | `max_tracking_error` | float | 0.3 | m, the tracking term's saturation (and the foot-error termination's threshold) |
-    | `velocity_weight`, `height_weight`, `attitude_weight` | float | 0.1, 0.1, 0.1 | reward weights |
-    | `tracking_weight`, `energy_weight`, `switch_weight` | float | 0.2, 0.01, 0.1 | reward weights |
-    | `gain_range` | float | 4.0 | `"gains"`: a = +-1 scales a gain by 4 or 1/4 |
-    | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
-    | `reset_noise_scale` | float | 0.01 | start noise on joint angles (rad) and velocities, in [0, 0.05] |
-    | `terrain` | str | `"flat"` | `"flat"`, `"rough"` (a heightfield under the whole walk) or `"step"` (a 0.5 m box across the walkway, its near edge drawn in x = 0.7-0.9 m, ahead of the front feet) |
-    | `roughness`, `step_height` | float | 0.015, 0.03 | m, rough terrain's height range (+-) and the step's largest height, at most 0.05 (the swing lifts 0.08 m) |
-    | `ground_stiffness`, `ground_damping`, `ground_friction` | float | 5000, 141, 1.0 | foot-ground contact (Eq. 12) |
-    | `force_noise_std`, `proximity_noise_std`, `proximity_error_amplitude` | float | 0, 0, 0.002 | sensor noise (N, m) and the paper's sinusoidal proximity error (m) |
-    | `push_force`, `push_probability`, `push_duration` | float | 0, 0.5, 0.1 | horizontal pushes on the torso: N (0: none), per second (Poisson), s |
-    | `push_target` | str | `"torso"` | the body pushed (the hexapod has only `"torso"`) |
-    | `mass_randomization`, `friction_randomization` | float | 0, 0 | module and leg-segment masses, foot friction x U(1 - r, 1 + r) per reset (the controller and the load sharing keep the nominal ones) |
-    | `mass_error` ... `ground_damping_range` | | off | model error and realism, as HexapodLeg-v1 (`payload_range`: a point mass at each foot) |
-    | `backend` | str | `"numba"` | `"numba"` (the compiled loop and body layer) or `"python"` (the Python loop with the numpy references, tens of times slower; `"numpy"` is a synonym); the two agree to float rounding |
-    | `render_mode`, `width`, `height`, `camera_name`, ... | | | as HexapodLeg-v1; cameras `"side"` (default) and `"perspective"` follow the body |
+    {arguments}
+    | `render_mode`, `width`, `height`, `camera_id`, ... | | | | | as HexapodLeg-v1, passed to Gymnasium's `MujocoEnv`; the cameras follow the body |
 
     Bad arguments raise ``ValueError`` (unknown ones ``TypeError``) naming what is allowed;
     numbers are ints or floats, never bools or strings. The commanded velocity must fit the
@@ -314,191 +374,118 @@ class HexapodEnv(HybridControlEnv):
 
     PUSH_TARGETS: ClassVar[dict[str, str]] = {"torso": "torso"}
     PUSH_AXES: ClassVar[tuple[int, int]] = (0, 1)  # horizontal pushes
-    REWARD_TERMS: ClassVar[tuple[str, ...]] = HEXAPOD_REWARD_TERMS
+    TASK: ClassVar[type[Task]] = WalkingTask
 
-    def __init__(
-        self,
-        control_mode: str = "gains",
-        per_leg_gains: bool = False,
-        variant: str = "paper",
-        gain_scale: float | None = None,
-        load_feed_forward: str | None = None,
-        switching_rule: str = "dsm_classic",
-        law: str = "decide",
-        contradiction_delay: float = 0.02,
-        frame_skip: int = 20,
-        gait: str = "tripod",
-        forward_speed: float = 0.1,
-        lateral_speed: float = 0.0,
-        yaw_rate: float = 0.0,
-        forward_speed_range: tuple[float, float] | None = None,
-        lateral_speed_range: tuple[float, float] | None = None,
-        yaw_rate_range: tuple[float, float] | None = None,
-        walk_time: float = 20.0,
-        stand_time: float = 1.0,
-        period: float | None = None,
-        duty_factor: float | None = None,
-        lift_height: float = 0.08,
-        reference_shape: str | None = None,
-        payload_kg: float = 0.0,
-        healthy_height_range: tuple[float, float] = (0.8, 1.5),
-        max_tilt: float = 30.0,
-        terminate_on_foot_error: bool = False,
-        max_tracking_error: float = 0.3,
-        velocity_weight: float = 0.1,
-        height_weight: float = 0.1,
-        attitude_weight: float = 0.1,
-        tracking_weight: float = 0.2,
-        energy_weight: float = 0.01,
-        switch_weight: float = 0.1,
-        gain_range: float = 4.0,
-        residual_fraction: float = 0.2,
-        reset_noise_scale: float = 0.01,
-        terrain: str = "flat",
-        roughness: float = 0.015,
-        step_height: float = 0.03,
-        ground_stiffness: float = 5000.0,
-        ground_damping: float = 141.0,
-        ground_friction: float = 1.0,
-        force_noise_std: float = 0.0,
-        proximity_noise_std: float = 0.0,
-        proximity_error_amplitude: float = 0.002,
-        push_force: float = 0.0,
-        push_probability: float = 0.5,
-        push_duration: float = 0.1,
-        push_target: str = "torso",
-        mass_randomization: float = 0.0,
-        friction_randomization: float = 0.0,
-        mass_error: float = 0.0,
-        inertia_error: float = 0.0,
-        length_error: float = 0.0,
-        payload_range: tuple[float, float] = (0.0, 0.0),
-        joint_friction: tuple[float, float] = (0.0, 0.0),
-        joint_damping: tuple[float, float] = (0.0, 0.0),
-        actuator_lag: float = 0.0,
-        actuator_delay_ticks: int = 0,
-        sensor_latency_ticks: int = 0,
-        encoder_resolution: float = 0.0,
-        ground_stiffness_range: tuple[float, float] | None = None,
-        ground_damping_range: tuple[float, float] | None = None,
-        backend: str = "numba",
-        camera_name: str | None = "side",
-        default_camera_config: dict | None = None,
-        **kwargs,
-    ):
-        # every argument, by name, so pickling rebuilds the same env whatever the kwargs
-        arguments = {k: v for k, v in locals().items() if k not in ("self", "kwargs", "__class__")}
-        utils.EzPickle.__init__(self, **arguments, **kwargs)
-        self.scenario = Scenario.from_kwargs({k: arguments[k] for k in Scenario.names()})
-        check_choice("variant", variant, tuple(VARIANT_DEFAULTS))
-        check_law(law, control_mode)
-        for name, value in (
-            ("per_leg_gains", per_leg_gains),
-            ("terminate_on_foot_error", terminate_on_foot_error),
-        ):
-            if not isinstance(value, (bool, np.bool_)):
-                raise ValueError(f"{name} must be a bool (True or False), got {value!r}")
-        self.per_leg_gains = bool(per_leg_gains)
-        self._terminate_on_foot_error = bool(terminate_on_foot_error)
+    SCENARIO_OVERRIDES: ClassVar[dict[str, dict]] = {
+        "terrain": {
+            "note": "the heightfield covers the whole walk; the step is a 0.5 m box "
+            "across the walkway, its near edge drawn in x = 0.7-0.9 m"
+        },
+        "roughness": {"note": f"at most {MAX_TERRAIN_HEIGHT:g} m (the swing lifts 0.08 m)"},
+        "step_height": {"note": f"at most {MAX_TERRAIN_HEIGHT:g} m"},
+        "push_force": {"note": "horizontal pushes on the torso"},
+        "push_target": {"default": "torso", "note": 'the hexapod has only `"torso"`'},
+        "mass_randomization": {
+            "note": "module and leg-segment masses; the load sharing keeps the nominal ones"
+        },
+    }
+    ARGUMENT_LAYOUT: ClassVar[tuple] = (
+        SETTINGS["control_mode"],
+        HEXAPOD_SETTINGS["per_leg_gains"],
+        SETTINGS["variant"],
+        HEXAPOD_SETTINGS["gain_scale"],
+        HEXAPOD_SETTINGS["load_feed_forward"],
+        SETTINGS["switching_rule"],
+        SETTINGS["law"],
+        SETTINGS["contradiction_delay"],
+        SETTINGS["frame_skip"],
+        *HEXAPOD_SETTINGS.group("walk"),
+        HEXAPOD_SETTINGS["payload_kg"],
+        *WalkingTask.SETTINGS.group("episode end"),
+        SETTINGS["max_tracking_error"].but(
+            default=0.3,
+            note="it saturates the tracking term (and ends the episode only with "
+            "`terminate_on_foot_error`)",
+        ),
+        *(WalkingTask.SETTINGS[f"{term}_weight"] for term in ("velocity", "height", "attitude")),
+        SETTINGS["tracking_weight"].but(default=0.2),
+        SETTINGS["energy_weight"],
+        SETTINGS["switch_weight"],
+        SETTINGS["gain_range"],
+        SETTINGS["residual_fraction"],
+        HEXAPOD_SETTINGS["reset_noise_scale"],
+        "terrain",
+        "contact",
+        "sensors",
+        "push",
+        "randomization",
+        "realism",
+        SETTINGS["backend"],
+        SETTINGS["camera_name"],
+        SETTINGS["default_camera_config"],
+    )
+
+    def __init__(self, *args, **kwargs):
+        a, kwargs = self._bind_arguments(args, kwargs)
+        variant = a.variant
+        check_law(a.law, a.control_mode)
+        self.per_leg_gains = a.per_leg_gains
         defaults = VARIANT_DEFAULTS[variant]
-        if gain_scale is None:
-            gain_scale = defaults["gain_scale"]
-        self.gain_scale = check_number("gain_scale", gain_scale, 0.25, False, 4.0)
+        self.gain_scale = defaults["gain_scale"] if a.gain_scale is None else a.gain_scale
+        load_feed_forward = a.load_feed_forward
         if load_feed_forward is None:
             load_feed_forward = defaults["load_feed_forward"]
-        check_choice("load_feed_forward", load_feed_forward, LOAD_FEED_FORWARDS)
         self.load_feed_forward = load_feed_forward
-        if reference_shape is not None:
-            check_choice("reference_shape", reference_shape, GAIT_SHAPES)
-        check_choice("gait", gait, GAITS)
-        self.payload_kg = check_number("payload_kg", payload_kg, 0.0, False, MAX_PAYLOAD_KG)
-        self.walk_time = check_number("walk_time", walk_time, 0.0, True, MAX_WALK_TIME)
-        self._reset_noise_scale = check_number(
-            "reset_noise_scale", reset_noise_scale, 0.0, False, MAX_RESET_NOISE
-        )
+        self.payload_kg = a.payload_kg
+        self.walk_time = a.walk_time
+        self._reset_noise_scale = a.reset_noise_scale
         self.walk = self._walk_params(
-            gait=gait,
+            gait=a.gait,
             # the command's observation range, as the ranges' (a fast command with a short
             # period passes the stroke check, and the observation would clip it silently)
-            forward_speed=check_number(
-                "forward_speed", forward_speed, -MAX_COMMAND, False, MAX_COMMAND
-            ),
-            lateral_speed=check_number(
-                "lateral_speed", lateral_speed, -MAX_COMMAND, False, MAX_COMMAND
-            ),
-            yaw_rate=check_number("yaw_rate", yaw_rate, -MAX_COMMAND, False, MAX_COMMAND),
-            period=None
-            if period is None
-            else check_number("period", period, PERIOD_RANGE[0], False, PERIOD_RANGE[1]),
-            duty_factor=None
-            if duty_factor is None
-            else check_number("duty_factor", duty_factor, 0.0, True, 1.0, True),
-            lift_height=check_number("lift_height", lift_height, 0.0, True, 0.3),
-            stand_time=check_number("stand_time", stand_time, 0.0, False, 10.0),
-            shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
+            forward_speed=a.forward_speed,
+            lateral_speed=a.lateral_speed,
+            yaw_rate=a.yaw_rate,
+            period=a.period,
+            duty_factor=a.duty_factor,
+            lift_height=a.lift_height,
+            stand_time=a.stand_time,
+            shape=a.reference_shape or ("paper" if variant == "paper" else "smooth"),
         )
         self._command_ranges = {
-            name: _check_range(f"{name}_range", span, -MAX_COMMAND, MAX_COMMAND)
-            for name, span in (
-                ("forward_speed", forward_speed_range),
-                ("lateral_speed", lateral_speed_range),
-                ("yaw_rate", yaw_rate_range),
-            )
+            name: getattr(a, f"{name}_range")
+            for name in ("forward_speed", "lateral_speed", "yaw_rate")
         }
         self._check_command()
         if self.scenario.terrain != "flat":
             name = "roughness" if self.scenario.terrain == "rough" else "step_height"
-            check_number(name, getattr(self.scenario, name), 0.0, True, 0.05)
-        self._healthy_height = _check_range("healthy_height_range", healthy_height_range, 0, 3)
-        if self._healthy_height is None:
-            raise ValueError("healthy_height_range must be a pair (lo, hi), got None")
+            check_number(name, getattr(self.scenario, name), 0.0, True, MAX_TERRAIN_HEIGHT)
         self.body_params = BodyParams()
         self.leg_params = LegParams()
         self.nominal_height = nominal_body_height(self.walk.foot_depth, self.body_params)
-        lo, hi = self._healthy_height
-        if not lo < self.nominal_height < hi:
-            raise ValueError(
-                f"healthy_height_range must be a pair (lo, hi) with lo < {self.nominal_height:g}"
-                f" m < hi (the torso's standing height), got {healthy_height_range!r}"
-            )
-        self.max_tilt = check_number("max_tilt", max_tilt, 0.0, True, 90.0)
-        self._velocity_weight = check_number("velocity_weight", velocity_weight)
-        self._height_weight = check_number("height_weight", height_weight)
-        self._attitude_weight = check_number("attitude_weight", attitude_weight)
+        self.task = self.TASK(self, a, nominal_height=self.nominal_height)
         self._prefixes = HEXAPOD_LEG_PREFIXES
         self._body_layer = BodyLayer(
             posture=PostureParams(), body=self.body_params, load_feed_forward=load_feed_forward
         )
         self._plan = None
         self._step_start = None
-        self._step_body = self._empty_step_body()
         # (height m, tilt deg, (roll, pitch, yaw) rad) of the torso, read once per step
         self._torso = None
         self._body_obs = np.empty(BODY_OBSERVATION.size)  # float64 scratch of _get_obs
         nominal = ControllerGains().as_array()
         gains = ControllerGains.from_array(nominal * self.gain_scale)
-        super().__init__(
+        self._build(
             scene_xml=str(HEXAPOD_SCENE_XML),
-            control_mode=control_mode,
-            variant=variant,
-            switching_rule=switching_rule,
-            frame_skip=frame_skip,
-            tracking_weight=tracking_weight,
-            energy_weight=energy_weight,
-            switch_weight=switch_weight,
-            gain_range=gain_range,
-            residual_fraction=residual_fraction,
-            max_tracking_error=max_tracking_error,
-            backend=backend,
             controller_kwargs={
                 "gains": gains,
-                "contradiction_delay": check_number("contradiction_delay", contradiction_delay),
+                "contradiction_delay": a.contradiction_delay,
                 # the feet carry the body: the force belief of a loaded foot (X = 5 N)
                 "force_profile": FORCE_PROFILE,
-                "law": law,
+                "law": a.law,
             },
-            default_camera_config=default_camera_config,
-            camera_name=camera_name,
+            default_camera_config=a.default_camera_config,
+            camera_name=a.camera_name,
             **kwargs,
         )
         self.physics = HexapodPhysics(self.model, self.data, self._prefixes)
@@ -679,10 +666,6 @@ class HexapodEnv(HybridControlEnv):
         qpos[self.physics.root_qpos + 2] += drop
         return qpos, qvel, plan
 
-    def reset_model(self) -> np.ndarray:
-        self._step_body = self._empty_step_body()
-        return super().reset_model()
-
     def _before_step(self) -> None:
         p = self.physics
         x, y = self.data.qpos[p.root_qpos : p.root_qpos + 2].tolist()
@@ -718,93 +701,9 @@ class HexapodEnv(HybridControlEnv):
 
     # --- reward and termination ------------------------------------------------------------------
     @property
-    def _height_bound(self) -> float:
-        lo, hi = self._healthy_height
-        return max(self.nominal_height - lo, hi - self.nominal_height)
-
-    @property
-    def step_termination_penalty(self) -> float:
-        """Per agent step left when the episode terminates: the velocity term at its
-        saturation, height and tilt at the fall limits, tracking at `max_tracking_error`."""
-        return (
-            self._velocity_weight * VELOCITY_ERROR_CAP / 0.01
-            + self._height_weight * self._height_bound / 0.01
-            + self._attitude_weight * self.max_tilt
-            + self.step_tracking_penalty
-        )
-
-    def _empty_step_body(self) -> dict:
-        return {
-            "body_velocity": np.zeros(3),
-            "command": np.zeros(3),
-            "velocity_error": 0.0,
-        }
-
-    def _step_motion(self, ticks: int) -> dict:
-        """The torso's mean (vx, vy, yaw rate) over the last step, heading frame, and the
-        mean command over its ticks."""
-        tick0, x0, y0, yaw0 = self._step_start
-        root = self.physics.root_qpos
-        duration = ticks * self.sim.dt
-        dyaw = _wrap(self._torso[2][2] - yaw0)
-        heading = yaw0 + 0.5 * dyaw
-        x, y = self.data.qpos[root : root + 2].tolist()
-        dx, dy = x - x0, y - y0
-        c, s = math.cos(heading), math.sin(heading)
-        velocity = np.array(
-            [(c * dx + s * dy) / duration, (-s * dx + c * dy) / duration, dyaw / duration]
-        )
-        rows = self._plan.command[min(tick0, self._plan.n_ticks - 1) : tick0 + ticks]
-        command = np.add.reduce(rows, axis=0) / rows.shape[0]  # rows.mean(axis=0)
-        error = velocity - command
-        return {
-            "body_velocity": velocity,
-            "command": command,
-            "velocity_error": math.sqrt(error.dot(error)),  # np.linalg.norm(error)
-        }
-
-    def _reward_terms(self, ticks, new_switches, terminated=False) -> dict[str, float]:
-        base = super()._reward_terms(ticks, new_switches, terminated)
-        velocity_cap = self._velocity_weight * VELOCITY_ERROR_CAP / 0.01
-        height_cap = self._height_weight * self._height_bound / 0.01
-        tilt_cap = self._attitude_weight * self.max_tilt
-        if ticks and not self._diverged:
-            self._step_body = self._step_motion(ticks)
-        elif ticks:
-            self._step_body = self._empty_step_body()
-        motion = self._step_body
-        height, tilt, _ = self._torso
-        height_error = abs(height - self.nominal_height)
-        velocity_error = motion["velocity_error"]
-        if self._diverged or not all(map(math.isfinite, (height_error, tilt, velocity_error))):
-            velocity, height, attitude = -velocity_cap, -height_cap, -tilt_cap
-        else:
-            velocity = -self._velocity_weight * min(velocity_error, VELOCITY_ERROR_CAP) / 0.01
-            height = -min(self._height_weight * height_error / 0.01, height_cap)
-            attitude = -min(self._attitude_weight * tilt, tilt_cap)
-        tracking = max(base["reward_tracking"], -self.step_tracking_penalty)
-        terms = {
-            "reward_velocity": velocity,
-            "reward_height": height,
-            "reward_attitude": attitude,
-            "reward_tracking": tracking,
-            "reward_energy": base["reward_energy"],
-            "reward_switch": base["reward_switch"],
-            "reward_termination": base["reward_termination"],
-        }
-        return terms
-
-    def _fallen(self) -> bool:
-        lo, hi = self._healthy_height
-        height, tilt, _ = self._torso
-        return not (lo <= height <= hi and tilt <= self.max_tilt)
-
-    def _is_healthy(self, obs: np.ndarray) -> bool:
-        if self._fallen():
-            return False
-        if self._terminate_on_foot_error:
-            return super()._is_healthy(obs[:BODY_OFFSET])
-        return True
+    def max_tilt(self) -> float:
+        """Degrees: the tilt above which the robot has fallen (the task's)."""
+        return self.task.max_tilt
 
     # --- info ------------------------------------------------------------------------------------
     def _extra_info(self) -> dict:
@@ -817,10 +716,10 @@ class HexapodEnv(HybridControlEnv):
             "roll": roll,
             "pitch": pitch,
             "yaw": yaw,
-            "body_velocity": self._step_body["body_velocity"].copy(),
-            "command": self._step_body["command"].copy(),
-            "velocity_error": self._step_body["velocity_error"],
-            "fell": not self._diverged and self._fallen(),
+            "body_velocity": self.task.motion["body_velocity"].copy(),
+            "command": self.task.motion["command"].copy(),
+            "velocity_error": self.task.motion["velocity_error"],
+            "fell": not self._diverged and self.task.fallen(),
             "height_estimate": float(readout["height"]),
             "posture_shift": readout["shift"],  # float64 copies of the table
             "planned_load": readout["load"],

@@ -9,19 +9,20 @@ from typing import ClassVar
 
 import mujoco
 import numpy as np
-from gymnasium import utils
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
 from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
+from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import HybridControlEnv, check_law
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
 from hexapod_env.robot import LegParams
-from hexapod_env.scenario import Scenario, check_choice, check_int, check_number
+from hexapod_env.scenario import check_choice
+from hexapod_env.settings import Choice, Int, Number, Optional, Setting, Settings
 from hexapod_env.simulation import RailSupport
 from hexapod_env.terrain import add_terrain
 
-__all__ = ["DEFAULT_CAMERA_CONFIG", "HexapodLegEnv"]
+__all__ = ["DEFAULT_CAMERA_CONFIG", "LEG_SETTINGS", "HexapodLegEnv"]
 
 DEFAULT_CAMERA_CONFIG = {
     "distance": 2.6,
@@ -37,6 +38,71 @@ MAX_N_STEPS = 50
 _NOISE_GRID = np.array(list(itertools.product(np.linspace(-1.0, 1.0, 5), repeat=3)))
 _HOMING_GRID = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=3)))
 _REFERENCE_DT = 0.002  # s, sampling of the reference when its workspace is checked
+
+# the leg's own settings (the rail mount, the experiment's steps, the reset noise)
+LEG_SETTINGS = Settings(
+    (
+        Setting(
+            "reference_shape",
+            None,
+            "the swing's shape; None: the variant's (paper -> paper, improved -> smooth)",
+            Optional(Choice(REFERENCE_SHAPES)),
+            group="walk",
+        ),
+        Setting(
+            "mount",
+            "fixed",
+            '`"fixed"` (the paper\'s simulation) or `"rail"` (platform with a payload on a '
+            "vertical rail, carried by the leg in support); the force belief is "
+            '`FIXED_MOUNT_FORCE_PROFILE` (X = 0 N) on `"fixed"`, `FORCE_PROFILE` (X = 5 N) on '
+            '`"rail"`',
+            Choice(MOUNTS),
+            group="robot",
+        ),
+        Setting(
+            "payload_kg",
+            None,
+            'platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`)',
+            Optional(Number()),
+            "kg",
+            "robot",
+        ),
+        Setting(
+            "reset_noise_scale",
+            0.01,
+            "initial joint noise U(-s, s); every start it can draw must have the joints in "
+            "range, the foot above the ground and the homing in reach (<= 0.282 rad at the "
+            "defaults)",
+            Number(),
+            "rad",
+            "robot",
+        ),
+        Setting(
+            "step_length",
+            0.3,
+            "stroke of the steps; the whole reference must lie in the leg's workspace (reach "
+            "and joint ranges): <= 1.326 m at lift_height 0.1",
+            Number(0, True),
+            "m",
+            "walk",
+        ),
+        Setting(
+            "lift_height",
+            0.1,
+            "lift of the steps, in the workspace as `step_length`: <= 0.696 m at step_length 0.3",
+            Number(0, True, GaitParams.ground_z, True),
+            "m",
+            "walk",
+        ),
+        Setting(
+            "n_steps",
+            3,
+            "steps after homing (the paper's 3; the per-tick reference table grows with it)",
+            Int(1, MAX_N_STEPS),
+            group="walk",
+        ),
+    )
+)
 
 
 class HexapodLegEnv(HybridControlEnv):
@@ -132,50 +198,9 @@ class HexapodLegEnv(HybridControlEnv):
         it has no value worth bootstrapping.
 
     ## Arguments
-    | Parameter | Type | Default | Description |
-    |---|---|---|---|
-    | `control_mode` | str | `"gains"` | `"gains"`, `"residual"`, `"switch"` or `"torque"` (see Action Space) |
-    | `variant` | str | `"paper"` | built-in controller: `"paper"` (hard switch) or `"improved"` (bumpless) |
-    | `reference_shape` | str or None | None | `"paper"` or `"smooth"`; None: the variant's (paper -> paper, improved -> smooth) |
-    | `switching_rule` | str | `"dsm_classic"` | DSmT rule: `"dsm_classic"`, `"pcr5"`, `"dempster"` |
-    | `frame_skip` | int | 20 | physics ticks (1 ms) per agent step, at most the episode's ticks (23000 at the defaults) |
-    | `mount` | str | `"fixed"` | `"fixed"` (the paper's simulation) or `"rail"` (platform with a payload on a vertical rail, carried by the leg in support); the force belief is `FIXED_MOUNT_FORCE_PROFILE` (X = 0 N) on `"fixed"`, `FORCE_PROFILE` (X = 5 N) on `"rail"` |
-    | `payload_kg` | float or None | None | platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`) |
-    | `terrain` | str | `"flat"` | `"flat"`, `"rough"` (heightfield) or `"step"` (an obstacle) |
-    | `roughness` | float | 0.015 | m, height range of the rough terrain (+-); below the foot's lowest start (< 0.096 m at the defaults) |
-    | `step_height` | float | 0.03 | m, largest step height; below the foot's lowest start, as `roughness` |
-    | `ground_stiffness`, `ground_damping` | float | 5000, 141 | contact spring-damper (Eq. 12), see `ContactParams` |
-    | `ground_friction` | float | 1.0 | foot-ground friction coefficient |
-    | `force_noise_std` | float | 0.0 | N, white noise on the force sensor |
-    | `proximity_noise_std` | float | 0.0 | m, white noise on the proximity sensor |
-    | `proximity_error_amplitude` | float | 0.002 | m, the paper's sinusoidal proximity error |
-    | `push_force` | float | 0.0 | N, magnitude of random pushes (0: none) |
-    | `push_probability` | float | 0.5 | pushes started per second (Poisson) |
-    | `push_duration` | float | 0.1 | s |
-    | `push_target` | str | `"foot"` | `"foot"` (the tibia) or `"platform"` (rail mount) |
-    | `mass_randomization` | float | 0.0 | segment masses (and inertias) x U(1 - r, 1 + r) per reset; the controller keeps the nominal model |
-    | `friction_randomization` | float | 0.0 | friction x U(1 - r, 1 + r) per reset |
-    | `reset_noise_scale` | float | 0.01 | rad, initial joint noise; every start it can draw must have the joints in range, the foot above the ground and the homing in reach (<= 0.282 rad at the defaults) |
-    | `step_length`, `lift_height` | float | 0.3, 0.1 | m, stroke and lift of the steps; the whole reference must lie in the leg's workspace (reach and joint ranges): step_length <= 1.326 m at lift_height 0.1, lift_height <= 0.696 m at step_length 0.3 |
-    | `n_steps` | int | 3 | steps after homing (the paper's 3), 1 to 50 (the per-tick reference table grows with it) |
-    | `tracking_weight`, `energy_weight`, `switch_weight` | float | 1.0, 0.01, 0.1 | reward weights |
-    | `gain_range` | float | 4.0 | `"gains"`: a = +-1 scales a gain by 4 or 1/4 |
-    | `residual_fraction` | float | 0.2 | `"residual"`: a = +-1 adds +-20 % of the torque limit |
-    | `max_tracking_error` | float | 0.5 | m, foot error that ends the episode |
-    | `contradiction_delay` | float | 0.02 | s, how long a DSmT contradiction must last before the switch to the dynamic law |
-    | `law` | str | `"decide"` | `"decide"` (the DSmT decision), `"kinematic"`, `"dynamic"` or `"threshold"` (dynamic while the foot force exceeds X): that law at every tick, with the improved variant's integrator handling; `decided_law` still reports the decision |
-    | `mass_error`, `inertia_error` | float | 0.0 | model error: the controller's link masses / bar moments x (1 + U(-e, e)) per link and episode, e in [0, 0.5]; the plant keeps the true ones |
-    | `length_error` | float | 0.0 | the controller's l_i, r_i x (1 + U(-e, e)) (FK, Jacobian, the reference's IK, f_hat), e in [0, 0.1] |
-    | `payload_range` | (lo, hi) | (0, 0) | kg, a point mass U(lo, hi) at the foot, in the plant only (unknown to the controller), 0 <= lo <= hi <= 20 |
-    | `joint_friction`, `joint_damping` | (lo, hi) | (0, 0) | MuJoCo `frictionloss` (N m) / `damping` (N m s/rad) += U(lo, hi) per joint and episode, up to 50 |
-    | `actuator_lag` | float | 0.0 | s, first-order lag time constant on the applied torque, in [0, 0.1] |
-    | `actuator_delay_ticks` | int | 0 | dead time on the torque, 1 ms ticks, 0 to 100 |
-    | `sensor_latency_ticks` | int | 0 | the controller reads the joints, force and proximity of that many ticks ago, 0 to 100 |
-    | `encoder_resolution` | float | 0.0 | rad, joint angles measured rounded to this step, in [0, 0.01] |
-    | `ground_stiffness_range`, `ground_damping_range` | (lo, hi) or None | None | foot-ground contact stiffness (1/s^2, up to 1e6) / damping (1/s, up to 1e4) drawn U(lo, hi) per episode, 0 < lo; None: `ground_stiffness` / `ground_damping` |
-    | `backend` | str | `"numba"` | `"numba"` (the compiled loop and controller) or `"python"` (the Python loop with the numpy reference controller, ~100x slower; `"numpy"` is a synonym); the two agree to float rounding |
-    | `render_mode` | str or None | None | `"human"` (needs a display), `"rgb_array"` or `"depth_array"` (headless with `MUJOCO_GL=egl`) |
-    | `width`, `height`, `camera_name`, ... | | | passed to Gymnasium's `MujocoEnv`: width and height ints in [1, 8192], `camera_name` one of the model's cameras (`"side"`, the default, `"perspective"`) or None (the free camera) |
+    {arguments}
+    | `render_mode` | str or None | `None` | - | `"human"`, `"rgb_array"`, `"depth_array"` | `"human"` needs a display; headless: `"rgb_array"` or `"depth_array"` with `MUJOCO_GL=egl` |
+    | `width`, `height`, `camera_id`, ... | int | | pixels | [1, 8192] | passed to Gymnasium's `MujocoEnv` (`camera_id` one of the model's cameras) |
 
     Arguments are checked at construction and a bad one raises ``ValueError`` naming the
     allowed range (for the workspace bounds, computed for the other arguments given). Numeric
@@ -218,112 +243,84 @@ class HexapodLegEnv(HybridControlEnv):
     PUSH_TARGETS: ClassVar[dict[str, str]] = {"foot": "tibia", "platform": "mount"}
     PLATFORM_JOINT: ClassVar[str | None] = None  # the rail's, set per instance
 
-    def __init__(
-        self,
-        control_mode: str = "gains",
-        variant: str = "paper",
-        reference_shape: str | None = None,
-        switching_rule: str = "dsm_classic",
-        frame_skip: int = 20,
-        mount: str = "fixed",
-        payload_kg: float | None = None,
-        terrain: str = "flat",
-        roughness: float = 0.015,
-        step_height: float = 0.03,
-        ground_stiffness: float = 5000.0,
-        ground_damping: float = 141.0,
-        ground_friction: float = 1.0,
-        force_noise_std: float = 0.0,
-        proximity_noise_std: float = 0.0,
-        proximity_error_amplitude: float = 0.002,
-        push_force: float = 0.0,
-        push_probability: float = 0.5,
-        push_duration: float = 0.1,
-        push_target: str = "foot",
-        mass_randomization: float = 0.0,
-        friction_randomization: float = 0.0,
-        reset_noise_scale: float = 0.01,
-        step_length: float = 0.3,
-        lift_height: float = 0.1,
-        n_steps: int = 3,
-        tracking_weight: float = 1.0,
-        energy_weight: float = 0.01,
-        switch_weight: float = 0.1,
-        gain_range: float = 4.0,
-        residual_fraction: float = 0.2,
-        max_tracking_error: float = 0.5,
-        contradiction_delay: float = 0.02,
-        law: str = "decide",
-        mass_error: float = 0.0,
-        inertia_error: float = 0.0,
-        length_error: float = 0.0,
-        payload_range: tuple[float, float] = (0.0, 0.0),
-        joint_friction: tuple[float, float] = (0.0, 0.0),
-        joint_damping: tuple[float, float] = (0.0, 0.0),
-        actuator_lag: float = 0.0,
-        actuator_delay_ticks: int = 0,
-        sensor_latency_ticks: int = 0,
-        encoder_resolution: float = 0.0,
-        ground_stiffness_range: tuple[float, float] | None = None,
-        ground_damping_range: tuple[float, float] | None = None,
-        backend: str = "numba",
-        camera_name: str | None = "side",
-        default_camera_config: dict | None = None,
-        **kwargs,
-    ):
-        # every argument, by name, so pickling rebuilds the same env whatever the kwargs
-        arguments = {k: v for k, v in locals().items() if k not in ("self", "kwargs", "__class__")}
-        utils.EzPickle.__init__(self, **arguments, **kwargs)
-        # the robot-agnostic scenario, checked by Scenario
-        self.scenario = Scenario.from_kwargs({k: arguments[k] for k in Scenario.names()})
-        check_law(law, control_mode)
+    SCENARIO_OVERRIDES: ClassVar[dict[str, dict]] = {
+        "roughness": {
+            "note": "below the foot's lowest start (< 0.096 m at the defaults)",
+        },
+        "step_height": {"note": "below the foot's lowest start, as `roughness`"},
+        "push_target": {"note": '`"foot"` (the tibia) or `"platform"` (rail mount)'},
+    }
+    ARGUMENT_LAYOUT: ClassVar[tuple] = (
+        SETTINGS["control_mode"],
+        SETTINGS["variant"],
+        LEG_SETTINGS["reference_shape"],
+        SETTINGS["switching_rule"],
+        SETTINGS["frame_skip"].but(note="23000 at the defaults"),
+        LEG_SETTINGS["mount"],
+        LEG_SETTINGS["payload_kg"],
+        "terrain",
+        "contact",
+        "sensors",
+        "push",
+        "randomization",
+        LEG_SETTINGS["reset_noise_scale"],
+        LEG_SETTINGS["step_length"],
+        LEG_SETTINGS["lift_height"],
+        LEG_SETTINGS["n_steps"],
+        SETTINGS["tracking_weight"],
+        SETTINGS["energy_weight"],
+        SETTINGS["switch_weight"],
+        SETTINGS["gain_range"],
+        SETTINGS["residual_fraction"],
+        SETTINGS["max_tracking_error"].but(
+            note="a foot farther from its reference ends the episode"
+        ),
+        SETTINGS["contradiction_delay"],
+        SETTINGS["law"],
+        "realism",
+        SETTINGS["backend"],
+        SETTINGS["camera_name"],
+        SETTINGS["default_camera_config"],
+    )
+
+    def __init__(self, *args, **kwargs):
+        a, kwargs = self._bind_arguments(args, kwargs)
+        check_law(a.law, a.control_mode)
         # the leg's own arguments
-        check_choice("mount", mount, MOUNTS)
+        mount, push_target = a.mount, self.scenario.push_target
         check_choice("push_target", push_target, tuple(self.PUSH_TARGETS))
-        if reference_shape is not None:
-            check_choice("reference_shape", reference_shape, REFERENCE_SHAPES)
         if push_target == "platform" and mount != "rail":
             raise ValueError(
                 "push_target='platform' needs mount='rail' (a fixed platform cannot move)"
             )
+        payload_kg = a.payload_kg
         if payload_kg is None:
             payload_kg = 10.0 if mount == "rail" else 0.0
         self.mount = mount
-        self.payload_kg = check_number("payload_kg", payload_kg)
+        self.payload_kg = float(payload_kg)
         if mount == "rail" and self.payload_kg <= 0:
             raise ValueError("mount='rail' needs payload_kg > 0")
         if mount == "fixed" and self.payload_kg != 0:
             raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
         self.leg_params = LegParams()
-        self._reset_noise_scale = check_number("reset_noise_scale", reset_noise_scale)
+        self._reset_noise_scale = a.reset_noise_scale
         self.gait = GaitParams(
-            step_length=check_number("step_length", step_length, 0, True),
-            lift_height=check_number(
-                "lift_height", lift_height, 0, True, maximum=GaitParams.ground_z, strict_max=True
-            ),
-            n_steps=check_int("n_steps", n_steps, 1, MAX_N_STEPS),
-            shape=reference_shape or ("paper" if variant == "paper" else "smooth"),
+            step_length=a.step_length,
+            lift_height=a.lift_height,
+            n_steps=a.n_steps,
+            shape=a.reference_shape or ("paper" if a.variant == "paper" else "smooth"),
         )
         self._prefixes = ("",)
+        self.task = self.TASK(self, a)
         self.PLATFORM_JOINT = "rail" if mount == "rail" else None
-        super().__init__(
+        camera_name, default_camera_config = a.camera_name, a.default_camera_config
+        self._build(
             scene_xml=str(LEG_SCENE_XML),
-            control_mode=control_mode,
-            variant=variant,
-            switching_rule=switching_rule,
-            frame_skip=frame_skip,
-            tracking_weight=tracking_weight,
-            energy_weight=energy_weight,
-            switch_weight=switch_weight,
-            gain_range=gain_range,
-            residual_fraction=residual_fraction,
-            max_tracking_error=max_tracking_error,
-            backend=backend,
             controller_kwargs={
-                "contradiction_delay": check_number("contradiction_delay", contradiction_delay),
+                "contradiction_delay": a.contradiction_delay,
                 # the welded platform leaves the foot unloaded in support (docs/controller.md)
                 "force_profile": FIXED_MOUNT_FORCE_PROFILE if mount == "fixed" else FORCE_PROFILE,
-                "law": law,
+                "law": a.law,
             },
             default_camera_config=default_camera_config
             if default_camera_config is not None or camera_name is not None

@@ -1,0 +1,360 @@
+"""Reward and episode end as task objects the envs compose (``env.task``).
+
+A :class:`Task` turns what happened in an agent step into named reward terms (each one an
+``info["reward_*"]`` key, summed in :attr:`Task.TERMS` order, all <= 0) and says when the
+episode terminates (with the termination penalty: the steps left at
+:attr:`Task.step_termination_penalty`) or truncates (the end of the reference). It declares its
+own settings (:attr:`Task.SETTINGS`, weights and thresholds: :mod:`hexapod_env.settings`), which
+the env places in its signature, and reads the step through the env's readouts
+(``env.sim.accumulated``, the torso's readouts, ...). A new robot that tracks foot references
+reuses :class:`TrackingTask`; a new walking robot :class:`WalkingTask`; a new task is a subclass
+with its terms, one method each, and its settings.
+
+- :class:`TrackingTask` (HexapodLeg-v1, and the legs of Hexapod-v0): foot tracking, motor
+  energy, law switches; terminates when a foot leaves its reference by ``max_tracking_error``.
+- :class:`WalkingTask` (Hexapod-v0): the body's velocity, height and attitude on top of the legs'
+  terms; terminates when the body falls (and, optionally, on a foot error).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+import numpy as np
+
+from hexapod_env import layout
+from hexapod_env.settings import Flag, Number, Setting, Settings, Span
+
+__all__ = [
+    "HEXAPOD_REWARD_TERMS",
+    "REWARD_TERMS",
+    "VELOCITY_ERROR_CAP",
+    "Task",
+    "TrackingTask",
+    "WalkingTask",
+]
+
+# the tracking task's terms, by name, in the order they are summed (each one is an info key)
+REWARD_TERMS = ("reward_tracking", "reward_energy", "reward_switch", "reward_termination")
+HEXAPOD_REWARD_TERMS = (
+    "reward_velocity",
+    "reward_height",
+    "reward_attitude",
+    *REWARD_TERMS,  # reward_tracking, reward_energy, reward_switch, reward_termination
+)
+# joint speed bound of the reward's energy worst case: the observation's speed range (rad/s)
+MAX_JOINT_SPEED = layout.OBSERVATION["joint_speeds"].high
+VELOCITY_ERROR_CAP = 0.5  # m/s (and rad/s): the velocity error the reward saturates at
+_FOOT_ERROR = layout.OBSERVATION.slice("foot_error")
+
+
+class Task:
+    """Reward and episode end of one env (``env``, after its ``arguments`` are checked).
+
+    Subclasses declare :attr:`TERMS` and :attr:`SETTINGS` and implement :meth:`reward_terms`,
+    :meth:`healthy` and :attr:`step_termination_penalty`.
+    """
+
+    TERMS: ClassVar[tuple[str, ...]] = ()
+    SETTINGS: ClassVar[Settings] = Settings(())
+
+    def __init__(self, env, arguments):
+        self.env = env
+
+    def reset(self) -> None:
+        """Start an episode (before the env's reset info)."""
+
+    def reward_terms(self, ticks: int, new_switches: np.ndarray, terminated: bool) -> dict:
+        """The last step's terms by name (:attr:`TERMS`), all <= 0."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def reward(
+        self, ticks: int, new_switches: np.ndarray, terminated: bool = False
+    ) -> tuple[float, dict[str, float]]:
+        """(reward, reward_info) of the last step, as Gymnasium's MuJoCo envs return them:
+        reward_info holds the :attr:`TERMS` by name, reward their sum."""
+        terms = self.reward_terms(ticks, new_switches, terminated)
+        reward = 0.0
+        for i, value in enumerate(terms.values()):
+            reward = value if i == 0 else reward + value  # summed in TERMS order
+        return reward, terms
+
+    def healthy(self, obs: np.ndarray) -> bool:
+        """Whether the episode may go on after this observation."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def terminated(self, obs: np.ndarray) -> bool:
+        """A divergence, or an unhealthy state."""
+        return self.env._diverged or not self.healthy(obs)
+
+    def truncated(self) -> bool:
+        """The end of the reference (not after a divergence: that terminates)."""
+        sim = self.env.sim
+        return not self.env._diverged and sim.tick >= sim.n_ticks - 1
+
+    @property
+    def step_termination_penalty(self) -> float:
+        """What each agent step left costs when an episode terminates early (> 0)."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def termination_term(self, terminated: bool) -> float:
+        """Ending early must never beat doing badly: the steps left cost what staying at the
+        termination threshold would have cost."""
+        env = self.env
+        remaining = max(env.episode_steps - env._elapsed_steps, 0)
+        return -remaining * self.step_termination_penalty if terminated else 0.0
+
+
+class TrackingTask(Task):
+    """Follow the foot references cheaply and without chattering: HexapodLeg-v1's Rewards."""
+
+    TERMS = REWARD_TERMS
+    SETTINGS = Settings(
+        (
+            Setting(
+                "tracking_weight",
+                1.0,
+                "weight of the tracking term (per cm of mean foot error)",
+                Number(),
+                group="reward",
+            ),
+            Setting(
+                "energy_weight",
+                0.01,
+                "weight of the energy term (per J of motor work)",
+                Number(),
+                group="reward",
+            ),
+            Setting(
+                "switch_weight",
+                0.1,
+                "weight of the switch term (per law switch)",
+                Number(),
+                group="reward",
+            ),
+            Setting(
+                "max_tracking_error",
+                0.5,
+                "foot error threshold of the reward and the episode end (Rewards, Episode End)",
+                Number(0, True),
+                "m",
+                "reward",
+            ),
+        )
+    )
+
+    def __init__(self, env, arguments):
+        super().__init__(env, arguments)
+        self.tracking_weight = arguments.tracking_weight
+        self.energy_weight = arguments.energy_weight
+        self.switch_weight = arguments.switch_weight
+        self.max_tracking_error = arguments.max_tracking_error
+
+    @property
+    def step_tracking_penalty(self) -> float:
+        """The tracking penalty of one step with the foot at ``max_tracking_error`` (> 0)."""
+        return self.tracking_weight * self.max_tracking_error / 0.01
+
+    @property
+    def step_termination_penalty(self) -> float:
+        """Here the tracking penalty at ``max_tracking_error`` (:attr:`step_tracking_penalty`)."""
+        return self.step_tracking_penalty
+
+    def energy_bound(self, ticks: int) -> float:
+        """Worst-case energy penalty of a step of ``ticks`` ticks: every joint at its torque
+        limit and at :data:`MAX_JOINT_SPEED` (> 0 unless weight 0)."""
+        env = self.env
+        power = env._torque_limit_sum * MAX_JOINT_SPEED
+        return self.energy_weight * power * env.model.opt.timestep * ticks
+
+    def reward_terms(self, ticks: int, new_switches: np.ndarray, terminated: bool = False):
+        env = self.env
+        tracking = energy = 0.0
+        if ticks:
+            acc = env.sim.accumulated
+            mean_error = float(acc[:, layout.A_ERROR].sum()) / (ticks * env.n_legs)
+            work = float(acc[:, layout.A_WORK].sum())
+            # after a divergence the state is meaningless: the step costs its worst case
+            if env._diverged or not math.isfinite(mean_error):
+                mean_error = self.max_tracking_error
+            tracking = -self.tracking_weight * mean_error / 0.01  # per cm of mean error
+            bound = self.energy_bound(ticks)
+            energy = -min(self.energy_weight * work, bound) if math.isfinite(work) else -bound
+        switch = -self.switch_weight * float(new_switches.sum())
+        termination = self.termination_term(terminated)
+        return dict(zip(REWARD_TERMS, (tracking, energy, switch, termination), strict=True))
+
+    def healthy(self, obs: np.ndarray) -> bool:
+        """Every foot within ``max_tracking_error`` of its reference (obs holds the errors:
+        one block of ``layout.OBSERVATION`` per leg)."""
+        limit = self.max_tracking_error**2
+        for leg_obs in obs.reshape(self.env.n_legs, layout.OBSERVATION_SIZE):
+            ex, ey, ez = leg_obs[_FOOT_ERROR]
+            if ex * ex + ey * ey + ez * ez > limit:
+                return False
+        return True
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class WalkingTask(TrackingTask):
+    """Walk at the command, level and at the standing height, on legs that track their
+    references: Hexapod-v0's Rewards. The body's terms saturate at the fall limits.
+
+    Reads from the env: ``_torso`` (height m, tilt degrees, (roll, pitch, yaw) rad, read once
+    per step), ``_step_start`` (tick, x, y, yaw at the step's start), ``_plan.command`` (the
+    planned command per tick), ``physics.root_qpos`` and ``data.qpos`` (the torso's position).
+    """
+
+    TERMS = HEXAPOD_REWARD_TERMS
+    SETTINGS = Settings(
+        (
+            *TrackingTask.SETTINGS,
+            Setting(
+                "healthy_height_range",
+                (0.8, 1.5),
+                "torso heights outside which the robot has fallen (lo < 1.15 < hi)",
+                Span(0, 3, required=True),
+                "m",
+                "episode end",
+            ),
+            Setting(
+                "max_tilt",
+                30.0,
+                "tilt above which the robot has fallen",
+                Number(0.0, True, 90.0),
+                "degrees",
+                "episode end",
+            ),
+            Setting(
+                "terminate_on_foot_error",
+                False,
+                "also end the episode when a foot is farther than `max_tracking_error` from its "
+                "reference",
+                Flag(),
+                group="episode end",
+            ),
+            *(
+                Setting(
+                    f"{term}_weight", 0.1, f"weight of the {term} term", Number(), group="reward"
+                )
+                for term in ("velocity", "height", "attitude")
+            ),
+        )
+    )
+
+    def __init__(self, env, arguments, nominal_height: float):
+        super().__init__(env, arguments)
+        self.nominal_height = nominal_height
+        self.healthy_height = lo, hi = arguments.healthy_height_range
+        if not lo < nominal_height < hi:
+            raise ValueError(
+                f"healthy_height_range must be a pair (lo, hi) with lo < {nominal_height:g}"
+                f" m < hi (the torso's standing height), got "
+                f"{env._ezpickle_kwargs['healthy_height_range']!r}"
+            )
+        self.max_tilt = arguments.max_tilt
+        self.terminate_on_foot_error = arguments.terminate_on_foot_error
+        self.velocity_weight = arguments.velocity_weight
+        self.height_weight = arguments.height_weight
+        self.attitude_weight = arguments.attitude_weight
+        self.motion = self._no_motion()
+
+    def reset(self) -> None:
+        self.motion = self._no_motion()
+
+    @property
+    def height_bound(self) -> float:
+        """The largest height error inside the fall limits, m."""
+        lo, hi = self.healthy_height
+        return max(self.nominal_height - lo, hi - self.nominal_height)
+
+    @property
+    def step_termination_penalty(self) -> float:
+        """Per agent step left when the episode terminates: the velocity term at its
+        saturation, height and tilt at the fall limits, tracking at `max_tracking_error`."""
+        return (
+            self.velocity_weight * VELOCITY_ERROR_CAP / 0.01
+            + self.height_weight * self.height_bound / 0.01
+            + self.attitude_weight * self.max_tilt
+            + self.step_tracking_penalty
+        )
+
+    @staticmethod
+    def _no_motion() -> dict:
+        return {
+            "body_velocity": np.zeros(3),
+            "command": np.zeros(3),
+            "velocity_error": 0.0,
+        }
+
+    def _step_motion(self, ticks: int) -> dict:
+        """The torso's mean (vx, vy, yaw rate) over the last step, heading frame, and the
+        mean command over its ticks."""
+        env = self.env
+        tick0, x0, y0, yaw0 = env._step_start
+        root = env.physics.root_qpos
+        duration = ticks * env.sim.dt
+        dyaw = _wrap(env._torso[2][2] - yaw0)
+        heading = yaw0 + 0.5 * dyaw
+        x, y = env.data.qpos[root : root + 2].tolist()
+        dx, dy = x - x0, y - y0
+        c, s = math.cos(heading), math.sin(heading)
+        velocity = np.array(
+            [(c * dx + s * dy) / duration, (-s * dx + c * dy) / duration, dyaw / duration]
+        )
+        plan = env._plan
+        rows = plan.command[min(tick0, plan.n_ticks - 1) : tick0 + ticks]
+        command = np.add.reduce(rows, axis=0) / rows.shape[0]  # rows.mean(axis=0)
+        error = velocity - command
+        return {
+            "body_velocity": velocity,
+            "command": command,
+            "velocity_error": math.sqrt(error.dot(error)),  # np.linalg.norm(error)
+        }
+
+    def reward_terms(self, ticks: int, new_switches: np.ndarray, terminated: bool = False):
+        env = self.env
+        base = super().reward_terms(ticks, new_switches, terminated)
+        velocity_cap = self.velocity_weight * VELOCITY_ERROR_CAP / 0.01
+        height_cap = self.height_weight * self.height_bound / 0.01
+        tilt_cap = self.attitude_weight * self.max_tilt
+        if ticks and not env._diverged:
+            self.motion = self._step_motion(ticks)
+        elif ticks:
+            self.motion = self._no_motion()
+        height, tilt, _ = env._torso
+        height_error = abs(height - self.nominal_height)
+        velocity_error = self.motion["velocity_error"]
+        if env._diverged or not all(map(math.isfinite, (height_error, tilt, velocity_error))):
+            velocity, height, attitude = -velocity_cap, -height_cap, -tilt_cap
+        else:
+            velocity = -self.velocity_weight * min(velocity_error, VELOCITY_ERROR_CAP) / 0.01
+            height = -min(self.height_weight * height_error / 0.01, height_cap)
+            attitude = -min(self.attitude_weight * tilt, tilt_cap)
+        tracking = max(base["reward_tracking"], -self.step_tracking_penalty)
+        return {
+            "reward_velocity": velocity,
+            "reward_height": height,
+            "reward_attitude": attitude,
+            "reward_tracking": tracking,
+            "reward_energy": base["reward_energy"],
+            "reward_switch": base["reward_switch"],
+            "reward_termination": base["reward_termination"],
+        }
+
+    def fallen(self) -> bool:
+        """The torso outside the fall limits (height range, tilt)."""
+        lo, hi = self.healthy_height
+        height, tilt, _ = self.env._torso
+        return not (lo <= height <= hi and tilt <= self.max_tilt)
+
+    def healthy(self, obs: np.ndarray) -> bool:
+        if self.fallen():
+            return False
+        if self.terminate_on_foot_error:
+            return super().healthy(obs[: self.env.n_legs * layout.OBSERVATION_SIZE])
+        return True
