@@ -586,6 +586,15 @@ class LegSimulation:
     def time(self) -> float:
         return self.tick * self.dt
 
+    def rail_load(self, ticks: np.ndarray) -> np.ndarray:
+        """The vertical force (N) the rail hands to the leg at ``ticks``: its share of the
+        carried weight (0 without a rail, in swing and homing)."""
+        if self._rail_cfg[layout.RAIL_ENABLED] < 0.5:
+            return np.zeros(len(ticks))
+        share = self.rail_schedule[np.minimum(ticks, len(self.rail_schedule) - 1)]
+        weight = self._rail_cfg[layout.RAIL_MASS] * self.controller.config[layout.C_G]
+        return share[:, layout.SCHED_SHARE] * weight
+
     def reference_row(self, tick: int | None = None) -> np.ndarray:
         """Reference (n_legs, REF_SIZE) at ``tick`` (default: the current one)."""
         tick = self.tick if tick is None else tick

@@ -545,12 +545,18 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         paper frame; ``phase`` (ground truth); ``dynamic`` the applied dynamic-law weight (NaN in
         ``torque`` mode); ``law`` the decided law; ``masses`` (4) fused DSmT masses; ``torque``
         (3) N m; ``power`` W; ``force`` N, ``gap`` m and ``joint_angles`` (3) rad as the
-        controller measured them (after the encoder's quantisation and the sensor latency).
+        controller measured them (after the encoder's quantisation and the sensor latency);
+        ``contact_force`` N, the true contact force (the touch sensor before the sensor model);
+        ``ground`` (3) m, the foot's centre in the world frame; ``intended_load`` N, the vertical
+        force the foot is meant to carry (a walking robot's planned share; on a rail the
+        platform's weight as the rail hands it to the leg; 0 on a fixed mount).
         """
         n = self._last_step_ticks if self._episode_ticks else 0
         log = self._last_log[len(self._last_log) - n :]
         ticks = np.arange(self.sim.tick - n, self.sim.tick)
         rows = self.sim.table[np.minimum(ticks, self.sim.n_ticks - 1)]
+        intended = rows[:, :, layout.R_LOAD].copy()
+        intended[:, 0] += self.sim.rail_load(ticks)
         return {
             "time": ticks * self.sim.dt,
             "reference": rows[:, :, layout.R_POS : layout.R_POS + 3],
@@ -564,6 +570,9 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             "force": log[:, :, layout.L_FORCE],
             "gap": log[:, :, layout.L_GAP],
             "joint_angles": log[:, :, layout.LOG.slice("q")],
+            "contact_force": log[:, :, layout.L_CONTACT],
+            "ground": log[:, :, layout.L_GROUND : layout.L_GROUND + 3],
+            "intended_load": intended,
         }
 
     # --- info ----------------------------------------------------------------------------------
