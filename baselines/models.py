@@ -14,20 +14,33 @@ What :mod:`train.train` and :mod:`eval.evaluate` both need lives here, below bot
   :func:`load_trained_policy`, which rebuilds the network from the ``run.json`` written beside the
   model and loads only its tensors (``torch.load(weights_only=True)``): the pickled part of the
   ``.zip`` (its ``data`` entry) is never read.
+
+Every file is read with :mod:`hexapod_env.folder_files` from the folder of the ``run.json``
+(the run folder): no link inside it is followed, only regular files are read (a FIFO is refused,
+not waited on), sizes are bounded, and statistics are written atomically.
 """
 
 from __future__ import annotations
 
 import ast
-import json
 import math
-import os
 import zipfile
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3 import PPO, SAC, TD3
+
+from hexapod_env.folder_files import (
+    MAX_JSON_BYTES,
+    MAX_LARGE_BYTES,
+    FolderFileError,
+    atomic_write_json,
+    kind_inside,
+    open_inside,
+    read_json_inside,
+    relative_name,
+)
 
 __all__ = [
     "ALGORITHMS",
@@ -274,14 +287,34 @@ def build_model(
         raise ModelError(f"{algo} does not take these hyperparameters: {exc}") from None
 
 
-def load_weights(model, path: str | Path) -> None:
+def _in_folder(path: str | Path, folder: str | Path | None) -> tuple[Path, str]:
+    """(folder, name inside it) of ``path``: by default its own folder."""
+    path = Path(path)
+    if folder is None:
+        return path.parent, path.name
+    return Path(folder), relative_name(folder, path)
+
+
+def load_weights(model, path: str | Path, folder: str | Path | None = None) -> None:
     """Load the tensors of an SB3 ``.zip`` (network, optimiser, e.g. SAC's entropy coefficient)
     into ``model`` without reading the pickled ``data`` entry of the file (tensors are read with
-    ``torch.load(weights_only=True)``). The model must have the saved architecture."""
+    ``torch.load(weights_only=True)``). The model must have the saved architecture.
+
+    Args:
+        model: the model to load into.
+        path: the ``.zip``.
+        folder: the run folder ``path`` lies in (no link between the two is followed; default:
+            the file's own folder).
+    """
     from stable_baselines3.common.save_util import load_from_zip_file, recursive_setattr
 
     try:
-        _, params, variables = load_from_zip_file(str(path), load_data=False, device="cpu")
+        fh = open_inside(*_in_folder(path, folder), "rb", MAX_LARGE_BYTES)
+    except FolderFileError as exc:
+        raise ModelError(f"{exc}; the model is not loaded") from None
+    try:
+        with fh:
+            _, params, variables = load_from_zip_file(fh, load_data=False, device="cpu")
         model.set_parameters(params, exact_match=True, device="cpu")
         for name, tensor in (variables or {}).items():
             if tensor is not None:
@@ -318,22 +351,30 @@ def _rms_state(rms) -> dict:
     return {"mean": mean.tolist(), "var": var.tolist(), "count": float(rms.count)}
 
 
-def save_normalization(venv, path: str | Path) -> None:
-    """Write the statistics of VecNormalize ``venv`` as JSON to ``path``."""
-    Path(path).write_text(json.dumps(normalization_state(venv), allow_nan=False))
+def save_normalization(venv, path: str | Path, folder: str | Path | None = None) -> None:
+    """Write the statistics of VecNormalize ``venv`` as JSON to ``path`` (atomically; with
+    ``folder``, no link between it and ``path`` is followed)."""
+    state = normalization_state(venv)
+    atomic_write_json(*_in_folder(path, folder), state, allow_nan=False)
 
 
-def load_normalization(path: str | Path, obs_shape: tuple[int, ...] | None = None) -> dict:
+def load_normalization(
+    path: str | Path, obs_shape: tuple[int, ...] | None = None, folder: str | Path | None = None
+) -> dict:
     """Read and check statistics written by :func:`save_normalization` (JSON only).
 
     Args:
         path: the JSON file.
         obs_shape: if given, the observation shape the statistics must have.
+        folder: the run folder ``path`` lies in (no link between the two is followed; default:
+            the file's own folder).
     """
     path = Path(path)
     try:
-        state = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        state = read_json_inside(*_in_folder(path, folder), MAX_JSON_BYTES)
+    except FolderFileError as exc:
+        raise ModelError(f"{exc}; normalisation statistics not read") from None
+    except ValueError as exc:
         raise ModelError(f"{path}: not readable JSON normalisation statistics ({exc})") from None
     if not isinstance(state, dict) or state.get("format") != NORMALIZATION_FORMAT:
         raise ModelError(f"{path}: not a {NORMALIZATION_FORMAT} file")
@@ -454,21 +495,31 @@ class ModelPolicy:
         return self.model.predict(obs, state, episode_start, deterministic=deterministic)
 
 
-def run_metadata(model_path: str | Path) -> dict:
-    """The ``run.json`` of :mod:`train.train` beside a model (its folder or the one above), or
-    {} when there is none; a ``run.json`` that is not a JSON mapping is a :class:`ModelError`."""
+def _run_record(model_path: str | Path) -> tuple[Path, dict]:
+    """(the run folder, its ``run.json``) of a model: the folder of the ``run.json`` beside it
+    or one above, read without following links; (the model's folder, {}) when there is none."""
     model_path = Path(model_path)
     for folder in (model_path.parent, model_path.parent.parent):
         meta = folder / "run.json"
-        if meta.exists():
-            try:
-                data = json.loads(meta.read_text())
-            except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-                raise ModelError(f"{meta} is not valid JSON ({exc})") from None
-            if not isinstance(data, dict):
-                raise ModelError(f"{meta} must hold a JSON mapping, got {type(data).__name__}")
-            return data
-    return {}
+        try:
+            if kind_inside(folder, "run.json") is None:
+                continue
+            data = read_json_inside(folder, "run.json", MAX_JSON_BYTES)
+        except FolderFileError as exc:
+            raise ModelError(f"{exc}; the run record is not read") from None
+        except ValueError as exc:
+            raise ModelError(f"{meta} is not valid JSON ({exc})") from None
+        if not isinstance(data, dict):
+            raise ModelError(f"{meta} must hold a JSON mapping, got {type(data).__name__}")
+        return folder, data
+    return model_path.parent, {}
+
+
+def run_metadata(model_path: str | Path) -> dict:
+    """The ``run.json`` of :mod:`train.train` beside a model (its folder or the one above), or
+    {} when there is none; a ``run.json`` that is not a JSON mapping, or not a regular file in
+    it, is a :class:`ModelError`."""
+    return _run_record(model_path)[1]
 
 
 def _check_run_record(meta: dict, where: Path) -> tuple[str, dict]:
@@ -499,15 +550,20 @@ def load_trained_policy(path: str | Path, env) -> ModelPolicy:
 
     A ``vecnormalize.pkl`` (older runs, rl-zoo3) is refused rather than unpickled."""
     path = Path(path)
-    meta = run_metadata(path)
+    run_folder, meta = _run_record(path)
     algo, hyper = _check_run_record(meta, path)
     model = build_model(algo, env, hyper, inference=True)
-    load_weights(model, path)
+    load_weights(model, path, run_folder)  # no link between the run folder and the model
     stats = path.parent / NORMALIZATION_FILE
     legacy = path.parent / "vecnormalize.pkl"
-    if stats.exists():
-        state = load_normalization(stats, env.observation_space.shape)
-    elif legacy.exists():
+    try:
+        has_stats = kind_inside(run_folder, relative_name(run_folder, stats)) is not None
+        has_legacy = kind_inside(run_folder, relative_name(run_folder, legacy)) is not None
+    except FolderFileError as exc:
+        raise ModelError(str(exc)) from None
+    if has_stats:
+        state = load_normalization(stats, env.observation_space.shape, run_folder)
+    elif has_legacy:
         raise ModelError(
             f"{legacy} is a pickle (it can run code when opened) and is not read; convert it "
             f"where you trust it (VecNormalize.load, then baselines.models.save_normalization) "
@@ -518,13 +574,3 @@ def load_trained_policy(path: str | Path, env) -> ModelPolicy:
     else:
         state = None
     return ModelPolicy.from_normalization(model, state)
-
-
-def atomic_write(path: str | Path, write) -> None:
-    """Call ``write(tmp_path)``, then move the result onto ``path`` (a reader never sees half a
-    file); SB3's savers may append ``.zip`` to the name they are given."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    write(str(tmp))
-    written = tmp if tmp.exists() else Path(str(tmp) + ".zip")
-    os.replace(written, path)

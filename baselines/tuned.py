@@ -11,7 +11,12 @@ so the env's ``gain_range`` must be at least the largest factor (or 1 / the smal
 stores the env kwargs it was tuned with (variant, forced ``law``, scenario) and :func:`load_tuned`
 checks that the factors fit the range.
 
-The file is small YAML, read with ``yaml.safe_load`` (data only, no code)::
+The file is small YAML, read as data only (``yaml.safe_load``, no code) and as untrusted input:
+at most :data:`MAX_TUNED_BYTES`, a regular file (a FIFO is refused, not waited on), its nesting
+and its size with aliases expanded bounded before anything is built
+(:mod:`hexapod_env.bounded_yaml`), and every field checked against the schema below
+(:class:`TunedBaseline` checks the same on every baseline made in code, so what
+:func:`save_tuned` writes, atomically, :func:`load_tuned` reads back)::
 
     format: hexapod_env/tuned-baseline/1
     name: improved_hybrid-readme
@@ -25,11 +30,25 @@ The file is small YAML, read with ``yaml.safe_load`` (data only, no code)::
 ``eval.evaluate --policy tuned:<file>`` runs it; the sweep engine's ``gains`` trainable and the
 tuning scripts write it with :func:`save_tuned`; the scoring both use is
 :func:`eval.scoring.score_gain_factors`.
+
+The schema: ``format`` the string above; ``name`` and ``env_id`` short one-line strings (the
+env id a registered one); ``env_kwargs`` a mapping of the env's keyword arguments (names its
+constructor declares) to plain values -- numbers, strings, booleans, null, and lists or mappings
+of them at most :data:`PLAIN_DEPTH` deep -- with ``control_mode: gains`` and ``gain_range`` a
+finite number > 1; ``gain_factors`` exactly the 9 names, each a positive finite number inside
+[1 / gain_range, gain_range]; ``search`` a mapping of plain values whose known keys have their
+types (``sampler`` / ``engine`` strings, ``sampler_seed`` an integer or null, ``trials`` an
+integer >= 0, ``train_seeds`` / ``validation_seeds`` lists of integers, ``objective``
+``{metric: <string>, mode: max|min}``, ``train_score`` a number); ``validation`` a mapping of
+metric names to numbers or null; ``provenance`` a mapping of names to strings.
 """
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,9 +56,13 @@ import numpy as np
 import yaml
 
 from baselines.policies import ConstantActionPolicy
+from hexapod_env.bounded_yaml import load_yaml
 from hexapod_env.controllers import GAIN_NAMES
+from hexapod_env.folder_files import FolderFileError, atomic_write_text, read_text_inside
 
 __all__ = [
+    "MAX_TUNED_BYTES",
+    "PLAIN_DEPTH",
     "TUNED_FORMAT",
     "TunedBaseline",
     "TunedBaselineError",
@@ -60,6 +83,31 @@ _FIELDS = (
     "provenance",
 )
 _DEFAULT_GAIN_RANGE = 4.0  # the envs' default gain_range
+MAX_TUNED_BYTES = 256 * 2**10  # a tuned file is about 4 KB
+PLAIN_DEPTH = 4  # nesting of lists / mappings inside a field (a camera config is 1 deep)
+_MAX_ITEMS = 1000  # entries of one list or mapping
+_MAX_TEXT = 4096  # characters of one string
+_SEARCH_TYPES = {  # the known keys of ``search``: (check, what it must be)
+    "sampler": (lambda v: isinstance(v, str), "a string"),
+    "engine": (lambda v: isinstance(v, str), "a string"),
+    "sampler_seed": (lambda v: v is None or _is_int(v), "an integer or null"),
+    "trials": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+    "train_seeds": (lambda v: _is_list(v) and all(_is_int(x) for x in v), "a list of integers"),
+    "validation_seeds": (
+        lambda v: _is_list(v) and all(_is_int(x) for x in v),
+        "a list of integers",
+    ),
+    "objective": (
+        lambda v: (
+            isinstance(v, dict)
+            and set(v) <= {"metric", "mode"}
+            and isinstance(v.get("metric", ""), str)
+            and v.get("mode", "max") in ("max", "min")
+        ),
+        "{metric: <string>, mode: max|min}",
+    ),
+    "train_score": (lambda v: v is None or _is_number(v), "a number"),
+}
 
 
 class TunedBaselineError(ValueError):
@@ -100,6 +148,123 @@ def gains_action(gain_factors: dict[str, float], gain_range: float) -> np.ndarra
     return np.clip(action, -1.0, 1.0)
 
 
+# --- the schema -----------------------------------------------------------------------------------
+def _is_int(v) -> bool:
+    return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+
+
+def _is_list(v) -> bool:
+    return isinstance(v, (list, tuple, np.ndarray))
+
+
+def _check_text(value, where: str) -> None:
+    if not isinstance(value, str) or not value or len(value) > 200 or not value.isprintable():
+        raise TunedBaselineError(
+            f"{where} must be a non-empty one-line string of at most 200 characters, got "
+            f"{str(value)[:80]!r}"
+        )
+
+
+def _check_plain(value, where: str, depth: int = 0) -> None:
+    """``value`` is plain data: numbers, strings, booleans, null, and lists / mappings (string
+    keys) of them, at most :data:`PLAIN_DEPTH` deep and :data:`_MAX_ITEMS` wide."""
+    if value is None or isinstance(value, (bool, np.bool_)) or _is_number(value):
+        return
+    if isinstance(value, str):
+        if len(value) > _MAX_TEXT:
+            raise TunedBaselineError(f"{where}: a string longer than {_MAX_TEXT} characters")
+        return
+    if isinstance(value, (dict, list, tuple, np.ndarray)):
+        if depth >= PLAIN_DEPTH:
+            raise TunedBaselineError(f"{where}: nested deeper than {PLAIN_DEPTH} levels")
+        if len(value) > _MAX_ITEMS:
+            raise TunedBaselineError(f"{where}: more than {_MAX_ITEMS} entries")
+        if isinstance(value, dict):
+            for key, item in value.items():
+                if not isinstance(key, str):
+                    raise TunedBaselineError(f"{where}: key {key!r} is not a string")
+                _check_plain(item, f"{where}.{key}", depth + 1)
+        else:
+            for i, item in enumerate(value):
+                _check_plain(item, f"{where}[{i}]", depth + 1)
+        return
+    raise TunedBaselineError(
+        f"{where}: {type(value).__name__} is not plain data (numbers, strings, booleans, null, "
+        "lists, mappings)"
+    )
+
+
+@functools.lru_cache(maxsize=8)
+def _env_kwarg_names(env_id: str) -> tuple[str, ...] | None:
+    """The keyword arguments the constructor of registered env ``env_id`` declares (None: the
+    id is not registered, or not an env of this project)."""
+    import importlib
+
+    import gymnasium as gym
+
+    import hexapod_env  # noqa: F401  (registers the envs)
+
+    try:
+        entry = gym.spec(env_id).entry_point
+    except gym.error.Error:
+        return None
+    module = entry.partition(":")[0] if isinstance(entry, str) else entry.__module__
+    if module.split(".")[0] != "hexapod_env":
+        return None  # another package's env: no controller of this project acts in it
+    if isinstance(entry, str):
+        module, _, name = entry.partition(":")
+        entry = getattr(importlib.import_module(module), name)
+    params = inspect.signature(entry.__init__ if isinstance(entry, type) else entry).parameters
+    return tuple(
+        p.name
+        for p in params.values()
+        if p.name != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)
+    )
+
+
+def _check_fields(b: TunedBaseline) -> None:
+    """Every field of ``b`` against the schema of the module docstring."""
+    import hexapod_env
+
+    _check_text(b.name, "name")
+    _check_text(b.env_id, "env_id")
+    names = _env_kwarg_names(b.env_id)
+    if names is None:
+        raise TunedBaselineError(
+            f"env_id {b.env_id!r} is not a registered env of this project (its envs: "
+            f"{list(hexapod_env.ENV_IDS)})"
+        )
+    for key in ("env_kwargs", "gain_factors", "search", "validation", "provenance"):
+        if not isinstance(getattr(b, key), dict):
+            raise TunedBaselineError(f"{key} must be a mapping, got {getattr(b, key)!r}")
+        _check_plain(getattr(b, key), key)
+    unknown = sorted(set(b.env_kwargs) - set(names))
+    if unknown:
+        raise TunedBaselineError(
+            f"env_kwargs {unknown} are not keyword arguments of {b.env_id}; it takes "
+            f"{sorted(names)}"
+        )
+    gain_range = b.env_kwargs.get("gain_range", _DEFAULT_GAIN_RANGE)
+    if not (_is_number(gain_range) and math.isfinite(gain_range) and gain_range > 1):
+        raise TunedBaselineError(
+            f"env_kwargs.gain_range must be a finite number > 1, got {gain_range!r}"
+        )
+    for key, value in b.search.items():
+        check, what = _SEARCH_TYPES.get(key, (None, None))
+        if check is not None and not check(value):
+            raise TunedBaselineError(f"search.{key} must be {what}, got {value!r}")
+    for key, value in b.validation.items():
+        if not (value is None or _is_number(value)):
+            raise TunedBaselineError(f"validation.{key} must be a number or null, got {value!r}")
+    for key, value in b.provenance.items():
+        if not isinstance(value, str):
+            raise TunedBaselineError(f"provenance.{key} must be a string, got {value!r}")
+
+
 @dataclass(frozen=True)
 class TunedBaseline:
     """A fixed-gain controller and where it came from (see the module docstring).
@@ -123,13 +288,7 @@ class TunedBaseline:
     provenance: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name:
-            raise TunedBaselineError(f"name must be a non-empty string, got {self.name!r}")
-        if not isinstance(self.env_id, str) or not self.env_id:
-            raise TunedBaselineError(f"env_id must be a non-empty string, got {self.env_id!r}")
-        for key in ("env_kwargs", "gain_factors", "search", "validation", "provenance"):
-            if not isinstance(getattr(self, key), dict):
-                raise TunedBaselineError(f"{key} must be a mapping, got {getattr(self, key)!r}")
+        _check_fields(self)
         mode = self.env_kwargs.get("control_mode", "gains")
         if mode != "gains":
             raise TunedBaselineError(
@@ -187,24 +346,37 @@ def _plain(value):
     return value
 
 
-def save_tuned(baseline: TunedBaseline, path: str | Path) -> Path:
-    """Write ``baseline`` as YAML (atomically) and return the path."""
+def save_tuned(baseline: TunedBaseline, path: str | Path, folder: str | Path | None = None) -> Path:
+    """Write ``baseline`` as YAML (atomically, never through a link) and return the path.
+
+    Args:
+        baseline: what to write.
+        path: the file.
+        folder: a folder ``path`` lies in (a sweep folder): no link between the two is
+            followed and missing folders are made inside it (default: the file's own folder,
+            made if missing).
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(yaml.safe_dump(baseline.to_dict(), sort_keys=False))
-    tmp.replace(path)
+    if folder is None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        folder, name = path.parent, path.name
+    else:
+        name = path.relative_to(folder).as_posix()
+    atomic_write_text(folder, name, yaml.safe_dump(baseline.to_dict(), sort_keys=False))
     return path
 
 
 def load_tuned(path: str | Path) -> TunedBaseline:
-    """Read a tuned-baseline file (``yaml.safe_load``: data only); clear errors when malformed."""
+    """Read a tuned-baseline file as untrusted data (see the module docstring: a bounded
+    regular file, bounded YAML, every field checked); clear errors when malformed."""
     path = Path(path)
     if not path.is_file():
         raise TunedBaselineError(f"no tuned-baseline file {path}")
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
+        data = load_yaml(read_text_inside(path.parent, path.name, MAX_TUNED_BYTES))
+    except FolderFileError as exc:
+        raise TunedBaselineError(f"{exc}; not read as a tuned baseline") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise TunedBaselineError(f"{path} is not valid YAML: {exc}") from None
     if not isinstance(data, dict):
         raise TunedBaselineError(f"{path} must hold a mapping with keys {list(_FIELDS)}")

@@ -20,7 +20,9 @@ interval reflects the episodes too). A fixed controller is one deterministic run
 
 Writes ``<folder>/aggregate/`` (or ``--out``): ``aggregate.csv`` (one row per entry and
 metric), ``aggregate.json`` (the same with the per-episode scores and the test seeds) and
-``aggregate.png`` (IQM and interval of the headline metrics).
+``aggregate.png`` (IQM and interval of the headline metrics), each atomically. The sweep
+folder's files are read with :mod:`hexapod_env.folder_files`: a trial folder, run record or
+model reached through a link, or not a regular file, is left out with a warning.
 """
 
 from __future__ import annotations
@@ -37,6 +39,16 @@ import numpy as np
 
 from eval.metrics import jsonable
 from eval.protocol import BUILTIN, TEST_SEED
+from hexapod_env.folder_files import (
+    FolderFileError,
+    atomic_write,
+    atomic_write_text,
+    is_disk_full,
+    kind_inside,
+    list_inside,
+    make_dirs_inside,
+    read_json_inside,
+)
 
 __all__ = [
     "HEADLINE_METRICS",
@@ -61,18 +73,31 @@ def collect_trials(sweep_dir: Path, model: str = "best") -> list[dict]:
     if model not in ("best", "final"):
         raise AggregateError(f"model must be 'best' or 'final', got {model!r}")
     trials = []
-    for path in sorted((sweep_dir / "trials").glob("*/trial.json")):
-        folder = path.parent
-        meta = json.loads(path.read_text())
-        config = meta["config"]
-        if "gain_factors" in config:
-            continue  # a gains trial: its result is the tuned-baseline file
-        model_file = folder / "run" / model / "model.zip"
-        if not (folder / "done.json").exists() or not model_file.exists():
-            print(f"warning: trial {folder.name} has not finished; left out", file=sys.stderr)
+    try:
+        found = list_inside(sweep_dir, "trials")
+    except FolderFileError as exc:
+        raise AggregateError(str(exc)) from None
+    for trial_id in sorted(found):
+        folder, name = sweep_dir / "trials" / trial_id, f"trials/{trial_id}"
+        try:
+            if found[trial_id] != "dir" or kind_inside(sweep_dir, f"{name}/trial.json") is None:
+                if found[trial_id] != "dir":
+                    kind = found[trial_id]
+                    print(f"warning: trials/{trial_id} is a {kind}; left out", file=sys.stderr)
+                continue
+            config = read_json_inside(sweep_dir, f"{name}/trial.json")["config"]
+            if "gain_factors" in config:
+                continue  # a gains trial: its result is the tuned-baseline file
+            model_file = folder / "run" / model / "model.zip"
+            done = kind_inside(sweep_dir, f"{name}/done.json") == "file"
+            if not done or kind_inside(sweep_dir, f"{name}/run/{model}/model.zip") != "file":
+                print(f"warning: trial {trial_id} has not finished; left out", file=sys.stderr)
+                continue
+            run = read_json_inside(sweep_dir, f"{name}/run/run.json")
+        except (FolderFileError, ValueError, KeyError, TypeError) as exc:
+            print(f"warning: trial {trial_id} left out: {exc}", file=sys.stderr)
             continue
-        run = json.loads((folder / "run" / "run.json").read_text())
-        trials.append({"trial_id": folder.name, "config": config, "model": model_file, "run": run})
+        trials.append({"trial_id": trial_id, "config": config, "model": model_file, "run": run})
     if not trials:
         raise AggregateError(
             f"{sweep_dir} holds no finished train trial (looked for trials/*/trial.json with "
@@ -322,27 +347,31 @@ def aggregate_sweep(
         "tuned": [str(p) for p in tuned],
         "entries": entries,
     }
-    out = Path(out) if out is not None else sweep_dir / "aggregate"
-    out.mkdir(parents=True, exist_ok=True)
-    _write_json(out / "aggregate.json", report)
-    _write_csv(out / "aggregate.csv", entries, keys)
+    # into the sweep folder's aggregate/ (no link on the way) or the user's --out
+    folder, sub = (sweep_dir, "aggregate") if out is None else (Path(out), "")
+    out = folder / sub
+    folder.mkdir(parents=True, exist_ok=True)
+    make_dirs_inside(folder, sub)
+    _write_json(folder, f"{sub}/aggregate.json".lstrip("/"), report)
+    _write_csv(folder, f"{sub}/aggregate.csv".lstrip("/"), entries, keys)
     if plots:
-        _figure(
-            out / "aggregate.png", report, [k for k in HEADLINE_METRICS if k in keys] or keys[:6]
-        )
+        headline = [k for k in HEADLINE_METRICS if k in keys] or keys[:6]
+        _figure(folder, f"{sub}/aggregate.png".lstrip("/"), report, headline)
     print(format_table(report, [k for k in HEADLINE_METRICS if k in keys] or keys[:6]))
     print(f"wrote {out / 'aggregate.csv'}, aggregate.json" + (", aggregate.png" if plots else ""))
     return report
 
 
-def _write_json(path: Path, data) -> None:
-    path.write_text(json.dumps(jsonable(data), indent=1, allow_nan=False, default=str))
+def _write_json(folder: Path, name: str, data) -> None:
+    text = json.dumps(jsonable(data), indent=1, allow_nan=False, default=str)
+    atomic_write_text(folder, name, text)
 
 
-def _write_csv(path: Path, entries: list[dict], keys: list[str]) -> None:
+def _write_csv(folder: Path, name: str, entries: list[dict], keys: list[str]) -> None:
     fields = ["entry", "kind", "scenario", "runs", "episodes", "metric", "iqm", "ci_low",
               "ci_high", "mean", "std"]  # fmt: skip
-    with open(path, "w", newline="") as fh:
+
+    def write(fh):
         writer = csv.DictWriter(fh, fieldnames=fields)
         writer.writeheader()
         for e in entries:
@@ -352,6 +381,8 @@ def _write_csv(path: Path, entries: list[dict], keys: list[str]) -> None:
                     {"entry": e["name"], "kind": e["kind"], "scenario": e["scenario"],
                      "runs": n_runs, "episodes": n_eps, "metric": k, **e["metrics"][k]}
                 )  # fmt: skip
+
+    atomic_write(folder, name, write, text=True, newline="")
 
 
 def format_table(report: dict, keys: list[str]) -> str:
@@ -372,7 +403,7 @@ def format_table(report: dict, keys: list[str]) -> str:
     return "\n".join(lines)
 
 
-def _figure(path: Path, report: dict, keys: list[str]) -> None:
+def _figure(folder: Path, name: str, report: dict, keys: list[str]) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -417,8 +448,10 @@ def _figure(path: Path, report: dict, keys: list[str]) -> None:
         fontsize=9,
     )
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        atomic_write(folder, name, lambda fh: fig.savefig(fh, format="png", dpi=110))
+    finally:
+        plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -451,6 +484,12 @@ def main(argv: list[str] | None = None) -> dict:
         )
     except AggregateError as exc:
         parser.exit(2, f"error: {exc}\n")
+    except OSError as exc:
+        if is_disk_full(exc):  # the table above is printed; the file named is not written
+            parser.exit(1, f"error: {exc}\n")
+        if isinstance(exc, FolderFileError):
+            parser.exit(2, f"error: {exc}\n")
+        raise
 
 
 if __name__ == "__main__":

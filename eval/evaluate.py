@@ -24,7 +24,10 @@ physics rate; switches, motor energy, return, timing) and writes into ``--out``:
 ``metrics.json`` (strict JSON: an unvisited phase's error is ``null``), ``steps.csv`` (one row
 per agent step and leg) and PNG figures (reference vs
 foot per axis with the dynamic law shaded, error per axis, 3-D foot trace, DSmT masses, error per
-phase). Outputs of an earlier evaluation in ``--out`` are removed first.
+phase). Outputs of an earlier evaluation in ``--out`` are removed first. Every file is written
+atomically and never through a link (:mod:`hexapod_env.folder_files`): a full disk stops the
+evaluation with one line naming the file not written and those kept (exit 1), never a partial
+file.
 
 On a walking robot (``Hexapod-v0``) the summary also has ``body`` (the walk, from the agent
 steps' torso pose: ``distance_m``, ``forward_speed_mps``, ``command_speed_mps``,
@@ -50,6 +53,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fnmatch
 import functools
 import json
 import os
@@ -72,6 +76,15 @@ from eval.metrics import (  # aggregate_metrics: re-exported, it lived here
 )
 from eval.protocol import BUILTIN
 from hexapod_env.cli import parse_env_kwarg
+from hexapod_env.folder_files import (
+    FolderFileError,
+    atomic_path,
+    atomic_write,
+    atomic_write_text,
+    is_disk_full,
+    list_inside,
+    remove_inside,
+)
 
 __all__ = [
     "BUILTIN",
@@ -577,10 +590,12 @@ def _prepare_out(out: Path, clear: bool) -> None:
         raise ValueError(f"--out {out} cannot be created: {exc}") from None
     if not out.is_dir() or not os.access(out, os.W_OK | os.X_OK):
         raise ValueError(f"--out {out} is not a writable folder")
-    if clear:
-        for pattern in OUTPUT_PATTERNS:
-            for stale in out.glob(pattern):
-                stale.unlink()
+    if clear:  # a link among them is removed, not followed
+        for name, kind in list_inside(out).items():
+            if any(fnmatch.fnmatchcase(name, pattern) for pattern in OUTPUT_PATTERNS):
+                if kind == "dir":
+                    raise ValueError(f"--out {out}: {name} is a folder, where an output goes")
+                remove_inside(out, name)
 
 
 def _label(spec: str) -> str:
@@ -693,21 +708,43 @@ def _legs_table(policies: dict) -> list[str]:
 
 
 def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bool) -> None:
+    """The outputs, each written atomically into ``out``; if one cannot be written (a full
+    disk) the error says which, and which were written before it."""
+    written: list[str] = []
+    try:
+        _write_outputs(out, result, records, plots, written)
+    except FolderFileError as exc:
+        kept = ", ".join(written) if written else "none of this evaluation's files"
+        raise FolderFileError(exc.path, f"{exc.reason}; kept in {out}: {kept}", exc.errno) from exc
+
+
+def _write_outputs(out, result, records, plots: bool, written: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(jsonable(result), indent=2, allow_nan=False))
+    text = json.dumps(jsonable(result), indent=2, allow_nan=False)
+    atomic_write_text(out, "metrics.json", text)
+    written.append("metrics.json")
     rows = [
         {"policy": label, "seed": record.seed, **row}
         for label, record in records.items()
         for row in record.rows
     ]
     fields = list(dict.fromkeys(k for row in rows for k in row))  # a term may start late
-    with open(out / "steps.csv", "w", newline="") as fh:
+
+    def write_csv(fh):
         writer = csv.DictWriter(fh, fieldnames=fields, restval="")
         writer.writeheader()
         writer.writerows(rows)
+
+    atomic_write(out, "steps.csv", write_csv, text=True, newline="")
+    written.append("steps.csv")
     if not plots:
         return
     from eval import plots as P
+
+    def figure(name: str, plot, *args) -> None:
+        with atomic_path(out, name) as path:  # eval.plots writes to a path: a private one
+            plot(path, *args)
+        written.append(name)
 
     for label, record in records.items():
         t = record.ticks
@@ -716,16 +753,22 @@ def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bo
         time_s = t["time"]
         n_legs = t["foot"].shape[1]
         name = f"{label}: " if n_legs == 1 else f"{label}, {record.leg_names[leg]}: "
-        P.plot_axes(out / f"{label}_axes.png", time_s, ref, foot, dyn, f"{name}foot tracking")
-        P.plot_errors(out / f"{label}_errors.png", time_s, ref, foot, dyn, f"{name}foot error")
-        P.plot_trace_3d(out / f"{label}_trace3d.png", ref, foot, f"{name}foot trace")
+        figure(f"{label}_axes.png", P.plot_axes, time_s, ref, foot, dyn, f"{name}foot tracking")
+        figure(f"{label}_errors.png", P.plot_errors, time_s, ref, foot, dyn, f"{name}foot error")
+        figure(f"{label}_trace3d.png", P.plot_trace_3d, ref, foot, f"{name}foot trace")
         if n_legs == 1:
-            P.plot_dsmt_masses(
-                out / f"{label}_dsmt.png", time_s, t["masses"][:, leg], dyn, f"{name}DSmT masses"
+            figure(
+                f"{label}_dsmt.png",
+                P.plot_dsmt_masses,
+                time_s,
+                t["masses"][:, leg],
+                dyn,
+                f"{name}DSmT masses",
             )
         else:
-            P.plot_dsmt_masses_legs(
-                out / f"{label}_dsmt.png",
+            figure(
+                f"{label}_dsmt.png",
+                P.plot_dsmt_masses_legs,
                 time_s,
                 t["masses"],
                 t["dynamic"],
@@ -733,23 +776,31 @@ def _write(out: Path, result: dict, records: dict[str, EpisodeRecord], plots: bo
                 f"{label}: DSmT masses per leg (seed {record.seed})",
             )
         if record.body:
-            _plot_body(P, out, label, record)
-    P.plot_phase_errors(
-        out / "phase_errors.png",
+            _plot_body(P, figure, label, record)
+    figure(
+        "phase_errors.png",
+        P.plot_phase_errors,
         {label: m for label, m in result["policies"].items()},
         "Mean foot error per phase",
     )
 
 
-def _plot_body(P, out: Path, label: str, record: EpisodeRecord) -> None:
-    """The walking robot's figures of one recorded episode."""
+def _plot_body(P, figure, label: str, record: EpisodeRecord) -> None:
+    """The walking robot's figures of one recorded episode (``figure(name, plot, *args)``)."""
     b = record.body
     title = f"{label} (seed {record.seed})"
-    P.plot_body_trajectory(
-        out / f"{label}_body_xy.png", b["time"], b["position"], b["yaw"], b["command"], title
+    figure(
+        f"{label}_body_xy.png",
+        P.plot_body_trajectory,
+        b["time"],
+        b["position"],
+        b["yaw"],
+        b["command"],
+        title,
     )
-    P.plot_height_tilt(
-        out / f"{label}_height_tilt.png",
+    figure(
+        f"{label}_height_tilt.png",
+        P.plot_height_tilt,
         b["time"],
         b["position"][:, 2] - record.nominal_height,
         b["tilt"],
@@ -759,8 +810,9 @@ def _plot_body(P, out: Path, label: str, record: EpisodeRecord) -> None:
         title,
     )
     t = record.ticks
-    P.plot_gait_diagram(
-        out / f"{label}_gait.png",
+    figure(
+        f"{label}_gait.png",
+        P.plot_gait_diagram,
         b["time"][1:],
         b["contact"][1:],
         t["time"],
@@ -820,6 +872,12 @@ def main(argv: list[str] | None = None) -> dict:
         )
     except ValueError as exc:  # bad input (policy, file, env kwargs, --out): found up front
         parser.error(str(exc))
+    except OSError as exc:
+        if is_disk_full(exc):  # while writing the outputs: which one, and what is kept
+            parser.exit(1, f"{parser.prog}: error: {exc}\n")
+        if isinstance(exc, FolderFileError):  # a file refused (a link, a FIFO, ...)
+            parser.error(str(exc))
+        raise
 
 
 if __name__ == "__main__":

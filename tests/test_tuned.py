@@ -1,8 +1,11 @@
 """The tuned-baseline file format (baselines.tuned) and its scoring (eval.scoring)."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 
 import hexapod_env  # noqa: F401
 from baselines.tuned import (
@@ -108,3 +111,56 @@ def test_nominal_factors_score_like_the_builtin_controller():
     stiff = score_gain_factors(ENV, kwargs, {n: 3.0 for n in GAIN_NAMES}, [3], max_steps=40)
     assert stiff["return"] != nominal["return"]
     assert "phases/homing/x/mean_mm" in nominal
+
+
+# every field of a tuned file is checked (issue 22, item 5): (what is changed, the error says)
+BAD_FIELDS = [
+    ({"name": 5}, "name must be a non-empty one-line string"),
+    ({"name": "a\nb"}, "name must be a non-empty one-line string"),
+    ({"env_id": "Ant-v5"}, "env_id 'Ant-v5' is not a registered env"),
+    ({"env_kwargs": {"control_mode": "gains", "bogus": 1}}, "['bogus'] are not keyword arguments"),
+    ({"env_kwargs": {"gain_range": [8]}}, "gain_range must be a finite number > 1, got [8]"),
+    ({"env_kwargs": {"gain_range": True}}, "gain_range must be a finite number > 1"),
+    ({"env_kwargs": {"gain_range": float("inf")}}, "gain_range must be a finite number > 1"),
+    (
+        {"env_kwargs": {"default_camera_config": {"a": {"b": {"c": {"d": [1]}}}}}},
+        "env_kwargs.default_camera_config.a.b.c: nested deeper than 4 levels",
+    ),
+    ({"env_kwargs": {"variant": "x" * 5000}}, "a string longer than 4096 characters"),
+    ({"gain_factors": {n: 1.0 for n in GAIN_NAMES[:-1]}}, "missing"),
+    ({"gain_factors": {**dict.fromkeys(GAIN_NAMES, 1.0), "kv": "1"}}, "positive number"),
+    ({"search": {"trials": -1}}, "search.trials must be an integer >= 0"),
+    ({"search": {"train_seeds": [1, "2"]}}, "search.train_seeds must be a list of integers"),
+    ({"search": {"objective": {"metric": "return", "mode": "up"}}}, "search.objective must be"),
+    ({"search": {"sampler_seed": 1.5}}, "search.sampler_seed must be an integer or null"),
+    ({"validation": {"return": "high"}}, "validation.return must be a number or null"),
+    ({"provenance": {"command": ["rm", "-rf"]}}, "provenance.command must be a string"),
+    ({"search": [1, 2]}, "search must be a mapping"),
+]
+
+
+@pytest.mark.parametrize(("change", "match"), BAD_FIELDS, ids=[m[:40] for _, m in BAD_FIELDS])
+def test_every_field_of_a_tuned_file_is_checked(tmp_path, change, match):
+    path = tmp_path / "t.yaml"
+    data = _baseline().to_dict()
+    for key, value in change.items():
+        data[key] = {**data[key], **value} if key == "env_kwargs" else value
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(TunedBaselineError, match=re.escape(match)):
+        load_tuned(path)
+    with pytest.raises(TunedBaselineError, match=re.escape(match)):  # and in code the same
+        TunedBaseline(**{k: v for k, v in data.items() if k != "format"})
+
+
+def test_a_tuned_file_is_read_as_untrusted_data(tmp_path):
+    path = save_tuned(_baseline(), tmp_path / "t.yaml")
+    huge = tmp_path / "huge.yaml"
+    huge.write_text(path.read_text() + "#" * (300 * 2**10) + "\n")
+    with pytest.raises(TunedBaselineError, match="more than the"):
+        load_tuned(huge)
+    link = tmp_path / "link.yaml"
+    link.symlink_to(path)
+    with pytest.raises(TunedBaselineError, match="symbolic link"):
+        load_tuned(link)
+    save_tuned(_baseline(name="again"), link)  # a write replaces the link, never its target
+    assert load_tuned(path).name == "improved-flat" and load_tuned(link).name == "again"

@@ -9,7 +9,9 @@ trust the file* (a pickle runs code when opened: ``--trust-pickle`` says you mad
 folder that it loads: ``model.zip`` (copied), ``vecnormalize.json`` and a ``run.json`` whose
 ``hyperparams`` are the shipped file's entry for the run's algorithm and mode, after checking
 that they equal the hyperparameters the run was trained with (a mismatch is an error), plus a
-``converted_from`` record (source folder, its run record, the model file's SHA-256).
+``converted_from`` record (source folder, its run record, the model file's SHA-256). Files are
+read from the source without following a link (regular files only, bounded sizes) and written
+atomically (:mod:`hexapod_env.folder_files`).
 """
 
 from __future__ import annotations
@@ -17,8 +19,18 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import shutil
+import pickle
 from pathlib import Path
+
+from hexapod_env.folder_files import (
+    MAX_LARGE_BYTES,
+    FolderFileError,
+    atomic_write_bytes,
+    atomic_write_text,
+    kind_inside,
+    read_bytes_inside,
+    read_json_inside,
+)
 
 __all__ = ["ConversionError", "convert_run", "main"]
 
@@ -64,14 +76,25 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
             "pass --trust-pickle only for a run you made yourself"
         )
     model_dir = Path(model_dir)
-    model = model_dir / "model.zip"
-    stats = model_dir / "vecnormalize.pkl"
-    record_path = next(
-        (p / "run.json" for p in (model_dir, model_dir.parent) if (p / "run.json").exists()), None
-    )
-    if not model.is_file() or record_path is None:
-        raise ConversionError(f"{model_dir} needs model.zip and a run.json (beside or above it)")
-    old = json.loads(record_path.read_text())
+    try:
+        record_dir = next(
+            (p for p in (model_dir, model_dir.parent) if kind_inside(p, "run.json") is not None),
+            None,
+        )
+        if kind_inside(model_dir, "model.zip") != "file" or record_dir is None:
+            raise ConversionError(
+                f"{model_dir} needs model.zip and a run.json (beside or above it)"
+            )
+        record_path = record_dir / "run.json"
+        old = read_json_inside(record_dir, "run.json")
+        model_bytes = read_bytes_inside(model_dir, "model.zip", MAX_LARGE_BYTES)
+        stats = None
+        if kind_inside(model_dir, "vecnormalize.pkl") is not None:
+            stats = read_bytes_inside(model_dir, "vecnormalize.pkl", MAX_LARGE_BYTES)
+    except (FolderFileError, ValueError) as exc:
+        raise ConversionError(f"{exc}; nothing converted") from None
+    if not isinstance(old, dict):
+        raise ConversionError(f"{record_path} must hold a JSON mapping")
     if "hyperparams" in old:
         raise ConversionError(f"{record_path} is already a current run record: nothing to do")
     from baselines.models import save_normalization
@@ -86,15 +109,18 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
         )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(model, out / "model.zip")
-    if stats.exists():
+    atomic_write_bytes(out, "model.zip", model_bytes)
+    if stats is not None:
         import gymnasium as gym
-        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+        from stable_baselines3.common.vec_env import DummyVecEnv
 
         import hexapod_env  # noqa: F401  (registers the env)
 
         venv = DummyVecEnv([lambda: gym.make(old["env_id"], **old["env_kwargs"])])
-        save_normalization(VecNormalize.load(str(stats), venv), out / "vecnormalize.json")
+        # what VecNormalize.load(path, venv) does, on the bytes read above (--trust-pickle)
+        normalization = pickle.loads(stats)
+        normalization.set_venv(venv)
+        save_normalization(normalization, out / "vecnormalize.json")
         venv.close()
     record = {
         "format": "hexapod_env/run/1",
@@ -109,10 +135,10 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
         "converted_from": {
             "folder": str(model_dir),
             "run": old,
-            "model_sha256": hashlib.sha256(model.read_bytes()).hexdigest(),
+            "model_sha256": hashlib.sha256(model_bytes).hexdigest(),
         },
     }
-    (out / "run.json").write_text(json.dumps(record, indent=2))
+    atomic_write_text(out, "run.json", json.dumps(record, indent=2))
     return out
 
 

@@ -10,17 +10,22 @@ compared field by field on ``--resume``, the RNG state restored. :func:`lock_fol
 process out of a folder being trained into (``train.lock``, an OS lock freed when the process
 dies). :class:`RunFolder` is the state of one folder while it trains; what is trained and how it
 is scored is :mod:`train.train`'s.
+
+Every file of the folder is read and written with :mod:`hexapod_env.folder_files`, by its name
+inside the run folder: no link in the folder is followed (a linked ``train.lock``, output,
+``step_<N>`` folder or ``best/`` is refused or skipped, never written through or copied in),
+only regular files are read (a FIFO is refused, not waited on), sizes are bounded, and every
+file is written atomically (a full disk leaves the previous file, never half of one).
 """
 
 from __future__ import annotations
 
-import fcntl
+import contextlib
 import json
 import math
 import os
 import random
 import re
-import shutil
 import time
 from pathlib import Path
 
@@ -28,8 +33,25 @@ import numpy as np
 import torch
 from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.models import NORMALIZATION_FILE, atomic_write, save_normalization
+from baselines.models import NORMALIZATION_FILE, save_normalization
 from eval.metrics import jsonable
+from hexapod_env.folder_files import (
+    FolderFileError,
+    FolderLockedError,
+    atomic_write,
+    atomic_write_text,
+    copy_file_inside,
+    copy_tree_inside,
+    kind_inside,
+    list_inside,
+    lock_inside,
+    make_dirs_inside,
+    open_inside,
+    read_json_inside,
+    relative_name,
+    remove_inside,
+    replace_inside,
+)
 
 __all__ = [
     "CHECKPOINT_FORMAT",
@@ -39,6 +61,7 @@ __all__ = [
     "RUN_OUTPUTS",
     "RunFolder",
     "TrainingError",
+    "check_outputs",
     "check_writable",
     "checkpoint_state",
     "clear_outputs",
@@ -49,6 +72,7 @@ __all__ = [
     "lock_folder",
     "read_json",
     "restore_run",
+    "resumable_steps",
     "rng_state",
     "save_model",
     "set_rng_state",
@@ -70,6 +94,12 @@ RUN_OUTPUTS = (
     "evaluations.json",
     "learning_curve.png",
 )
+# what each of them is when present (anything else, a link above all, is refused on --resume)
+_OUTPUT_KINDS = {name: "dir" for name in RUN_OUTPUTS} | {
+    "evaluations.json": "file",
+    "learning_curve.png": "file",
+    "run.json": "file",
+}
 _STEP_DIR = re.compile(r"^step_(\d+)$")
 
 
@@ -93,16 +123,32 @@ def inside(folder: Path, name) -> Path:
     return folder / name
 
 
-def read_json(path: Path, what: str):
+def _sub(*parts: str) -> str:
+    """A name inside a folder from its parts (empty parts dropped)."""
+    return "/".join(p for p in parts if p)
+
+
+def _where(path: Path, folder: Path | None) -> tuple[Path, str]:
+    """(the folder to read from, ``path``'s name inside it): ``path`` itself by default."""
+    if folder is None:
+        return Path(path), ""
+    return Path(folder), relative_name(folder, path)
+
+
+def read_json(folder: Path, name: str, what: str):
+    """The JSON file ``name`` of ``folder`` (a regular file reached without following a link)."""
     try:
-        return json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise TrainingError(f"{path} ({what}) is not valid JSON: {exc}") from None
+        return read_json_inside(folder, name)
+    except FolderFileError as exc:
+        raise TrainingError(f"{exc} ({what})") from None
+    except ValueError as exc:
+        raise TrainingError(f"{Path(folder) / name} ({what}) is not valid JSON: {exc}") from None
 
 
-def write_json(path: Path, data) -> None:
+def write_json(folder: Path, name: str, data) -> None:
+    """``data`` as JSON into the file ``name`` of ``folder``, atomically."""
     text = json.dumps(jsonable(data), indent=1, allow_nan=False)
-    atomic_write(path, lambda p: Path(p).write_text(text))
+    atomic_write_text(folder, name, text)
 
 
 def _check_count(value, name: str, where: Path) -> int:
@@ -158,22 +204,25 @@ def set_rng_state(model, state: dict) -> None:
 _BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
 
-def _save_buffer(buffer, path: Path) -> None:
+def _save_buffer(buffer, folder: Path, name: str) -> None:
     """A replay buffer as npz (its filled part, numbers only)."""
     n = buffer.buffer_size if buffer.full else buffer.pos
     arrays = {k: getattr(buffer, k)[:n] for k in _BUFFER_ARRAYS if hasattr(buffer, k)}
     meta = np.array([buffer.pos, int(buffer.full), buffer.buffer_size], dtype=np.int64)
-
-    def write(p):
-        with open(p, "wb") as fh:
-            np.savez(fh, meta=meta, **arrays)
-
-    atomic_write(path, write)
+    atomic_write(folder, name, lambda fh: np.savez(fh, meta=meta, **arrays))
 
 
-def load_buffer(buffer, path: Path) -> None:
+def load_buffer(buffer, folder: Path, name: str) -> None:
+    """Fill ``buffer`` from the npz file ``name`` of run folder ``folder``."""
+    path = Path(folder) / name
+    # the file holds at most the buffer's arrays (npz without compression) and its headers
+    limit = sum(getattr(buffer, k).nbytes for k in _BUFFER_ARRAYS if hasattr(buffer, k)) + 2**20
     try:
-        with np.load(path, allow_pickle=False) as data:
+        fh = open_inside(folder, name, "rb", limit)
+    except FolderFileError as exc:
+        raise TrainingError(f"--resume: replay buffer not loaded: {exc}") from None
+    try:
+        with fh, np.load(fh, allow_pickle=False) as data:
             pos, full, size = (int(v) for v in data["meta"])
             if size != buffer.buffer_size:
                 raise ValueError(
@@ -191,37 +240,52 @@ def load_buffer(buffer, path: Path) -> None:
     buffer.pos, buffer.full = pos, bool(full)
 
 
-def save_model(model, folder: Path, with_buffer: bool = False) -> dict:
-    """Model (+ VecNormalize statistics as JSON, + the replay buffer as npz if asked) into
-    ``folder``; returns the file names (those :mod:`eval.evaluate` looks for)."""
-    folder.mkdir(parents=True, exist_ok=True)
+def save_model(model, folder: Path, name: str, with_buffer: bool = False) -> dict:
+    """Model (+ VecNormalize statistics as JSON, + the replay buffer as npz if asked) into the
+    folder ``name`` of run folder ``folder``; returns the file names (those :mod:`eval.evaluate`
+    looks for)."""
+    make_dirs_inside(folder, name)
     files = {"model": "model.zip"}
-    atomic_write(folder / files["model"], lambda p: model.save(p))
+    atomic_write(folder, _sub(name, files["model"]), model.save)  # SB3 saves into a file object
     venv = model.get_env()
     if isinstance(venv, VecNormalize):
         files["vecnormalize"] = NORMALIZATION_FILE
-        atomic_write(folder / NORMALIZATION_FILE, lambda p: save_normalization(venv, p))
+        save_normalization(venv, Path(folder) / name / NORMALIZATION_FILE, folder)
     if with_buffer and getattr(model, "replay_buffer", None) is not None:
         files["replay_buffer"] = "replay_buffer.npz"
-        _save_buffer(model.replay_buffer, folder / files["replay_buffer"])
+        _save_buffer(model.replay_buffer, folder, _sub(name, files["replay_buffer"]))
     return files
 
 
 # --- checkpoints ----------------------------------------------------------------------------------
-def find_checkpoint(out: Path) -> Path:
+def _step_folders(out: Path) -> list[str]:
+    """The ``step_<N>`` folders of ``out/checkpoints`` (real folders, not links), oldest first."""
+    try:
+        entries = list_inside(out, "checkpoints")
+    except FolderFileError as exc:
+        raise TrainingError(f"--resume: {exc}; start a new run with another --out") from None
+    names = [n for n, kind in entries.items() if kind == "dir" and _STEP_DIR.match(n)]
+    return sorted(names, key=lambda n: int(n.split("_")[1]))
+
+
+def find_checkpoint(out: Path, quiet: bool = False) -> Path:
     """The folder of the newest intact checkpoint of the run in ``out``.
 
     ``checkpoints/latest.json`` names it; when that manifest is missing or unreadable the newest
-    intact ``step_<N>`` folder is used instead (with a warning). A name that leaves the run
-    folder is refused. TrainingError when no checkpoint is intact."""
+    intact ``step_<N>`` folder is used instead (with a warning, unless ``quiet``). A name that
+    leaves the run folder is refused; a ``step_<N>`` that is a link is never followed.
+    TrainingError when no checkpoint is intact."""
     folder = out / "checkpoints"
     manifest = folder / "latest.json"
     problem = "no latest.json"
-    if manifest.exists():
+    candidates = _step_folders(out)[::-1]  # checks that checkpoints/ is a folder, not a link
+    if kind_inside(out, "checkpoints/latest.json") is not None:
         try:
-            data = json.loads(manifest.read_text())
+            data = read_json_inside(out, "checkpoints/latest.json")
             name, steps = data["checkpoint"], data["timesteps"]
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
+        except FolderFileError as exc:
+            problem = str(exc)
+        except (ValueError, KeyError, TypeError) as exc:
             problem = f"{manifest} is corrupt ({type(exc).__name__}: {exc})"
         else:
             path = inside(folder, name)  # a name leaving the run folder is refused, not skipped
@@ -230,52 +294,73 @@ def find_checkpoint(out: Path) -> Path:
             elif isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
                 problem = f"{manifest}: timesteps must be an integer >= 0, got {steps!r}"
             else:
-                reason = _intact(path)
-                if reason is None and checkpoint_state(path)["timesteps"] == steps:
+                reason = _intact(path, out)
+                if reason is None and checkpoint_state(path, out)["timesteps"] == steps:
                     return path
                 problem = f"{manifest} names {name}, which is not intact ({reason or 'timesteps'})"
-    candidates = sorted(
-        (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name) and p.is_dir()),
-        key=lambda p: int(p.name.split("_")[1]),
-        reverse=True,
-    )
-    for path in candidates:
-        if _intact(path) is None:
-            print(f"warning: {problem}; resuming from {path.name}, the newest intact checkpoint")
-            return path
+    for name in candidates:
+        if _intact(folder / name, out) is None:
+            if not quiet:
+                print(f"warning: {problem}; resuming from {name}, the newest intact checkpoint")
+            return folder / name
     raise TrainingError(
         f"--resume: no intact checkpoint in {folder} ({problem}; {len(candidates)} step folders, "
         "none complete); start a new run with another --out"
     )
 
 
-def checkpoint_state(path: Path) -> dict:
-    state = read_json(path / "state.json", "checkpoint state")
+def resumable_steps(out: Path) -> int | None:
+    """The timesteps of the newest intact checkpoint in ``out`` (None: none), found quietly."""
+    try:
+        return checkpoint_state(find_checkpoint(out, quiet=True), out)["timesteps"]
+    except (TrainingError, FolderFileError):
+        return None
+
+
+def checkpoint_state(path: Path, folder: Path | None = None) -> dict:
+    """The checked ``state.json`` of checkpoint folder ``path`` (inside run folder ``folder``:
+    nothing between the two is a link; by default ``path`` stands alone)."""
+    root, prefix = _where(path, folder)
+    where = Path(path) / "state.json"
+    state = read_json(root, _sub(prefix, "state.json"), "checkpoint state")
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-        raise TrainingError(f"{path / 'state.json'}: not a {CHECKPOINT_FORMAT} file")
-    _check_count(state.get("timesteps"), "timesteps", path / "state.json")
+        raise TrainingError(f"{where}: not a {CHECKPOINT_FORMAT} file")
+    _check_count(state.get("timesteps"), "timesteps", where)
     files = state.get("files")
     if not isinstance(files, dict) or "model" not in files:
-        raise TrainingError(f"{path / 'state.json'}: files must name the model")
+        raise TrainingError(f"{where}: files must name the model")
     for name in files.values():
-        inside(path, name)
+        inside(Path(path), name)
     return state
 
 
-def _intact(path: Path) -> str | None:
-    """None if the checkpoint folder is complete and readable, else why not."""
+def _intact(path: Path, folder: Path | None = None) -> str | None:
+    """None if the checkpoint folder is complete and readable, else why not (a link anywhere in
+    it makes it not intact: nothing is followed out of it)."""
+    root, prefix = _where(path, folder)
     try:
-        state = checkpoint_state(path)
+        kind = kind_inside(root, prefix) if prefix else "dir"
+        if kind != "dir":
+            return f"{path} is {'missing' if kind is None else f'a {kind}, not a folder'}"
+        state = checkpoint_state(path, folder)
         for name in state["files"].values():
-            if not (path / name).is_file():
-                return f"{name} is missing"
-        if (path / "evaluations.json").exists():
+            kind = kind_inside(root, _sub(prefix, name))
+            if kind != "file":
+                return f"{name} is {'missing' if kind is None else f'a {kind}, not a file'}"
+        if kind_inside(root, _sub(prefix, "evaluations.json")) is not None:
             _check_evaluations(
-                read_json(path / "evaluations.json", "evaluations"),
-                path / "evaluations.json",
+                read_json(root, _sub(prefix, "evaluations.json"), "evaluations"),
+                Path(path) / "evaluations.json",
                 state["timesteps"],
             )
-    except TrainingError as exc:
+        kind = kind_inside(root, _sub(prefix, "best"))
+        if kind not in (None, "dir"):
+            return f"best is a {kind}, not a folder"
+        if kind == "dir":
+            odd = {n: k for n, k in list_inside(root, _sub(prefix, "best")).items() if k != "file"}
+            if odd:
+                return f"best/ holds what is not a regular file: {odd}"
+    except (TrainingError, FolderFileError) as exc:
         return str(exc)
     return None
 
@@ -286,25 +371,40 @@ def check_writable(out: Path) -> None:
         raise TrainingError(f"--out {out} is not writable")
 
 
+def check_outputs(out: Path) -> None:
+    """Refuse a run folder whose outputs are not what this module writes there (a link above
+    all: it would be written through, or what it points to copied in), before any work."""
+    try:
+        entries = list_inside(out)
+        tb = list_inside(out, "tb") if entries.get("tb") == "dir" else {}
+    except FolderFileError as exc:
+        raise TrainingError(f"{exc}; use another --out") from None
+    odd = [(name, kind) for name, kind in entries.items() if name in _OUTPUT_KINDS]
+    odd = [(name, kind) for name, kind in odd if kind != _OUTPUT_KINDS[name]]
+    odd += [(f"tb/{name}", kind) for name, kind in tb.items() if kind != "dir"]
+    if odd:
+        name, kind = odd[0]
+        expected = _OUTPUT_KINDS.get(name, "dir").replace("dir", "folder")
+        raise TrainingError(
+            f"{out / name} is a {kind}, not the {expected} the run keeps there (a run folder "
+            "holds no links, FIFOs or devices, and nothing is read or written through them): "
+            "remove it, or use another --out"
+        )
+
+
 def lock_folder(out: Path):
     """Hold an exclusive OS lock on ``out/train.lock`` (freed by the OS when the process
-    dies, so a restarted worker never meets a stale lock)."""
-    fh = open(out / LOCK_FILE, "a+")
+    dies, so a restarted worker never meets a stale lock); a lock file that is a link or not a
+    regular file is refused, never written through."""
     try:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        fh.seek(0)
-        holder = fh.read().strip() or "?"
-        fh.close()
+        return lock_inside(out, LOCK_FILE)
+    except FolderLockedError as exc:
         raise TrainingError(
-            f"{out} is being trained into by another process (pid {holder}); wait for it or "
+            f"{out} is being trained into by another process (pid {exc.holder}); wait for it or "
             "use another --out"
         ) from None
-    fh.seek(0)
-    fh.truncate()
-    fh.write(str(os.getpid()))
-    fh.flush()
-    return fh
+    except FolderFileError as exc:
+        raise TrainingError(f"{exc}; the run folder cannot be locked: use another --out") from None
 
 
 def restore_run(checkpoint_dir: str | Path, out: str | Path) -> Path:
@@ -315,36 +415,33 @@ def restore_run(checkpoint_dir: str | Path, out: str | Path) -> Path:
     reason = _intact(src)
     if reason is not None:
         raise TrainingError(f"{src} is not an intact checkpoint: {reason}")
-    record = read_json(src / "run.json", "run record")
-    if (out / "run.json").exists():
-        current = read_json(out / "run.json", "run record")
+    record = read_json(src, "run.json", "run record")
+    out.mkdir(parents=True, exist_ok=True)
+    if kind_inside(out, "run.json") is not None:
+        current = read_json(out, "run.json", "run record")
         compare_records(current, record, out)
-    elif out.exists() and any(p.name in RUN_OUTPUTS for p in out.iterdir()):
+    elif any(name in RUN_OUTPUTS for name in list_inside(out)):
         clear_outputs(out)
     steps = checkpoint_state(src)["timesteps"]
-    dest = out / "checkpoints" / f"step_{steps}"  # whatever the copy's folder is called
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    if dest.resolve() != src.resolve():
-        if dest.exists():
-            shutil.rmtree(dest)
-        shutil.copytree(src, dest)
-    write_json(out / "checkpoints" / "latest.json", {"checkpoint": dest.name, "timesteps": steps})
-    write_json(out / "run.json", record)
-    if (dest / "evaluations.json").exists():
-        shutil.copyfile(dest / "evaluations.json", out / "evaluations.json")
-    if (dest / "best").is_dir():
-        shutil.rmtree(out / "best", ignore_errors=True)
-        shutil.copytree(dest / "best", out / "best")
+    dest = f"checkpoints/step_{steps}"  # whatever the copy's folder is called
+    make_dirs_inside(out, "checkpoints")
+    if not (kind_inside(out, dest) == "dir" and os.path.samefile(out / dest, src)):
+        remove_inside(out, dest)
+        copy_tree_inside(src, "", out, dest)  # regular files only: a link in it is refused
+    write_json(out, "checkpoints/latest.json", {"checkpoint": f"step_{steps}", "timesteps": steps})
+    write_json(out, "run.json", record)
+    if kind_inside(out, f"{dest}/evaluations.json") == "file":
+        copy_file_inside(out, f"{dest}/evaluations.json", out, "evaluations.json")
+    if kind_inside(out, f"{dest}/best") == "dir":
+        remove_inside(out, "best")
+        copy_tree_inside(out, f"{dest}/best", out, "best")
     return out
 
 
 def clear_outputs(out: Path) -> None:
+    """Remove what a run writes (a link among them is removed, not followed)."""
     for name in RUN_OUTPUTS:
-        path = out / name
-        if path.is_dir():
-            shutil.rmtree(path)
-        elif path.exists():
-            path.unlink()
+        remove_inside(out, name)
 
 
 def _canonical(value):
@@ -398,18 +495,38 @@ class RunFolder:
         return {"baseline": self.baseline, "seeds": self.seeds, "history": self.history}
 
     def save_checkpoint(self, model, steps: int) -> Path:
-        """A complete, self-contained checkpoint of this step; returns its folder."""
-        folder = self.out / "checkpoints"
-        final = folder / f"step_{steps}"
-        tmp = folder / f"step_{steps}.tmp"
-        if tmp.exists():
-            shutil.rmtree(tmp)
-        files = save_model(model, tmp, with_buffer=True)
-        if (self.out / "best").is_dir():
-            shutil.copytree(self.out / "best", tmp / "best")
+        """A complete, self-contained checkpoint of this step; returns its folder. It is made
+        under a temporary name and renamed when complete: a failure (a full disk) removes the
+        partial folder and leaves the checkpoints as they were."""
+        out = self.out
+        final, tmp = f"checkpoints/step_{steps}", f"checkpoints/step_{steps}.tmp"
+        remove_inside(out, tmp)
+        try:
+            self._write_checkpoint(model, steps, tmp)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                remove_inside(out, tmp)
+            raise
+        remove_inside(out, final)
+        replace_inside(out, tmp, final)
+        write_json(
+            out, "checkpoints/latest.json", {"checkpoint": f"step_{steps}", "timesteps": steps}
+        )
+        self.last_checkpoint = steps
+        if kind_inside(out, "run.json") is None:  # the run record follows the first checkpoint
+            write_json(out, "run.json", self.record)
+        for stale in _step_folders(out)[: -self.keep_checkpoints]:
+            with contextlib.suppress(OSError):
+                remove_inside(out, f"checkpoints/{stale}")
+        return out / final
+
+    def _write_checkpoint(self, model, steps: int, tmp: str) -> None:
+        files = save_model(model, self.out, tmp, with_buffer=True)
+        if kind_inside(self.out, "best") == "dir":
+            copy_tree_inside(self.out, "best", self.out, f"{tmp}/best")
         if self.baseline is not None:
-            write_json(tmp / "evaluations.json", self.evaluations())
-        write_json(tmp / "run.json", self.record)
+            write_json(self.out, f"{tmp}/evaluations.json", self.evaluations())
+        write_json(self.out, f"{tmp}/run.json", self.record)
         state = {
             "format": CHECKPOINT_FORMAT,
             "timesteps": steps,
@@ -420,37 +537,24 @@ class RunFolder:
             "rng": rng_state(model),
             "time": time.time(),
         }
-        write_json(tmp / "state.json", state)
-        if final.exists():
-            shutil.rmtree(final)
-        os.replace(tmp, final)
-        write_json(folder / "latest.json", {"checkpoint": final.name, "timesteps": steps})
-        self.last_checkpoint = steps
-        if not (self.out / "run.json").exists():  # the run record follows the first checkpoint
-            write_json(self.out / "run.json", self.record)
-        old = sorted(
-            (p for p in folder.glob("step_*") if _STEP_DIR.match(p.name)),
-            key=lambda p: int(p.name.split("_")[1]),
-        )
-        for stale in old[: -self.keep_checkpoints]:
-            shutil.rmtree(stale, ignore_errors=True)
-        return final
+        write_json(self.out, f"{tmp}/state.json", state)
 
     def restore(self, checkpoint: Path, model) -> None:
         """Roll the folder's evaluations and ``best/`` back to ``checkpoint``."""
-        state = checkpoint_state(checkpoint)
+        out = self.out
+        state = checkpoint_state(checkpoint, out)
         self.last_checkpoint = state["timesteps"]
         self.last_eval = int(state.get("last_eval", 0) or 0)
         best = state.get("best_return")
         self.best = float(best) if isinstance(best, (int, float)) else -math.inf
-        evals = checkpoint / "evaluations.json"
-        if evals.exists():
-            data = _check_evaluations(read_json(evals, "evaluations"), evals)
+        name = relative_name(out, checkpoint)
+        evals = f"{name}/evaluations.json"
+        if kind_inside(out, evals) is not None:
+            data = _check_evaluations(read_json(out, evals, "evaluations"), out / evals)
             self.baseline, self.history = data["baseline"], data["history"]
-            shutil.copyfile(evals, self.out / "evaluations.json")
+            copy_file_inside(out, evals, out, "evaluations.json")
         else:
-            (self.out / "evaluations.json").unlink(missing_ok=True)
-        if (self.out / "best").exists():
-            shutil.rmtree(self.out / "best")
-        if (checkpoint / "best").is_dir():
-            shutil.copytree(checkpoint / "best", self.out / "best")
+            remove_inside(out, "evaluations.json")
+        remove_inside(out, "best")
+        if kind_inside(out, f"{name}/best") == "dir":
+            copy_tree_inside(out, f"{name}/best", out, "best")

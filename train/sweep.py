@@ -34,7 +34,11 @@ file's schema, :mod:`train.sweep_space` the samplers; this module runs a checked
 ``--out`` holds ``sweep.yaml`` (the file as run), ``tune/`` (Ray Tune's experiment: results,
 checkpoints, state for ``--resume``), ``trials/<trial id>/`` (each trial's ``trial.json``,
 ``starts.jsonl`` and, for ``train``, its :mod:`train.train` run folder ``run/``), and at the end
-``tuned/<name>.yaml`` (gains) or ``aggregate/`` (train: :mod:`eval.aggregate`).
+``tuned/<name>.yaml`` (gains) or ``aggregate/`` (train: :mod:`eval.aggregate`). A lock
+(``sweep.lock``, an OS lock the system frees when the driver dies, however it dies) keeps a
+second driver out of a live sweep: a second ``--resume`` (or start) into it is refused with exit
+2 before Ray starts. The folder's files are read and written with
+:mod:`hexapod_env.folder_files` (no link followed, regular files only, atomic writes).
 """
 
 from __future__ import annotations
@@ -48,6 +52,14 @@ from pathlib import Path
 
 import yaml
 
+from hexapod_env.folder_files import (
+    FolderFileError,
+    FolderLockedError,
+    atomic_write_text,
+    is_disk_full,
+    kind_inside,
+    lock_inside,
+)
 from train.sweep_file import (
     SEARCH_ALGORITHMS,
     TRAINABLES,
@@ -55,22 +67,41 @@ from train.sweep_file import (
     SweepError,
     load_sweep,
     parse_sweep,
+    read_sweep_yaml,
 )
 from train.sweep_space import SAMPLERS, candidates, to_tune_space
 
 __all__ = [
+    "LOCK_FILE",
     "SAMPLERS",
     "SEARCH_ALGORITHMS",
     "TRAINABLES",
     "Sweep",
     "SweepError",
     "load_sweep",
+    "lock_sweep",
     "main",
     "run_sweep",
     "to_tune_space",
 ]
 
 EXPERIMENT = "tune"  # Ray Tune's experiment folder inside --out
+LOCK_FILE = "sweep.lock"  # held by the driver of a live sweep
+
+
+def lock_sweep(out: Path):
+    """Hold the exclusive OS lock of sweep folder ``out`` (``sweep.lock``, freed by the OS when
+    the process ends); returns the open lock file. A live sweep's lock is a SweepError."""
+    try:
+        return lock_inside(out, LOCK_FILE)
+    except FolderLockedError as exc:
+        raise SweepError(
+            f"{out} is a live sweep: another train.sweep (pid {exc.holder}) holds its lock; a "
+            "second driver would mark its trials ERROR. Wait for it to finish (or stop it), "
+            "then --resume; or use another --out"
+        ) from None
+    except FolderFileError as exc:
+        raise SweepError(f"{exc}; the sweep folder cannot be locked: use another --out") from None
 
 
 # --- running --------------------------------------------------------------------------------------
@@ -152,12 +183,48 @@ def run_sweep(
 
     local_runtime_environment(address)  # before the first import of Ray (it reads it then)
     out = Path(out).resolve()
+    if resume:
+        if not out.is_dir() or kind_inside(out, "sweep.yaml") is None:
+            raise SweepError(f"--resume: {out} holds no sweep (no sweep.yaml)")
+    else:
+        if config is None:
+            raise SweepError("--config is required (unless --resume)")
+        sweep = load_sweep(config)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise SweepError(f"--out {out} cannot be created ({exc.strerror})") from None
+    lock = lock_sweep(out)  # held until this driver ends: no second driver in a live sweep
+    try:
+        return _run_locked(
+            None if resume else sweep,
+            out,
+            config=config,
+            address=address,
+            num_samples=num_samples,
+            max_concurrent=max_concurrent,
+            aggregate=aggregate,
+            command=command,
+        )
+    finally:
+        lock.close()
+
+
+def _run_locked(sweep: Sweep | None, out: Path, *, config, address, num_samples, max_concurrent,
+                aggregate, command):  # fmt: skip
+    """:func:`run_sweep` once the folder is locked (``sweep`` None: resume the one in it)."""
+    resume = sweep is None
     saved = out / "sweep.yaml"
     experiment = out / EXPERIMENT
     if resume:
-        if not saved.exists():
-            raise SweepError(f"--resume: {out} holds no sweep (no sweep.yaml)")
-        sweep = parse_sweep(yaml.safe_load(saved.read_text()), source=str(saved))
+        for name in (EXPERIMENT, "trials", "tuned", "aggregate"):  # written by Ray and trials
+            kind = kind_inside(out, name)
+            if kind not in (None, "dir"):
+                raise SweepError(
+                    f"--resume: {out / name} is a {kind}, not a folder; a sweep folder holds "
+                    "no links: remove it or use another --out"
+                )
+        sweep = parse_sweep(read_sweep_yaml(out, "sweep.yaml"), source=str(saved))
         if config is not None:
             asked = load_sweep(config)
             if asked.to_dict() != sweep.to_dict():
@@ -165,19 +232,14 @@ def run_sweep(
                     f"--resume: {config} differs from the sweep in {saved}; resume without "
                     "--config or with the same file, or use another --out"
                 )
-    else:
-        if config is None:
-            raise SweepError("--config is required (unless --resume)")
-        sweep = load_sweep(config)
-        if experiment.exists() or saved.exists():
-            raise SweepError(f"{out} already holds a sweep; pass --resume or choose another --out")
+    elif kind_inside(out, EXPERIMENT) is not None or kind_inside(out, "sweep.yaml") is not None:
+        raise SweepError(f"{out} already holds a sweep; pass --resume or choose another --out")
     if num_samples is not None:
         sweep.num_samples = num_samples
     if max_concurrent is not None:
         sweep.max_concurrent = max_concurrent
     if not resume:
-        out.mkdir(parents=True, exist_ok=True)
-        saved.write_text(yaml.safe_dump(sweep.to_dict(), sort_keys=False))
+        atomic_write_text(out, "sweep.yaml", yaml.safe_dump(sweep.to_dict(), sort_keys=False))
     from ray import tune
 
     started = _init_ray(address)
@@ -270,7 +332,7 @@ def write_tuned(sweep: Sweep, results, out: Path, command: str | None = None) ->
             "commit": _commit(),
         },
     )
-    path = save_tuned(baseline, out / "tuned" / f"{sweep.name}.yaml")
+    path = save_tuned(baseline, out / "tuned" / f"{sweep.name}.yaml", folder=out)
     print(
         f"best of {len(finished)} trials: {sweep.metric} {best.metrics[sweep.metric]:.4g} on "
         f"train seeds, {validation.get(sweep.metric, float('nan')):.4g} on validation seeds; "
@@ -328,6 +390,12 @@ def main(argv: list[str] | None = None):
         )
     except SweepError as exc:
         parser.exit(2, f"error: {exc}\n")
+    except OSError as exc:
+        if is_disk_full(exc):  # during the sweep: what stopped it; Tune's state stays resumable
+            parser.exit(1, f"error: {exc}; what Tune saved is kept: --resume once there is space\n")
+        if isinstance(exc, FolderFileError):
+            parser.exit(2, f"error: {exc}\n")
+        raise
     if any(r.error is not None for r in results):
         parser.exit(1, "error: some trials failed (see above)\n")
     return results

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import yaml
 
+from hexapod_env.bounded_yaml import load_yaml
+from hexapod_env.folder_files import FolderFileError, read_text_inside
 from train.sweep_space import (
     SweepError,
     as_number,
@@ -41,6 +43,7 @@ __all__ = [
     "env_kwarg_names",
     "load_sweep",
     "parse_sweep",
+    "read_sweep_yaml",
 ]
 
 TRAINABLES = ("train", "gains")
@@ -79,6 +82,7 @@ GAINS_SPACE = ("env_id", "env_kwargs", "gain_factors")
 AGGREGATE_KEYS = ("episodes", "seed", "model", "tuned", "reps", "task_bootstrap")
 DEFAULT_ENV = "HexapodLeg-v1"
 DEFAULT_GAIN_RANGE = 4.0  # the envs' default gain_range
+SWEEP_FILE_BYTES = 2**20  # a sweep file is a few KB
 
 
 @dataclass
@@ -140,14 +144,23 @@ def load_sweep(path: str | Path) -> Sweep:
     if not path.is_file():
         shipped = sorted(p.name for p in (Path(__file__).parent / "sweeps").glob("*.yaml"))
         raise SweepError(f"no sweep file {path}; the shipped ones are {shipped} in train/sweeps")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise SweepError(f"{path} is not valid YAML: {exc}") from None
+    real = path.resolve()  # the user's file: a link to it is followed, as any path they name
+    data = read_sweep_yaml(real.parent, real.name)
     try:
         return parse_sweep(data, default_name=path.stem, source=str(path))
     except SweepError as exc:
         raise SweepError(f"{path}: {exc}") from None
+
+
+def read_sweep_yaml(folder: str | Path, name: str):
+    """The YAML data of sweep file ``name`` of ``folder`` (a regular file of bounded size, not
+    reached through a link; nesting and aliases bounded before the data is built)."""
+    try:
+        return load_yaml(read_text_inside(folder, name, SWEEP_FILE_BYTES))
+    except FolderFileError as exc:
+        raise SweepError(f"{exc}; not read as a sweep file") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise SweepError(f"{Path(folder) / name} is not valid YAML: {exc}") from None
 
 
 def parse_sweep(data, default_name: str = "sweep", source: str = "") -> Sweep:
@@ -169,8 +182,19 @@ def parse_sweep(data, default_name: str = "sweep", source: str = "") -> Sweep:
         )
     if not isinstance(space, dict):
         raise SweepError(f"space must be a mapping, got {space!r}")
+    name = str(data.get("name") or default_name)
+    if (
+        name in (".", "..")
+        or "/" in name
+        or "\\" in name
+        or not name.isprintable()
+        or len(name) > 200
+    ):
+        raise SweepError(
+            f"name must be a plain file name (it names tuned/<name>.yaml), got {name[:80]!r}"
+        )
     sweep = Sweep(
-        name=str(data.get("name") or default_name),
+        name=name,
         trainable=trainable,
         space=copy.deepcopy(space),
         description=str(data.get("description") or ""),

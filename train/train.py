@@ -26,12 +26,16 @@ Seeds: training envs use ``--seed`` + rank; model selection the validation seeds
 the same (the error names the field) except ``--timesteps``, ``--test-seed``,
 ``--test-episodes`` and ``--no-progress``. A lock (``train.lock``, an OS lock released when the
 process dies) keeps a second process out of a folder being trained into.
+
+A run folder may be shared or tampered with: nothing in it is followed through a link or read
+unless it is a regular file of bounded size (``--resume`` refuses a folder whose outputs are
+links), and every file is written atomically. A full disk stops the run with one line that says
+which file could not be written and which checkpoint is kept (exit 1); ``--resume`` continues it.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -56,8 +60,18 @@ from baselines.models import (
 )
 from eval.metrics import flatten_metrics
 from eval.protocol import HELD_OUT_SEED, TEST_SEED
+from hexapod_env.bounded_yaml import load_yaml
 from hexapod_env.cli import parse_env_kwarg
 from hexapod_env.envs import CONTROL_MODES
+from hexapod_env.folder_files import (
+    FolderFileError,
+    atomic_write,
+    is_disk_full,
+    kind_inside,
+    make_dirs_inside,
+    read_json_inside,
+    read_text_inside,
+)
 from train import callbacks as project_callbacks
 from train.callbacks import zero_last_layer
 from train.run_folder import (
@@ -65,6 +79,7 @@ from train.run_folder import (
     RUN_FORMAT,
     RunFolder,
     TrainingError,
+    check_outputs,
     check_writable,
     checkpoint_state,
     clear_outputs,
@@ -75,6 +90,7 @@ from train.run_folder import (
     lock_folder,
     read_json,
     restore_run,
+    resumable_steps,
     save_model,
     set_rng_state,
     write_json,
@@ -101,6 +117,7 @@ __all__ = [
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 TRAIN_SECTION = "hexapod_train"  # the config's top-level entry for this script (rl-zoo3 skips it)
 TRAIN_KEYS = {"eval_freq": 50_000, "eval_episodes": 3, "checkpoint_freq": 25_000}
+CONFIG_BYTES = 2**20  # a hyperparameter file is a few hundred bytes
 
 
 # --- configuration --------------------------------------------------------------------------------
@@ -118,8 +135,11 @@ def load_config(env_id: str, mode: str | None, algo: str, path: str | Path | Non
     if not path.is_file():
         known = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
         raise TrainingError(f"no config {path}; the shipped ones are {known}")
-    try:
-        data = yaml.safe_load(path.read_text())
+    real = path.resolve()  # the user's file: a link to it is followed, as any path they name
+    try:  # a regular file of bounded size, its YAML bounded in depth and aliases
+        data = load_yaml(read_text_inside(real.parent, real.name, CONFIG_BYTES))
+    except FolderFileError as exc:
+        raise TrainingError(f"--config: {exc}") from None
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise TrainingError(f"{path} is not valid YAML ({exc})") from None
     if not isinstance(data, dict) or not isinstance(data.get(env_id), dict):
@@ -277,8 +297,8 @@ class _Run(RunFolder):
             logger.dump(steps)
         if summary["return"] > self.best:
             self.best = summary["return"]
-            save_model(model, self.out / "best")
-        write_json(self.out / "evaluations.json", self.evaluations())
+            save_model(model, self.out, "best")
+        write_json(self.out, "evaluations.json", self.evaluations())
         return point
 
     def report_metrics(self) -> dict[str, float]:
@@ -384,12 +404,13 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
     except (TypeError, ValueError) as exc:
         raise TrainingError(f"the env rejects env_kwargs {record['env_kwargs']}: {exc}") from None
     if args.resume:
-        if not (out / "run.json").exists():
+        if kind_inside(out, "run.json") is None:
             raise TrainingError(f"--resume: {out} holds no run (no run.json)")
-        old = read_json(out / "run.json", "run record")
+        check_outputs(out)  # no link among the outputs: nothing is written through one
+        old = read_json(out, "run.json", "run record")
         compare_records(old, record, out)
         checkpoint = find_checkpoint(out)
-        state = checkpoint_state(checkpoint)
+        state = checkpoint_state(checkpoint, out)
         done = state["timesteps"]
         files = state["files"]
         venv = make_vec_env(args.env, record["n_envs"], args.seed + done, record["env_kwargs"])
@@ -398,25 +419,26 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
                 raise TrainingError(f"--resume: {checkpoint} holds no normalisation statistics")
             try:
                 stats = load_normalization(
-                    inside(checkpoint, files["vecnormalize"]), venv.observation_space.shape
+                    inside(checkpoint, files["vecnormalize"]), venv.observation_space.shape, out
                 )
                 venv = make_vecnormalize(venv, stats)
             except ModelError as exc:
                 raise TrainingError(f"--resume: {exc}") from None
         model = build_model(args.algo, venv, hyper, seed=args.seed, tensorboard_log=str(out / "tb"))
         try:
-            load_weights(model, inside(checkpoint, files["model"]))
+            load_weights(model, inside(checkpoint, files["model"]), out)
         except ModelError as exc:
             raise TrainingError(f"--resume: checkpoint {exc}") from None
         if "replay_buffer" in files and model.replay_buffer is not None:
-            load_buffer(model.replay_buffer, inside(checkpoint, files["replay_buffer"]))
+            buffer = inside(checkpoint, files["replay_buffer"]).relative_to(out).as_posix()
+            load_buffer(model.replay_buffer, out, buffer)
         model.num_timesteps = done
         model._n_updates = int(state.get("n_updates", 0))
         run.restore(checkpoint, model)
         set_rng_state(model, state["rng"])
         print(f"resuming {out} at {done} timesteps from {checkpoint.name}")
     else:
-        if (out / "run.json").exists():
+        if kind_inside(out, "run.json") is not None:
             raise TrainingError(f"{out} already holds a run; pass --resume or choose another --out")
         clear_outputs(out)  # leftovers of a start that never reached its first checkpoint
         venv = make_vec_env(args.env, record["n_envs"], args.seed, record["env_kwargs"])
@@ -446,10 +468,11 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
             report(run.report_metrics(), folder)
     elif run.last_checkpoint != steps:
         run.save_checkpoint(model, steps)
-    save_model(model, out / "final")
+    save_model(model, out, "final")
     _learning_curve(out)
     from eval.evaluate import evaluate
 
+    make_dirs_inside(out, "final_eval")  # a real folder of the run, not a link out of it
     metrics = evaluate(
         args.env,
         (str(out / "best" / "model.zip"), "builtin"),
@@ -466,15 +489,14 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
 
 
 def _learning_curve(out: Path) -> None:
-    path = out / "evaluations.json"
-    if not path.exists():
+    if kind_inside(out, "evaluations.json") is None:
         return
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    data = json.loads(path.read_text())
+    data = read_json_inside(out, "evaluations.json")
     history = data["history"]
     if not history:
         return
@@ -494,8 +516,10 @@ def _learning_curve(out: Path) -> None:
     axes[0].legend()
     fig.suptitle(f"{out.name}: validation seeds {data['seeds']}")
     fig.tight_layout()
-    fig.savefig(out / "learning_curve.png", dpi=110)
-    plt.close(fig)
+    try:  # written atomically, never through a link
+        atomic_write(out, "learning_curve.png", lambda fh: fig.savefig(fh, format="png", dpi=110))
+    finally:
+        plt.close(fig)
 
 
 # --- command line ---------------------------------------------------------------------------------
@@ -567,12 +591,33 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return args
 
 
+def disk_full_message(exc: OSError, out: Path) -> str:
+    """The one line a run stopped by a full disk ends with: the file, and what is kept."""
+    cause = str(exc) if isinstance(exc, FolderFileError) else f"the disk is full ({exc})"
+    steps = resumable_steps(out)
+    if steps is None:
+        kept = "no checkpoint is complete yet: free some space and start the run again"
+    else:
+        kept = (
+            f"kept: the checkpoint at {steps} timesteps (checkpoints/step_{steps}); free some "
+            "space and continue with --resume"
+        )
+    return f"{cause}; {kept}"
+
+
 def main(argv: list[str] | None = None) -> dict:
     args = parse_args(argv)
+    prog = Path(sys.argv[0]).name
     try:
         return train(args)
     except (TrainingError, ModelError) as exc:
-        _parser().exit(2, f"{Path(sys.argv[0]).name}: error: {exc}\n")
+        _parser().exit(2, f"{prog}: error: {exc}\n")
+    except OSError as exc:
+        if is_disk_full(exc):  # during the work: say what stopped it and what is kept
+            _parser().exit(1, f"{prog}: error: {disk_full_message(exc, Path(args.out))}\n")
+        if isinstance(exc, FolderFileError):  # a file of the run folder refused
+            _parser().exit(2, f"{prog}: error: {exc}\n")
+        raise
 
 
 if __name__ == "__main__":

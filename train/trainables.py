@@ -10,18 +10,29 @@ one process tree with the CPUs its trial declares) and keeps its files in
 * ``run/``: the :mod:`train.train` run folder (``train`` trials), whose ``best/`` and ``final/``
   models :mod:`eval.aggregate` tests;
 * ``done.json``: written when the trial has finished.
+
+Each is written atomically inside the sweep folder, never through a link
+(:mod:`hexapod_env.folder_files`).
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 import socket
 import time
 from pathlib import Path
 
 import yaml
+
+from hexapod_env.folder_files import (
+    atomic_write_text,
+    kind_inside,
+    make_dirs_inside,
+    read_json_inside,
+    read_text_inside,
+    remove_inside,
+)
 
 __all__ = ["gains_trial", "hyperparameter_file", "train_argv", "train_trial", "trial_folder"]
 
@@ -38,10 +49,14 @@ def _single_thread() -> None:
 
 
 def trial_folder(out: str | Path, trial_id: str) -> Path:
-    """``<out>/trials/<trial_id>``: the trial's own files (created)."""
-    folder = Path(out) / "trials" / trial_id
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
+    """``<out>/trials/<trial_id>``: the trial's own files (created; no link on the way)."""
+    make_dirs_inside(out, f"trials/{trial_id}")
+    return Path(out) / "trials" / trial_id
+
+
+def _trial(folder: Path, name: str = "") -> str:
+    """The name of ``name`` in trial folder ``folder`` inside sweep folder ``out``."""
+    return "/".join(p for p in ("trials", folder.name, name) if p)
 
 
 def _start(out: str, config: dict, restored: int) -> Path:
@@ -49,21 +64,17 @@ def _start(out: str, config: dict, restored: int) -> Path:
 
     ctx = tune.get_context()
     folder = trial_folder(out, ctx.get_trial_id())
-    (folder / "trial.json").write_text(
-        json.dumps(
-            {"trial_id": ctx.get_trial_id(), "trial_name": ctx.get_trial_name(), "config": config},
-            indent=2,
-            default=str,
-        )
-    )
+    record = {"trial_id": ctx.get_trial_id(), "trial_name": ctx.get_trial_name(), "config": config}
+    atomic_write_text(out, _trial(folder, "trial.json"), json.dumps(record, indent=2, default=str))
     line = {
         "pid": os.getpid(),
         "host": socket.gethostname(),
         "restored_timesteps": restored,
         "time": time.time(),
     }
-    with open(folder / "starts.jsonl", "a") as fh:
-        fh.write(json.dumps(line) + "\n")
+    starts = _trial(folder, "starts.jsonl")  # appended by rewriting it whole, atomically
+    before = read_text_inside(out, starts) if kind_inside(out, starts) is not None else ""
+    atomic_write_text(out, starts, before + json.dumps(line) + "\n")
     return folder
 
 
@@ -106,7 +117,7 @@ def hyperparameter_file(config: dict) -> dict:
 
 
 def _checkpoint_timesteps(folder: Path) -> int:
-    return int(json.loads((Path(folder) / "state.json").read_text())["timesteps"])
+    return int(read_json_inside(folder, "state.json")["timesteps"])
 
 
 def train_trial(config: dict, out: str) -> None:
@@ -128,15 +139,16 @@ def train_trial(config: dict, out: str) -> None:
     from ray import tune
 
     from train import train as T
-    from train.run_folder import find_checkpoint
+    from train.run_folder import checkpoint_state, find_checkpoint
 
     checkpoint = tune.get_checkpoint()
     trial = trial_folder(out, tune.get_context().get_trial_id())
     run_dir = trial / RUN
-    if checkpoint is None and run_dir.exists():
-        shutil.rmtree(run_dir)  # a restart before the first checkpoint: nothing to keep
+    if checkpoint is None:
+        remove_inside(out, _trial(trial, RUN))  # a restart before the first checkpoint
     hyper_file = trial / "hyperparameters.yaml"
-    hyper_file.write_text(yaml.safe_dump(hyperparameter_file(config), sort_keys=False))
+    hyper = yaml.safe_dump(hyperparameter_file(config), sort_keys=False)
+    atomic_write_text(out, _trial(trial, hyper_file.name), hyper)
     argv = train_argv(config, run_dir, hyper_file)
 
     def report(metrics: dict, checkpoint_dir: Path) -> None:
@@ -154,8 +166,8 @@ def train_trial(config: dict, out: str) -> None:
         with checkpoint.as_directory() as path:
             _start(out, config, _checkpoint_timesteps(Path(path)))
             T.train(T.parse_args([*argv, "--resume-from", str(path)]), report=report)
-    steps = _checkpoint_timesteps(find_checkpoint(run_dir))
-    (trial / "done.json").write_text(json.dumps({"timesteps": steps}))
+    steps = checkpoint_state(find_checkpoint(run_dir), run_dir)["timesteps"]
+    atomic_write_text(out, _trial(trial, "done.json"), json.dumps({"timesteps": steps}))
 
 
 def gains_trial(config: dict, out: str, train_seeds: list[int]) -> None:
@@ -176,5 +188,5 @@ def gains_trial(config: dict, out: str, train_seeds: list[int]) -> None:
     env_kwargs = {**config["env_kwargs"], "control_mode": "gains"}
     factors = {k: float(v) for k, v in config["gain_factors"].items()}
     metrics = score_gain_factors(config["env_id"], env_kwargs, factors, train_seeds)
-    (trial / "done.json").write_text(json.dumps({"metrics": metrics}))
+    atomic_write_text(out, _trial(trial, "done.json"), json.dumps({"metrics": metrics}))
     tune.report(metrics)

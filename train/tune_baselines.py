@@ -18,7 +18,6 @@ file exists is skipped, so the command resumes where it stopped.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from eval.protocol import (
     controller_env_kwargs,
     tuned_path,
 )
+from hexapod_env.folder_files import atomic_write_text, copy_file_inside, remove_inside
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "main", "sweep_file", "tune"]
 
@@ -88,27 +88,32 @@ def tune(
             if target.exists():
                 print(f"{target} exists: skipped")
                 continue
-            folder = out / f"{controller}-{scenario}"
-            if folder.exists():  # an interrupted search: start it again
-                shutil.rmtree(folder)
-            folder.mkdir(parents=True)
-            config = folder.parent / f"{controller}-{scenario}.yaml"
-            config.write_text(yaml.safe_dump(sweep_file(controller, scenario, budget)))
+            pair = f"{controller}-{scenario}"
+            folder = out / pair
+            out.mkdir(parents=True, exist_ok=True)
+            remove_inside(out, pair)  # an interrupted search: start it again (a link: unlinked)
+            folder.mkdir()
+            config = out / f"{pair}.yaml"
+            atomic_write_text(
+                out, config.name, yaml.safe_dump(sweep_file(controller, scenario, budget))
+            )
             command = (
                 "python -m train.tune_baselines "
                 f"--controller {controller} --scenario {scenario} --trials {budget} "
                 f"--grid-trials {budget}"
             )
             run_sweep(config, folder, max_concurrent=max_concurrent, command=command)
-            made = folder / "tuned" / f"{controller}-{scenario}.yaml"
-            finished = yaml.safe_load(made.read_text())["search"]["trials"]
+            from baselines.tuned import load_tuned
+
+            made = folder / "tuned" / f"{pair}.yaml"
+            finished = load_tuned(made).search["trials"]
             if finished != budget:  # an interrupted search: never kept as the tuned baseline
                 raise RuntimeError(
                     f"{controller}-{scenario}: {finished} of {budget} trials finished; "
                     f"not kept (run the command again to redo it)"
                 )
             target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(made, target)
+            copy_file_inside(folder, f"tuned/{pair}.yaml", target.parent, target.name)
             written.append(target)
     return written
 
