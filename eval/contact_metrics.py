@@ -23,9 +23,12 @@ here, by name and unit (``docs/metrics.md`` repeats the definitions):
 * for a walking robot's leg (:func:`gait_contact_metrics`): ``touchdowns_per_cycle`` (count) and
   the measured ``duty_factor`` (1) over the walk.
 
-Contact is a force above ``CONTACT_FORCE_N`` (1 N), so a grazing touch of a few mN is no
-landing. Phases are :class:`hexapod_env.reference.Phase` values; homing ticks count for none of
-the support or swing quantities.
+Contact has hysteresis: the foot lands when the force exceeds ``CONTACT_FORCE_N`` (1 N; a
+grazing touch of a few mN is no landing) and leaves the ground only when the force is gone
+(``RELEASE_FORCE_N``, 0 N: no contact at all), so a foot that carries almost nothing, its force
+hovering about 1 N, does not count as bouncing. Phases are
+:class:`hexapod_env.reference.Phase` values; homing ticks count for none of the support or swing
+quantities.
 """
 
 from __future__ import annotations
@@ -37,12 +40,15 @@ from hexapod_env.reference import Phase
 __all__ = [
     "CONTACT_FORCE_N",
     "CONTACT_METRICS",
+    "RELEASE_FORCE_N",
     "TOUCHDOWN_WINDOW_S",
     "contact_metrics",
     "gait_contact_metrics",
+    "in_contact",
 ]
 
-CONTACT_FORCE_N = 1.0  # N, a contact force above this is contact
+CONTACT_FORCE_N = 1.0  # N, a force above this lands the foot
+RELEASE_FORCE_N = 0.0  # N, a force at or below this (none) lifts it
 TOUCHDOWN_WINDOW_S = 0.05  # s, the window after a touchdown that holds its impact
 CONTACT_METRICS = (
     "touchdowns",
@@ -57,6 +63,15 @@ CONTACT_METRICS = (
     "swing_contact_fraction",
     "slip_mm",
 )
+
+
+def in_contact(force: np.ndarray) -> np.ndarray:
+    """Per tick, whether the foot is on the ground: on above ``CONTACT_FORCE_N``, off at or
+    below ``RELEASE_FORCE_N``, otherwise as the tick before (off before the first landing)."""
+    force = np.asarray(force, dtype=float)
+    event = np.where(force > CONTACT_FORCE_N, 1, np.where(force <= RELEASE_FORCE_N, 0, -1))
+    last = np.maximum.accumulate(np.where(event >= 0, np.arange(len(force)), -1))
+    return np.where(last >= 0, event[np.maximum(last, 0)], 0).astype(bool)
 
 
 def _rising(flags: np.ndarray) -> np.ndarray:
@@ -90,7 +105,7 @@ def contact_metrics(
             f"phase {phase.shape} and ground_xy {ground_xy.shape} must be ({n},) and ({n}, 2)"
         )
     load = np.broadcast_to(np.asarray(intended_load, dtype=float), (n,))
-    contact = force > CONTACT_FORCE_N
+    contact = in_contact(force)
     support = phase == Phase.SUPPORT
     swing = phase == Phase.SWING
     nan = float("nan")
@@ -139,7 +154,7 @@ def gait_contact_metrics(
     ``duty_factor`` (the measured share of the walk's ticks with contact, against the gait's
     planned duty factor). NaN if the episode ended before the walk."""
     walking = np.asarray(walking, bool)
-    contact = np.asarray(force, dtype=float)[walking] > CONTACT_FORCE_N
+    contact = in_contact(force)[walking]
     if not contact.size:
         return {"touchdowns_per_cycle": float("nan"), "duty_factor": float("nan")}
     cycles = contact.size * dt / period

@@ -67,6 +67,7 @@ import numpy as np
 import hexapod_env
 from baselines import POLICIES, make_policy
 from baselines.models import ModelError, ModelPolicy, load_trained_policy, run_metadata
+from eval.contact_metrics import contact_metrics, gait_contact_metrics
 from eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     aggregate_metrics,
     body_metrics,
@@ -183,6 +184,7 @@ class EpisodeRecord:
     body: dict[str, np.ndarray] = field(default_factory=dict)
     walk_start: float = 0.0
     nominal_height: float = float("nan")
+    gait_period: float = float("nan")
     leg_names: tuple[str, ...] = ()
     episode_return: float = 0.0
     steps: int = 0
@@ -301,6 +303,7 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
     if walking:
         record.walk_start = float(getattr(getattr(u, "walk", None), "stand_time", 0.0))
         record.nominal_height = float(u.nominal_height)
+        record.gait_period = float(u.walk.cycle)
         _add_body_sample(body, info)
     start_flag = np.array([True])
     while True:
@@ -452,22 +455,53 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
             record.nominal_height,
             record.walk_start,
         )
+    # records without the contact columns (built by hand, or by an env without them): no
+    # contact section
+    contact_of = _contact_quality(record, dt) if "contact_force" in t else None
+    if n_legs == 1 and contact_of is not None:
+        pooled["contact"] = contact_of(0)
     if n_legs > 1:
         names = record.leg_names or tuple(f"leg{i}" for i in range(n_legs))
         contact = record.body.get("contact")
         pooled["legs"] = {
-            names[i]: leg_metrics(
-                flat["reference"][s],
-                flat["foot"][s],
-                flat["phase"][s],
-                flat["dynamic"][s],
-                dt,
-                power=flat["power"][s],
-                contact=None if contact is None else contact[1:, i],
-            )
+            names[i]: {
+                **leg_metrics(
+                    flat["reference"][s],
+                    flat["foot"][s],
+                    flat["phase"][s],
+                    flat["dynamic"][s],
+                    dt,
+                    power=flat["power"][s],
+                    contact=None if contact is None else contact[1:, i],
+                ),
+                **({} if contact_of is None else {"contact": contact_of(i)}),
+            }
             for i, s in enumerate(legs)
         }
     return pooled
+
+
+def _contact_quality(record: EpisodeRecord, dt: float):
+    """leg index -> that foot's contact quality (:mod:`eval.contact_metrics`) from the true
+    contact force; a walking robot's leg adds its touchdowns per cycle and duty factor."""
+    t = record.ticks
+
+    def of(leg: int) -> dict:
+        out = contact_metrics(
+            t["phase"][:, leg],
+            t["contact_force"][:, leg],
+            t["ground"][:, leg, :2],
+            dt,
+            t["intended_load"][:, leg],
+        )
+        if record.body:
+            walking = t["time"] >= record.walk_start
+            out.update(
+                gait_contact_metrics(t["contact_force"][:, leg], walking, dt, record.gait_period)
+            )
+        return out
+
+    return of
 
 
 @functools.lru_cache(maxsize=8)
@@ -651,6 +685,7 @@ def format_table(result: dict) -> str:
         "per 1 ms tick; ctrl us: the built-in controller per leg-tick (compiled); policy us: "
         "predict() per agent step"
     )
+    lines += ["", *_contact_table(result["policies"])]
     walking = {k: m for k, m in result["policies"].items() if "body" in m}
     if walking:
         lines += ["", *_body_table(walking)]
@@ -658,6 +693,44 @@ def format_table(result: dict) -> str:
     if multi_leg:
         lines += ["", *_legs_table(multi_leg)]
     return "\n".join(lines)
+
+
+CONTACT_COLUMNS = (
+    ("touchdown_peak_N", "peak N", 1),
+    ("support_force_std_N", "std N", 1),
+    ("support_force_max_N", "max N", 1),
+    ("support_load_error_N", "load err N", 1),
+    ("contact_breaks", "breaks", 1),
+    ("airborne_fraction", "airborne %", 100),
+    ("swing_contact_fraction", "scuff %", 100),
+    ("slip_mm", "slip mm", 1),
+)
+
+
+def _contact_table(policies: dict) -> list[str]:
+    """Contact quality per policy (a walking robot: the mean over its legs; breaks summed)."""
+    columns = CONTACT_COLUMNS
+    head = f"{'policy':<30}" + "".join(f"{title:>11}" for _, title, _ in CONTACT_COLUMNS)
+    lines = ["contact (true contact force): touchdown peak, landed support force", head]
+    lines.append("-" * len(head))
+    for label, m in policies.items():
+        if "contact" in m:
+            c = m["contact"]
+        elif "legs" in m:
+            legs = [lm["contact"] for lm in m["legs"].values() if "contact" in lm]
+            c = {k: float(np.nanmean([lc.get(k, np.nan) for lc in legs])) for k, *_ in columns}
+            c["contact_breaks"] = float(sum(lc.get("contact_breaks", 0.0) for lc in legs))
+        else:
+            continue
+        cells = "".join(f"{scale * c.get(k, np.nan):11.1f}" for k, _, scale in columns)
+        lines.append(f"{label:<30}{cells}")
+    lines.append(
+        "peak: largest force in the 50 ms after a touchdown; std, max, load err: the force over "
+        "landed support (err: against the load the foot is meant to carry); breaks: the foot "
+        "leaving the ground in landed support; airborne: planned support without contact; scuff: "
+        "planned swing with contact (definitions: docs/metrics.md)"
+    )
+    return lines
 
 
 def _body_table(policies: dict) -> list[str]:

@@ -104,3 +104,15 @@ def test_a_walking_legs_touchdowns_per_cycle_and_duty_factor():
     force[walking & ((ticks % 1000) == 300)] = 0.0  # a bounce in the middle of every stance
     assert gait_contact_metrics(force, walking, dt, period)["touchdowns_per_cycle"] == 7 / 4
     assert np.isnan(gait_contact_metrics(force, ticks < 0, dt, period)["duty_factor"])
+
+
+def test_a_foot_that_carries_almost_nothing_does_not_bounce():
+    """A force hovering about the 1 N landing threshold (the fixed mount's support) is one
+    landing and no break; only a force that is gone lifts the foot."""
+    phase, force, xy = _run(cycles=1)
+    support = np.flatnonzero(phase == Phase.SUPPORT)
+    force[support] = 1.0 + 0.5 * np.sin(np.arange(len(support)))  # 0.5 ... 1.5 N
+    m = contact_metrics(phase, force, xy, DT)
+    assert m["touchdowns"] == 1 and m["contact_breaks"] == 0
+    force[support[150]] = 0.0  # gone for one tick: a break
+    assert contact_metrics(phase, force, xy, DT)["contact_breaks"] == 1

@@ -1,5 +1,7 @@
 """The law study's grid and drivers (eval.studies.law_study, train.tune_baselines)."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import pytest
 
@@ -68,10 +70,15 @@ def test_only_a_search_that_ran_its_whole_budget_is_kept(tmp_path, monkeypatch, 
     import train.sweep
     from train.tune_baselines import tune
 
+    shipped = Path(__file__).resolve().parents[1] / "baselines" / "tuned" / "dynamic-nominal.yaml"
+
     def fake_sweep(config, folder, **_):
+        """A valid tuned file (the shipped one) whose search ran ``finished`` trials."""
         made = folder / "tuned" / "dynamic-nominal.yaml"
         made.parent.mkdir(parents=True)
-        made.write_text(yaml.safe_dump({"search": {"trials": finished}}))
+        data = yaml.safe_load(shipped.read_text())
+        data["search"]["trials"] = finished
+        made.write_text(yaml.safe_dump(data, sort_keys=False))
 
     monkeypatch.setattr(train.sweep, "run_sweep", fake_sweep)
     kept = tmp_path / "tuned" / "dynamic-nominal.yaml"
