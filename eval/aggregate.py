@@ -39,6 +39,7 @@ import numpy as np
 
 from eval.metrics import jsonable
 from eval.protocol import BUILTIN, TEST_SEED
+from hexapod_env.cli import require_extra
 from hexapod_env.folder_files import (
     FolderFileError,
     atomic_write,
@@ -467,6 +468,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--task-bootstrap", action="store_true", help="resample episodes too")
     parser.add_argument("--no-plots", action="store_true")
     args = parser.parse_args(argv)
+    require_extra(parser, "sweep", ("rliable",))
     if args.reps < 1:
         parser.error("--reps must be >= 1")
     try:

@@ -23,3 +23,45 @@ def test_bad_items_are_argparse_errors_naming_them(item, match, capsys):
         parse_env_kwarg(item, argparse.ArgumentParser())
     assert exit_info.value.code == 2
     assert match in capsys.readouterr().err
+
+
+def test_a_missing_extra_is_named_with_its_install_line(capsys):
+    import argparse
+
+    from hexapod_env.cli import EXTRAS, require_extra
+
+    parser = argparse.ArgumentParser(prog="x")
+    with pytest.raises(SystemExit) as info:
+        require_extra(parser, "sweep", ("no_such_module_here",))
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "needs the 'sweep' extra (no_such_module_here not installed)" in err
+    assert 'pip install "hexapod_env[sweep]"' in err
+    require_extra(parser, "sweep", ("json",))  # present: nothing happens
+    assert set(EXTRAS) == {"sweep", "video", "clients"}
+
+
+@pytest.mark.parametrize(
+    ("module", "argv", "extra"),
+    [
+        ("train.sweep", ["--config", "x.yaml", "--out", "o"], "sweep"),
+        ("train.tune_baselines", ["--out", "o"], "sweep"),
+        ("eval.aggregate", ["sweep_folder"], "sweep"),
+        ("eval.studies.law_study", ["--out", "o"], "sweep"),
+        ("eval.studies.render_walk", ["--out", "o"], "video"),
+    ],
+)
+def test_a_command_that_needs_an_extra_says_so_before_any_work(
+    module, argv, extra, monkeypatch, tmp_path, capsys
+):
+    import importlib
+
+    import hexapod_env.cli
+
+    monkeypatch.setattr(hexapod_env.cli, "missing_modules", lambda modules: list(modules))
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as info:
+        importlib.import_module(module).main(argv)
+    assert info.value.code == 2
+    assert f"needs the {extra!r} extra" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # nothing written

@@ -52,6 +52,7 @@ from pathlib import Path
 
 import yaml
 
+from hexapod_env.cli import require_extra
 from hexapod_env.folder_files import (
     FolderFileError,
     FolderLockedError,
@@ -368,6 +369,7 @@ def main(argv: list[str] | None = None):
     parser.add_argument("--resume", action="store_true", help="continue the sweep in --out")
     parser.add_argument("--no-aggregate", action="store_true", help="no eval.aggregate at the end")
     args = parser.parse_args(argv)
+    require_extra(parser, "sweep", ("ray", "optuna"))
     from train.ray_runtime import local_runtime_environment
 
     local_runtime_environment(args.address)  # loopback, no usage stats, before Ray is imported

@@ -33,6 +33,7 @@ from eval.protocol import (
     controller_env_kwargs,
     tuned_path,
 )
+from hexapod_env.cli import require_extra
 from hexapod_env.folder_files import atomic_write_text, copy_file_inside, remove_inside
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "main", "sweep_file", "tune"]
@@ -128,6 +129,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     parser.add_argument("--tuned-dir", type=Path, default=TUNED_DIR)
     parser.add_argument("--out", type=Path, required=True, help="folder of the sweeps")
     args = parser.parse_args(argv)
+    require_extra(parser, "sweep", ("ray", "optuna"))
     for name in ("trials", "grid_trials"):
         if not 1 <= getattr(args, name) <= 100:
             parser.error(f"--{name.replace('_', '-')} must be in 1..100 (the issue's budget)")

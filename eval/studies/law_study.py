@@ -48,6 +48,7 @@ from eval.protocol import (
     scenario_env_kwargs,
     tuned_path,
 )
+from hexapod_env.cli import require_extra
 
 __all__ = [
     "BASE_SCENARIO",
@@ -337,6 +338,8 @@ def main(argv: list[str] | None = None) -> dict:
         "--tables", action="store_true", help="only rewrite the tables and figure of --out"
     )
     args = parser.parse_args(argv)
+    if not args.tables:
+        require_extra(parser, "sweep", ("rliable",))  # the bootstrap intervals
     if args.tables:
         source = args.out / "law_study.json"
         if not source.is_file():

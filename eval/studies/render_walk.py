@@ -28,7 +28,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
-from hexapod_env.cli import parse_env_kwarg
+from hexapod_env.cli import parse_env_kwarg, require_extra
 
 __all__ = ["CAMERAS", "main", "render_walk"]
 
@@ -198,6 +198,8 @@ def main(argv: list[str] | None = None) -> dict:
         "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="any env kwarg"
     )
     args = parser.parse_args(argv)
+    if not args.no_video:
+        require_extra(parser, "video", ("imageio", "imageio_ffmpeg"))
     env_kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
     if "MUJOCO_GL" not in os.environ:
         print("note: MUJOCO_GL is not set; headless, run with MUJOCO_GL=egl")
