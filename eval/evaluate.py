@@ -57,6 +57,7 @@ import fnmatch
 import functools
 import json
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -707,6 +708,12 @@ CONTACT_COLUMNS = (
 )
 
 
+def _defined_mean(values) -> float:
+    """The mean of the finite ``values`` (NaN if none)."""
+    finite = [v for v in values if np.isfinite(v)]
+    return float(np.mean(finite)) if finite else float("nan")
+
+
 def _contact_table(policies: dict) -> list[str]:
     """Contact quality per policy (a walking robot: the mean over its legs; breaks summed)."""
     columns = CONTACT_COLUMNS
@@ -718,7 +725,7 @@ def _contact_table(policies: dict) -> list[str]:
             c = m["contact"]
         elif "legs" in m:
             legs = [lm["contact"] for lm in m["legs"].values() if "contact" in lm]
-            c = {k: float(np.nanmean([lc.get(k, np.nan) for lc in legs])) for k, *_ in columns}
+            c = {k: _defined_mean([lc.get(k, np.nan) for lc in legs]) for k, *_ in columns}
             c["contact_breaks"] = float(sum(lc.get("contact_breaks", 0.0) for lc in legs))
         else:
             continue
@@ -895,9 +902,46 @@ def _plot_body(P, figure, label: str, record: EpisodeRecord) -> None:
     )
 
 
+def _env_of_models(policies: tuple[str, ...], env_id: str | None, parser) -> str:
+    """The env to evaluate on: ``env_id`` if given, else the one the model policies were
+    trained on (their ``run.json``), else HexapodLeg-v1; a model trained on another env than
+    the one asked for is an argparse error naming both (instead of a tensor-shape error)."""
+    trained: dict[str, str] = {}
+    for spec in policies:
+        if _is_baseline(spec) or spec.startswith("tuned:"):
+            continue
+        try:
+            meta = run_metadata(spec)
+        except (ModelError, OSError):
+            continue  # evaluate() reports a bad model file with its own message
+        if meta.get("env_id") in hexapod_env.ENV_IDS:
+            trained[spec] = meta["env_id"]
+            print(
+                f"{spec}: trained on {meta['env_id']} with env kwargs {meta.get('env_kwargs', {})}",
+                file=sys.stderr,
+            )
+    envs = set(trained.values())
+    if env_id is None:
+        if len(envs) > 1:
+            parser.error(f"the models were trained on different envs ({trained}): pass --env")
+        return envs.pop() if envs else "HexapodLeg-v1"
+    wrong = {spec: e for spec, e in trained.items() if e != env_id}
+    if wrong:
+        spec, other = next(iter(wrong.items()))
+        parser.error(
+            f"--policy {spec} was trained on {other} (its run.json), not --env {env_id}: "
+            f"evaluate it with --env {other}"
+        )
+    return env_id
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--env", default="HexapodLeg-v1", choices=hexapod_env.ENV_IDS)
+    parser.add_argument(
+        "--env",
+        choices=hexapod_env.ENV_IDS,
+        help="default: the env a --policy model was trained on (its run.json), else HexapodLeg-v1",
+    )
     parser.add_argument(
         "--policy", action="append", help="baseline name or SB3 model path (repeatable)"
     )
@@ -931,10 +975,12 @@ def main(argv: list[str] | None = None) -> dict:
                 f"{item}: give one of them"
             )
         env_kwargs[key] = parsed
+    policies = tuple(args.policy or ["paper"])
+    env_id = _env_of_models(policies, args.env, parser)
     try:
         return evaluate(
-            args.env,
-            tuple(args.policy or ["paper"]),
+            env_id,
+            policies,
             args.episodes,
             args.seed,
             env_kwargs,

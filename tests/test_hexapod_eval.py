@@ -184,3 +184,23 @@ def test_render_walk_rejects_bad_arguments(tmp_path, capsys):
         with pytest.raises(SystemExit) as exc:
             render_walk.main([*argv, "--out", str(tmp_path), "--no-video"])
         assert exc.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_a_kept_model_is_evaluated_on_the_env_its_run_json_names(tmp_path, capsys):
+    """No --env: the kept Hexapod-v0 model runs on Hexapod-v0 (it said which env kwargs it was
+    trained with); --env HexapodLeg-v1 is an argparse error naming the right env, not a tensor
+    shape error."""
+    from pathlib import Path
+
+    model = Path(__file__).resolve().parents[1] / "baselines/trained/hexapod_gains_s0/model.zip"
+    common = ["--policy", str(model), "--episodes", "1", "--max-steps", "3", "--no-plots"]
+    result = evaluate.main([*common, "--no-progress", "--out", str(tmp_path / "e")])
+    assert result["env"] == "Hexapod-v0"
+    err = capsys.readouterr().err
+    assert "trained on Hexapod-v0 with env kwargs" in err and "'payload_kg': 12" in err
+    with pytest.raises(SystemExit) as info:
+        evaluate.main([*common, "--env", "HexapodLeg-v1"])
+    assert info.value.code == 2
+    assert "was trained on Hexapod-v0 (its run.json), not --env HexapodLeg-v1" in (
+        capsys.readouterr().err
+    )
