@@ -79,8 +79,29 @@ def test_bench_quick_runs_the_leg_sections(tmp_path):
     assert result["controller"]["kernel_paper_1leg_us_per_leg_tick"] > 0
     assert result["physics"]["leg_loop_paper_ratio_to_bare_mj_step"] > 0
     assert result["envs"]["HexapodLeg-v1_gains_tick_over_bare_mj_step"] > 0
+    # issue 23's independent comparator, beside the replay: every control mode
+    for mode in ("gains", "residual", "switch", "torque"):
+        key = f"HexapodLeg-v1_{mode}_tick_over_bare_mj_step_held_ctrl"
+        assert result["envs"][key] > 0
+        assert result["envs"][f"HexapodLeg-v1_{mode}_bare_mj_step_us_held_ctrl"] > 0
     assert "Ant-v5_steps_per_s" in result["envs"]
     assert json.loads((tmp_path / "b.json").read_text())["machine"]["mujoco"]
+
+
+def test_the_held_ctrl_comparator_on_the_hexapod():
+    """Issue 23's independent comparator (env step loop against a bare ``mj_step`` loop from the
+    same state, ctrl held), as the hexapod section reports it for every mode."""
+    import gymnasium as gym
+
+    env = gym.make("Hexapod-v0", control_mode="gains", walk_time=1.0)
+    out = bench._held_ctrl_rates(env, "Hexapod-v0", "gains", steps=5, repeats=2)
+    env.close()
+    assert set(out) == {
+        "Hexapod-v0_gains_env_us_per_tick_held_ctrl",
+        "Hexapod-v0_gains_bare_mj_step_us_held_ctrl",
+        "Hexapod-v0_gains_tick_over_bare_mj_step_held_ctrl",
+    }
+    assert all(value > 0 for value in out.values()), out
 
 
 # --- hardening of the evaluation CLI (issue 12, items 2 and 12; issue 11 item 1) -----------------

@@ -11,10 +11,16 @@ Sections:
   against a bare ``mujoco.mj_step`` loop over the same model (and the hexapod model);
 * ``envs``: env steps/s and physics ticks/s of every registered env in every control mode
   (Hexapod-v0 has its own section), the same model's bare ``mj_step``, Gymnasium's ``Ant-v5``
-  for scale, and ``SubprocVecEnv`` with 2 workers against 1;
+  for scale, and ``SubprocVecEnv`` with 2 workers against 1. Two comparisons with a bare
+  ``mj_step`` loop per mode: the replay of the env's motor commands
+  (``tick_over_bare_mj_step``), and issue 23's independent comparator
+  (``tick_over_bare_mj_step_held_ctrl``: the env's own step loop against a bare loop on the
+  same model from the same state with the env's last ctrl held, alternated, best of 5, of 1
+  with ``--quick``);
 * ``hexapod``: Hexapod-v0 (issue 9 item 6: an env tick should cost at most 2x a bare
   ``mj_step``): in every control mode, env ticks/s against a bare ``mj_step`` loop of the same
-  model replaying the motor commands the env applied (``tick_over_bare_mj_step``); the env's
+  model replaying the motor commands the env applied (``tick_over_bare_mj_step``), and the
+  independent comparator with ctrl held (``tick_over_bare_mj_step_held_ctrl``, as above); the env's
   simulation alone (``LegSimulation.advance`` with the body layer: gait plan rows, posture, IK
   and six controllers in the compiled loop, no env step around it) against the same replay;
   ``plan_walk`` for one default episode; ``SubprocVecEnv`` with 2 workers against 1;
@@ -223,6 +229,52 @@ def _env_tick_rates(env, env_id: str, mode: str, steps: int, repeats: int) -> di
     }
 
 
+def _held_ctrl_comparison(env, steps: int, repeats: int = 5) -> tuple[float, float]:
+    """(env seconds per tick, bare seconds per tick): the independent comparator of issue 23.
+
+    Each of ``repeats`` alternations runs the env's own step loop (``steps`` zero-action steps
+    from a seeded reset, stopping at the episode's end; only the ``env.step`` calls are timed),
+    then a bare ``mujoco.mj_step`` loop of as many ticks on the same model from the same
+    (qpos, qvel), its ctrl held at the last ctrl the env applied. Unlike the replay of
+    :func:`_episode_and_replay`, the bare loop does not follow the env's trajectory: it is the
+    plain cost of the physics from the same state. The best of each side is returned.
+    """
+    u = env.unwrapped
+    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    data = mujoco.MjData(u.model)
+    env_best = bare_best = float("inf")
+    for _ in range(repeats):
+        env.reset(seed=0)
+        qpos0, qvel0, tick0 = u.data.qpos.copy(), u.data.qvel.copy(), u.sim.tick
+        start = time.perf_counter()
+        for _ in range(steps):
+            _, _, terminated, truncated, _ = env.step(zero)
+            if terminated or truncated:
+                break
+        env_s = time.perf_counter() - start
+        ticks = max(u.sim.tick - tick0, 1)
+        mujoco.mj_resetData(u.model, data)
+        data.qpos[:], data.qvel[:], data.ctrl[:] = qpos0, qvel0, u.data.ctrl
+        mujoco.mj_forward(u.model, data)
+        start = time.perf_counter()
+        for _ in range(ticks):
+            mujoco.mj_step(u.model, data)
+        bare_s = time.perf_counter() - start
+        env_best, bare_best = min(env_best, env_s / ticks), min(bare_best, bare_s / ticks)
+    return env_best, bare_best
+
+
+def _held_ctrl_rates(env, env_id: str, mode: str, steps: int, repeats: int) -> dict[str, float]:
+    """The ``<env_id>_<mode>_*_held_ctrl`` entries of :func:`_held_ctrl_comparison`."""
+    tick, bare = _held_ctrl_comparison(env, steps, repeats)
+    key = f"{env_id}_{mode}"
+    return {
+        f"{key}_env_us_per_tick_held_ctrl": tick * 1e6,
+        f"{key}_bare_mj_step_us_held_ctrl": bare * 1e6,
+        f"{key}_tick_over_bare_mj_step_held_ctrl": tick / bare,
+    }
+
+
 def _subproc_rates(env_id: str, steps: int, kwargs: dict) -> dict[str, float]:
     """``SubprocVecEnv`` steps per second with 1 and 2 workers, and their ratio."""
     one = _vec_rate(env_id, 1, steps, kwargs)
@@ -243,6 +295,7 @@ def bench_envs(quick: bool = False) -> dict[str, float]:
 
     steps = 300 if quick else 1150  # the paper's episode
     repeats = 1 if quick else 3
+    held_repeats = 1 if quick else 5
     out: dict[str, float] = {}
     for env_id in hexapod_env.ENV_IDS:
         if env_id == HEXAPOD_ID:  # its own section
@@ -250,6 +303,7 @@ def bench_envs(quick: bool = False) -> dict[str, float]:
         for mode in CONTROL_MODES:
             env = gym.make(env_id, control_mode=mode)
             out |= _env_tick_rates(env, env_id, mode, steps, repeats)
+            out |= _held_ctrl_rates(env, env_id, mode, steps, held_repeats)
             env.close()
         out |= _subproc_rates(env_id, steps // 2, {"control_mode": "gains"})
     try:
@@ -301,11 +355,13 @@ def bench_hexapod(quick: bool = False) -> dict[str, float]:
     kwargs = {"walk_time": 2.0} if quick else {}
     steps = 60 if quick else 1050
     repeats = 1 if quick else 3
+    held_repeats = 1 if quick else 5
     out: dict[str, float] = {}
     for mode in CONTROL_MODES:
         env = gym.make(HEXAPOD_ID, control_mode=mode, **kwargs)
         _episode_and_replay(env, 5)  # compile / plan outside the timing
         out |= _env_tick_rates(env, HEXAPOD_ID, mode, steps, repeats)
+        out |= _held_ctrl_rates(env, HEXAPOD_ID, mode, steps, held_repeats)
         if mode == "gains":
             skip = env.unwrapped.frame_skip
             sims = [_sim_and_replay(env, steps * skip) for _ in range(repeats)]
