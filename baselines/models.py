@@ -15,6 +15,15 @@ What :mod:`train.train` and :mod:`eval.evaluate` both need lives here, below bot
   model and loads only its tensors (``torch.load(weights_only=True)``): the pickled part of the
   ``.zip`` (its ``data`` entry) is never read.
 
+A ``run.json`` may be untrusted, so the network it describes is bounded before it is built
+(:func:`check_network`): at most :data:`MAX_HIDDEN_LAYERS` hidden layers of at most
+:data:`MAX_LAYER_WIDTH` units each, and at most :data:`MAX_NETWORK_PARAMETERS` parameters over
+every network the algorithm builds (actor, critics, their target copies): 80 MB of float32,
+nearly 300 times the kept models' largest (Hexapod-v0's [128, 128] PPO, 72 thousand); a
+model built only to predict gets a rollout or replay buffer of a couple of transitions, whatever
+the file asks. The weights are loaded only into the tensors the architecture declares (the
+names SB3 saves, with their shapes), never set on another attribute of the model.
+
 Every file is read with :mod:`hexapod_env.folder_files` from the folder of the ``run.json``
 (the run folder): no link inside it is followed, only regular files are read (a FIFO is refused,
 not waited on), sizes are bounded, and statistics are written atomically.
@@ -23,6 +32,7 @@ not waited on), sizes are bounded, and statistics are written atomically.
 from __future__ import annotations
 
 import ast
+import itertools
 import math
 import zipfile
 from pathlib import Path
@@ -50,6 +60,7 @@ __all__ = [
     "ModelPolicy",
     "algorithm_kwargs",
     "build_model",
+    "check_network",
     "load_normalization",
     "load_trained_policy",
     "load_weights",
@@ -65,6 +76,14 @@ ALGORITHMS = {"ppo": PPO, "sac": SAC, "td3": TD3}
 OFF_POLICY = ("sac", "td3")  # algorithms with a replay buffer
 NORMALIZATION_FILE = "vecnormalize.json"
 NORMALIZATION_FORMAT = "hexapod_env/vecnormalize/1"
+
+# bounds on a network described by a (possibly untrusted) hyperparameter entry
+MAX_LAYER_WIDTH = 4096  # units in one hidden layer
+MAX_HIDDEN_LAYERS = 8  # hidden layers of one network (actor, critic, value function)
+MAX_CRITICS = 10  # SAC's / TD3's n_critics
+MAX_NETWORK_PARAMETERS = 20_000_000  # over every network of the model (80 MB of float32)
+# SB3's default hidden layers when policy_kwargs names none
+_DEFAULT_NET_ARCH = {"ppo": [64, 64], "sac": [256, 256], "td3": [400, 300]}
 
 # keys of an rl-zoo3 hyperparameter entry that are not keyword arguments of the algorithm
 # (rl-zoo3's exp_manager removes the same ones before it builds the model)
@@ -233,6 +252,76 @@ def algorithm_kwargs(hyperparams: dict, algo: str, n_actions: int) -> tuple[str,
     return policy, kwargs
 
 
+def _layers(key: str, widths) -> list[int]:
+    if not isinstance(widths, (list, tuple)) or len(widths) > MAX_HIDDEN_LAYERS:
+        raise ModelError(
+            f"policy_kwargs net_arch {key}: a list of at most {MAX_HIDDEN_LAYERS} layer widths "
+            f"expected, got {widths!r}"
+        )
+    for width in widths:
+        if (
+            isinstance(width, bool)
+            or not isinstance(width, int)
+            or not 1 <= width <= MAX_LAYER_WIDTH
+        ):
+            raise ModelError(
+                f"policy_kwargs net_arch {key}: every layer width must be an integer in "
+                f"1..{MAX_LAYER_WIDTH}, got {width!r}"
+            )
+    return list(widths)
+
+
+def _mlp_parameters(n_in: int, widths: list[int], n_out: int) -> int:
+    sizes = [n_in, *widths, n_out]
+    return sum((a + 1) * b for a, b in itertools.pairwise(sizes))
+
+
+def check_network(algo: str, policy_kwargs: dict, n_obs: int, n_actions: int) -> int:
+    """The parameters of the networks ``policy_kwargs`` describe (an upper bound: target copies
+    counted for every network of an off-policy algorithm); a :class:`ModelError` if a layer is
+    wider than :data:`MAX_LAYER_WIDTH`, a network deeper than :data:`MAX_HIDDEN_LAYERS`, or the
+    whole larger than :data:`MAX_NETWORK_PARAMETERS` -- found before anything is allocated.
+
+    Args:
+        algo: key of :data:`ALGORITHMS`.
+        policy_kwargs: the policy's keyword arguments (``net_arch``, ``n_critics``, ...).
+        n_obs: observation size (flat).
+        n_actions: action size (flat).
+    """
+    arch = policy_kwargs.get("net_arch", _DEFAULT_NET_ARCH[algo])
+    second = "vf" if algo not in OFF_POLICY else "qf"
+    if isinstance(arch, dict):
+        unknown = set(arch) - {"pi", second}
+        if unknown:
+            raise ModelError(
+                f"policy_kwargs net_arch: {algo} takes 'pi' and {second!r}, got {sorted(unknown)}"
+            )
+        pi = _layers("pi", arch.get("pi", []))
+        other = _layers(second, arch.get(second, []))
+    else:
+        pi = other = _layers("", arch)
+    if algo in OFF_POLICY:
+        critics = policy_kwargs.get("n_critics", 2)
+        if (
+            isinstance(critics, bool)
+            or not isinstance(critics, int)
+            or not 1 <= critics <= MAX_CRITICS
+        ):
+            raise ModelError(
+                f"policy_kwargs n_critics must be in 1..{MAX_CRITICS}, got {critics!r}"
+            )
+        actor = _mlp_parameters(n_obs, pi, 2 * n_actions)
+        total = 2 * (actor + critics * _mlp_parameters(n_obs + n_actions, other, 1))
+    else:
+        total = _mlp_parameters(n_obs, pi, n_actions) + n_actions + _mlp_parameters(n_obs, other, 1)
+    if total > MAX_NETWORK_PARAMETERS:
+        raise ModelError(
+            f"policy_kwargs net_arch {arch!r} makes about {total:,} parameters for {algo}; at most "
+            f"{MAX_NETWORK_PARAMETERS:,} are built (layers of at most {MAX_LAYER_WIDTH} units)"
+        )
+    return total
+
+
 class _SpacesEnv(gym.Env):
     """An env that only declares spaces: enough to build a network for inference."""
 
@@ -268,11 +357,16 @@ def build_model(
         tensorboard_log: SB3's TensorBoard folder.
         inference: build only what prediction needs (a replay buffer of one transition).
     """
-    policy, kwargs = algorithm_kwargs(hyperparams, algo, int(np.prod(env.action_space.shape)))
+    n_actions = int(np.prod(env.action_space.shape))
+    policy, kwargs = algorithm_kwargs(hyperparams, algo, n_actions)
+    n_obs = int(np.prod(env.observation_space.shape))
+    check_network(algo, kwargs["policy_kwargs"], n_obs, n_actions)  # before it is allocated
     if inference:
         env = _SpacesEnv(env.observation_space, env.action_space)
         if algo in OFF_POLICY:
             kwargs["buffer_size"] = 1
+        else:  # the rollout buffer is never filled: two transitions, whatever the file says
+            kwargs["n_steps"] = kwargs["batch_size"] = 2
     try:
         return ALGORITHMS[algo](
             policy,
@@ -306,7 +400,8 @@ def load_weights(model, path: str | Path, folder: str | Path | None = None) -> N
         folder: the run folder ``path`` lies in (no link between the two is followed; default:
             the file's own folder).
     """
-    from stable_baselines3.common.save_util import load_from_zip_file, recursive_setattr
+    import torch
+    from stable_baselines3.common.save_util import load_from_zip_file, recursive_getattr
 
     try:
         fh = open_inside(*_in_folder(path, folder), "rb", MAX_LARGE_BYTES)
@@ -315,10 +410,27 @@ def load_weights(model, path: str | Path, folder: str | Path | None = None) -> N
     try:
         with fh:
             _, params, variables = load_from_zip_file(fh, load_data=False, device="cpu")
+        # only what the architecture declares: the state dicts and tensors SB3 saves for it
+        state_dicts, tensors = model._get_torch_save_params()
+        if set(params or {}) != set(state_dicts):
+            raise ValueError(
+                f"the file holds the state dicts {sorted(params or {})}, the model declares "
+                f"{sorted(state_dicts)}"
+            )
+        variables = {k: v for k, v in (variables or {}).items() if v is not None}
+        if not set(variables) <= set(tensors):
+            raise ValueError(
+                f"the file holds the tensors {sorted(variables)}, the model declares "
+                f"{sorted(tensors)} (nothing else of the model is set)"
+            )
+        for name, tensor in variables.items():
+            target = recursive_getattr(model, name)
+            if not isinstance(tensor, torch.Tensor) or tensor.shape != target.shape:
+                raise ValueError(f"{name} must be a tensor of shape {tuple(target.shape)}")
         model.set_parameters(params, exact_match=True, device="cpu")
-        for name, tensor in (variables or {}).items():
-            if tensor is not None:
-                recursive_setattr(model, f"{name}.data", tensor.data)
+        with torch.no_grad():
+            for name, tensor in variables.items():
+                recursive_getattr(model, name).copy_(tensor)
     except (ValueError, RuntimeError, KeyError, OSError, zipfile.BadZipFile, EOFError) as exc:
         raise ModelError(
             f"{path} cannot be loaded ({exc}); it is corrupt, from an incompatible version, or "

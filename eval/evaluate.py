@@ -77,7 +77,7 @@ from eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     tracking_metrics,
 )
 from eval.protocol import BUILTIN
-from hexapod_env.cli import parse_env_kwarg
+from hexapod_env.cli import check_seed, parse_env_kwarg
 from hexapod_env.folder_files import (
     FolderFileError,
     atomic_path,
@@ -961,6 +961,7 @@ def main(argv: list[str] | None = None) -> dict:
         parser.error(f"--episodes must be >= 1, got {args.episodes}")
     if args.max_steps is not None and args.max_steps < 1:
         parser.error(f"--max-steps must be >= 1, got {args.max_steps}")
+    check_seed(parser, "--seed", args.seed, args.episodes)
     env_kwargs = {
         kwarg: getattr(args, flag[2:].replace("-", "_"))
         for flag, (kwarg, _) in ENV_FLAGS.items()

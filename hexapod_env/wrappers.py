@@ -42,7 +42,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hexapod_env.cli import parse_env_kwarg
+from hexapod_env.cli import check_seed, parse_env_kwarg
 
 __all__ = [
     "PLANAR_GAIT_ENTRIES",
@@ -294,7 +294,15 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
     )
     args = parser.parse_args(argv)
     kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
-    stats = observation_statistics(args.env, args.seed, **kwargs)
+    check_seed(parser, "--seed", args.seed)
+    try:  # a bad env id or kwarg is the user's: an argparse error, before the episode runs
+        gym.make(args.env, **{"control_mode": "gains", **kwargs}).close()
+    except (TypeError, ValueError, gym.error.Error) as exc:
+        parser.error(f"--env {args.env} with --env-kwarg {kwargs}: {exc}")
+    try:
+        stats = observation_statistics(args.env, args.seed, **kwargs)
+    except ValueError as exc:  # control_mode without the built-in controller
+        parser.error(str(exc))
     print(f"{'entry':24s} {'variance':>10s} {'mean':>10s} {'max |x|':>10s}")
     for name, s in stats.items():
         mark = "  <- below threshold" if s["variance"] < args.threshold else ""

@@ -153,11 +153,13 @@ def test_resume_refuses_corrupt_and_incompatible_checkpoints(tmp_path, capsys):
     with pytest.raises(SystemExit):
         _run(tmp_path, "ppo", "switch", 300, resume=True)  # other control mode
     assert "control_mode" in capsys.readouterr().err
-    manifest = json.loads((out / "checkpoints" / "latest.json").read_text())
-    (out / "checkpoints" / manifest["checkpoint"] / "model.zip").write_bytes(b"not a zip file")
+    # a damaged model makes its checkpoint not intact; with none intact, nothing resumes
+    for step in (out / "checkpoints").glob("step_*"):
+        (step / "model.zip").write_bytes(b"not a zip file")
     with pytest.raises(SystemExit):
         _run(tmp_path, "ppo", "gains", 300, resume=True)
-    assert "cannot be loaded" in capsys.readouterr().err
+    captured = capsys.readouterr()
+    assert "no intact checkpoint" in captured.err and "model.zip is damaged" in captured.err
     with pytest.raises(SystemExit):
         _run(tmp_path, "ppo", "gains", 300)  # no silent overwrite either
     assert "already holds a run" in capsys.readouterr().err

@@ -22,6 +22,7 @@ import json
 import pickle
 from pathlib import Path
 
+from hexapod_env.cli import check_output_folder
 from hexapod_env.folder_files import (
     MAX_LARGE_BYTES,
     FolderFileError,
@@ -67,6 +68,35 @@ def _same_hyperparameters(old: dict, entry: dict) -> list[str]:
     return diffs
 
 
+# what an older train.train wrote into run.json, and what each field must be
+_OLD_FIELDS = {
+    "env_id": str,
+    "algo": str,
+    "seed": int,
+    "n_envs": int,
+    "timesteps": int,
+    "env_kwargs": dict,
+    "config": dict,
+}
+
+
+def _check_old_record(old: dict, where: Path) -> None:
+    """An older run record with every field the conversion reads (the message names those that
+    are missing or of the wrong kind)."""
+    bad = [
+        f"{key} ({kind.__name__})"
+        for key, kind in _OLD_FIELDS.items()
+        if not isinstance(old.get(key), kind) or isinstance(old.get(key), bool)
+    ]
+    if not bad and not isinstance(old["env_kwargs"].get("control_mode"), str):
+        bad.append("env_kwargs.control_mode (str)")
+    if bad:
+        raise ConversionError(
+            f"{where} is not a complete run record of an older train.train: missing or wrong "
+            f"{', '.join(bad)}; nothing converted"
+        )
+
+
 def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
     """Convert ``model_dir`` (holding ``model.zip`` and ``vecnormalize.pkl``; its ``run.json``
     is in it or in its parent) into ``out``; returns ``out``."""
@@ -97,12 +127,20 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
         raise ConversionError(f"{record_path} must hold a JSON mapping")
     if "hyperparams" in old:
         raise ConversionError(f"{record_path} is already a current run record: nothing to do")
+    _check_old_record(old, record_path)
     from baselines.models import save_normalization
+    from train.run_folder import TrainingError
     from train.train import load_config
 
     mode = old["env_kwargs"]["control_mode"]
-    config = load_config(old["env_id"], mode, old["algo"])
-    diffs = _same_hyperparameters(old["config"], config["hyperparams"])
+    try:
+        config = load_config(old["env_id"], mode, old["algo"])
+    except TrainingError as exc:
+        raise ConversionError(f"{record_path}: {exc}; nothing converted") from None
+    try:
+        diffs = _same_hyperparameters(old["config"], config["hyperparams"])
+    except (TypeError, ValueError) as exc:  # a config whose entries are not what it held
+        raise ConversionError(f"{record_path}: config cannot be compared ({exc})") from None
     if diffs:
         raise ConversionError(
             f"the run was trained with other hyperparameters than {config['path']}: {diffs}"
@@ -148,6 +186,7 @@ def main(argv: list[str] | None = None) -> Path:
     parser.add_argument("--out", type=Path, required=True, help="folder to write")
     parser.add_argument("--trust-pickle", action="store_true", help="you made the pickle")
     args = parser.parse_args(argv)
+    check_output_folder(parser, "--out", args.out)
     try:
         return convert_run(args.model_dir, args.out, args.trust_pickle)
     except ConversionError as exc:

@@ -27,6 +27,7 @@ import os
 import random
 import re
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from baselines.models import NORMALIZATION_FILE, save_normalization
 from eval.metrics import jsonable
 from hexapod_env.folder_files import (
+    MAX_LARGE_BYTES,
     FolderFileError,
     FolderLockedError,
     atomic_write,
@@ -61,6 +63,7 @@ __all__ = [
     "RUN_OUTPUTS",
     "RunFolder",
     "TrainingError",
+    "check_evaluations",
     "check_outputs",
     "check_writable",
     "checkpoint_state",
@@ -157,11 +160,33 @@ def _check_count(value, name: str, where: Path) -> int:
     return value
 
 
-def _check_evaluations(data, where: Path, upto: int | None = None) -> dict:
+_CURVE_KEYS = ("return", "error_mm", "energy_J")  # what every evaluation holds (the curve's)
+
+
+def _check_point(point, what: str, where: Path) -> None:
+    """A curve point (the baseline's or one evaluation's): the curve's numbers, its metrics."""
+    if not isinstance(point, dict):
+        raise TrainingError(f"{where}: {what} must be a mapping, got {point!r}")
+    for key in _CURVE_KEYS:
+        value = point.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise TrainingError(f"{where}: {what} {key} must be a number, got {value!r}")
+    metrics = point.get("metrics", {})
+    if not isinstance(metrics, dict) or any(
+        isinstance(v, bool) or not isinstance(v, (int, float)) for v in metrics.values()
+    ):
+        raise TrainingError(f"{where}: {what} metrics must map names to numbers")
+
+
+def check_evaluations(data, where: Path, upto: int | None = None) -> dict:
+    """``data`` if it is what ``evaluations.json`` holds (the baseline's and every evaluation's
+    return, error and energy as numbers, timesteps increasing up to ``upto``), else a
+    :class:`TrainingError` naming what is wrong."""
     if not isinstance(data, dict) or not isinstance(data.get("history"), list):
         raise TrainingError(f"{where}: evaluations must be a mapping with a 'history' list")
     if not isinstance(data.get("seeds"), list) or not isinstance(data.get("baseline"), dict):
         raise TrainingError(f"{where}: evaluations need 'seeds' and the 'baseline' scores")
+    _check_point(data["baseline"], "baseline", where)
     last = -1
     for entry in data["history"]:
         if not isinstance(entry, dict):
@@ -171,9 +196,7 @@ def _check_evaluations(data, where: Path, upto: int | None = None) -> dict:
             raise TrainingError(
                 f"{where}: history timesteps must increase and stay <= {upto}, got {steps}"
             )
-        ret = entry.get("return")
-        if isinstance(ret, bool) or not isinstance(ret, (int, float)):
-            raise TrainingError(f"{where}: history return must be a number, got {ret!r}")
+        _check_point(entry, "history", where)
         last = steps
     return data
 
@@ -199,6 +222,37 @@ def set_rng_state(model, state: dict) -> None:
     np.random.set_state((name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, cached))  # noqa: NPY002
     torch.set_rng_state(torch.tensor(state["torch"], dtype=torch.uint8))
     model.action_space.np_random.bit_generator.state = state["action_space"]
+
+
+_BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
+
+
+def _check_rng(state, where: Path) -> None:
+    """A state of :func:`rng_state` that :func:`set_rng_state` can restore: tried on fresh
+    generators (never the process's own), so a corrupt one is refused before any is set."""
+    try:
+        if not isinstance(state, dict):
+            raise TypeError(f"a mapping expected, got {type(state).__name__}")
+        version, internal, gauss = state["python"]
+        random.Random().setstate((version, tuple(internal), gauss))
+        name, keys, pos, has_gauss, cached = state["numpy"]
+        keys = np.asarray(keys, dtype=np.int64)
+        if keys.shape != (624,) or keys.min() < 0 or keys.max() > 2**32 - 1:
+            raise ValueError("numpy keys must be 624 integers in [0, 2**32 - 1]")
+        np.random.RandomState().set_state((name, keys.astype(np.uint32), pos, has_gauss, cached))
+        torch_state = np.asarray(state["torch"], dtype=np.int64)
+        if torch_state.shape != tuple(torch.get_rng_state().shape) or not (
+            torch_state.min() >= 0 and torch_state.max() <= 255
+        ):
+            raise ValueError(f"torch state must be {torch.get_rng_state().numel()} bytes")
+        torch.Generator().set_state(torch.tensor(torch_state, dtype=torch.uint8))
+        action = state["action_space"]
+        kind = action.get("bit_generator") if isinstance(action, dict) else None
+        if kind not in _BIT_GENERATORS:
+            raise ValueError(f"action_space bit_generator {kind!r}")
+        getattr(np.random, kind)().state = action
+    except (TypeError, ValueError, KeyError, IndexError, OverflowError, RuntimeError) as exc:
+        raise TrainingError(f"{where}: rng is not a saved random state ({exc})") from None
 
 
 _BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
@@ -326,6 +380,12 @@ def checkpoint_state(path: Path, folder: Path | None = None) -> dict:
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
         raise TrainingError(f"{where}: not a {CHECKPOINT_FORMAT} file")
     _check_count(state.get("timesteps"), "timesteps", where)
+    _check_count(state.get("n_updates", 0), "n_updates", where)
+    _check_count(state.get("last_eval", 0) or 0, "last_eval", where)
+    best = state.get("best_return")
+    if best is not None and (isinstance(best, bool) or not isinstance(best, (int, float))):
+        raise TrainingError(f"{where}: best_return must be a number or null, got {best!r}")
+    _check_rng(state.get("rng"), where)
     files = state.get("files")
     if not isinstance(files, dict) or "model" not in files:
         raise TrainingError(f"{where}: files must name the model")
@@ -334,9 +394,41 @@ def checkpoint_state(path: Path, folder: Path | None = None) -> dict:
     return state
 
 
+# an entry each zip of a checkpoint holds (SB3's network, the buffer's counters)
+_ZIP_MEMBERS = {".zip": "policy.pth", ".npz": "meta.npy"}
+_END_OF_ZIP = b"PK\x05\x06"  # the end-of-central-directory record: a whole zip ends with it
+
+
+def _damaged(folder: Path, name: str) -> str | None:
+    """None if the checkpoint file ``name`` of ``folder`` reads whole, else what is wrong: a
+    ``.zip`` / ``.npz`` (model, replay buffer) must end with its central directory, hold its
+    entries and pass their CRC checks (a truncated or overwritten one does not: a truncated SB3
+    zip can even look like the zip of one of its own tensors), a ``.json`` must parse."""
+    suffix = Path(name).suffix
+    try:
+        if suffix in _ZIP_MEMBERS:
+            with open_inside(folder, name, "rb", MAX_LARGE_BYTES) as fh:
+                size = fh.seek(0, os.SEEK_END)
+                fh.seek(max(size - 22, 0))  # the record's size without a comment (none is written)
+                if size < 22 or fh.read(4) != _END_OF_ZIP:
+                    return "it does not end with a zip directory: truncated or overwritten"
+                with zipfile.ZipFile(fh) as zf:
+                    if _ZIP_MEMBERS[suffix] not in zf.namelist():
+                        return f"no {_ZIP_MEMBERS[suffix]} in it"
+                    bad = zf.testzip()
+            return None if bad is None else f"{bad} fails its CRC check"
+        if suffix == ".json":
+            read_json_inside(folder, name)
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        return f"{type(exc).__name__}: {exc}"
+    return None
+
+
 def _intact(path: Path, folder: Path | None = None) -> str | None:
-    """None if the checkpoint folder is complete and readable, else why not (a link anywhere in
-    it makes it not intact: nothing is followed out of it)."""
+    """None if the checkpoint folder is complete and readable, else why not: every field of its
+    ``state.json`` of the right kind (the RNG state restorable), every file it names whole
+    (:func:`_damaged`), its evaluations well formed; a link anywhere in it makes it not intact
+    (nothing is followed out of it)."""
     root, prefix = _where(path, folder)
     try:
         kind = kind_inside(root, prefix) if prefix else "dir"
@@ -347,8 +439,11 @@ def _intact(path: Path, folder: Path | None = None) -> str | None:
             kind = kind_inside(root, _sub(prefix, name))
             if kind != "file":
                 return f"{name} is {'missing' if kind is None else f'a {kind}, not a file'}"
+            damage = _damaged(root, _sub(prefix, name))
+            if damage:
+                return f"{name} is damaged ({damage})"
         if kind_inside(root, _sub(prefix, "evaluations.json")) is not None:
-            _check_evaluations(
+            check_evaluations(
                 read_json(root, _sub(prefix, "evaluations.json"), "evaluations"),
                 Path(path) / "evaluations.json",
                 state["timesteps"],
@@ -550,7 +645,7 @@ class RunFolder:
         name = relative_name(out, checkpoint)
         evals = f"{name}/evaluations.json"
         if kind_inside(out, evals) is not None:
-            data = _check_evaluations(read_json(out, evals, "evaluations"), out / evals)
+            data = check_evaluations(read_json(out, evals, "evaluations"), out / evals)
             self.baseline, self.history = data["baseline"], data["history"]
             copy_file_inside(out, evals, out, "evaluations.json")
         else:

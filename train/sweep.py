@@ -52,7 +52,7 @@ from pathlib import Path
 
 import yaml
 
-from hexapod_env.cli import require_extra
+from hexapod_env.cli import check_output_folder, require_extra
 from hexapod_env.folder_files import (
     FolderFileError,
     FolderLockedError,
@@ -376,6 +376,7 @@ def main(argv: list[str] | None = None):
     for flag in ("num_samples", "max_concurrent"):
         if getattr(args, flag) is not None and getattr(args, flag) < 1:
             parser.error(f"--{flag.replace('_', '-')} must be >= 1")
+    check_output_folder(parser, "--out", args.out)  # before Ray starts
     argv_used = sys.argv[1:] if argv is None else argv
     command = "python -m train.sweep " + " ".join(shlex.quote(a) for a in argv_used)
     os.environ.setdefault("PYTHONUNBUFFERED", "1")

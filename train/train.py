@@ -22,10 +22,14 @@ nothing this script reads back is unpickled; :mod:`train.run_folder` writes and 
 
 Seeds: training envs use ``--seed`` + rank; model selection the validation seeds
 ``HELD_OUT_SEED`` (10000) + k; ``final_eval`` the test seeds ``--test-seed`` (``TEST_SEED``,
-20000) + k. ``--resume`` continues the newest intact checkpoint; every setting of the run must be
-the same (the error names the field) except ``--timesteps``, ``--test-seed``,
-``--test-episodes`` and ``--no-progress``. A lock (``train.lock``, an OS lock released when the
-process dies) keeps a second process out of a folder being trained into.
+20000) + k; every seed must be in [0, 2**32 - 1] (numpy's and SB3's range), and ``--out`` a
+folder that can be written: both are argparse errors (exit 2) before any work. ``--resume``
+continues the newest intact checkpoint (one whose ``state.json`` holds a field of the wrong kind,
+or whose model, buffer or statistics file is truncated, is skipped for the one before, as a
+damaged ``latest.json`` is); every setting of the run must be the same (the error names the
+field) except ``--timesteps``, ``--test-seed``, ``--test-episodes`` and ``--no-progress``. A
+lock (``train.lock``, an OS lock released when the process dies) keeps a second process out of a
+folder being trained into.
 
 A run folder may be shared or tampered with: nothing in it is followed through a link or read
 unless it is a regular file of bounded size (``--resume`` refuses a folder whose outputs are
@@ -61,7 +65,13 @@ from baselines.models import (
 from eval.metrics import flatten_metrics
 from eval.protocol import HELD_OUT_SEED, TEST_SEED
 from hexapod_env.bounded_yaml import load_yaml
-from hexapod_env.cli import parse_env_kwarg
+from hexapod_env.cli import (
+    check_output_folder,
+    check_seed,
+    output_folder_problem,
+    parse_env_kwarg,
+    seed_problem,
+)
 from hexapod_env.envs import CONTROL_MODES
 from hexapod_env.folder_files import (
     FolderFileError,
@@ -79,6 +89,7 @@ from train.run_folder import (
     RUN_FORMAT,
     RunFolder,
     TrainingError,
+    check_evaluations,
     check_outputs,
     check_writable,
     checkpoint_state,
@@ -364,6 +375,16 @@ def _record(args, config: dict) -> dict:
     }
 
 
+def _check_seeds(record: dict) -> None:
+    """The run's seeds in range before any work (the test seeds' count may come from the
+    config, after :func:`parse_args` checked the flags)."""
+    problem = seed_problem("--seed", record["seed"]) or seed_problem(
+        "--test-seed", record["test_seed"], record["test_episodes"]
+    )
+    if problem:
+        raise TrainingError(problem)
+
+
 def train(args, report: Callable | None = None) -> dict:
     """Train as ``args`` (from :func:`parse_args`) asks; returns the ``final_eval`` metrics.
 
@@ -382,6 +403,10 @@ def train(args, report: Callable | None = None) -> dict:
             "control_mode", "gains"
         )
     record = _record(args, config)
+    _check_seeds(record)
+    problem = output_folder_problem("--out", out)
+    if problem:
+        raise TrainingError(problem)
     torch.set_num_threads(1)
     out.mkdir(parents=True, exist_ok=True)
     check_writable(out)
@@ -496,7 +521,11 @@ def _learning_curve(out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    data = read_json_inside(out, "evaluations.json")
+    try:  # what the run wrote, or a checkpoint's copy: checked as a checkpoint's is
+        data = check_evaluations(read_json_inside(out, "evaluations.json"), out)
+    except (TrainingError, ValueError) as exc:
+        print(f"warning: no learning curve: {exc}")
+        return
     history = data["history"]
     if not history:
         return
@@ -573,10 +602,13 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         parser.error("--keep-checkpoints must be >= 1")
     if args.test_episodes is not None and args.test_episodes < 1:
         parser.error("--test-episodes must be >= 1")
+    check_seed(parser, "--seed", args.seed)
+    check_seed(parser, "--test-seed", args.test_seed, args.test_episodes or 1)
     if HELD_OUT_SEED <= args.test_seed < HELD_OUT_SEED + 1000:
         parser.error(f"--test-seed {args.test_seed} overlaps the validation seeds {HELD_OUT_SEED}+")
     if args.resume_from is not None:
         args.resume = True
+    check_output_folder(parser, "--out", args.out)  # before any work: not after training
     args.env_kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
     mode_kwarg = args.env_kwargs.pop("control_mode", None)
     if mode_kwarg is not None:

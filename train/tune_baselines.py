@@ -33,7 +33,7 @@ from eval.protocol import (
     controller_env_kwargs,
     tuned_path,
 )
-from hexapod_env.cli import require_extra
+from hexapod_env.cli import check_output_folder, require_extra
 from hexapod_env.folder_files import atomic_write_text, copy_file_inside, remove_inside
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "main", "sweep_file", "tune"]
@@ -133,9 +133,20 @@ def main(argv: list[str] | None = None) -> list[Path]:
     for name in ("trials", "grid_trials"):
         if not 1 <= getattr(args, name) <= 100:
             parser.error(f"--{name.replace('_', '-')} must be in 1..100 (the issue's budget)")
+    controllers = args.controller or list(CONTROLLERS)
+    scenarios = args.scenario or list(SCENARIOS)
+    missing = [
+        (c, s)
+        for s in scenarios
+        for c in controllers
+        if not tuned_path(c, s, args.tuned_dir).exists()
+    ]
+    if missing:  # both folders are written: checked before the first search, not after it
+        check_output_folder(parser, "--out", args.out)
+        check_output_folder(parser, "--tuned-dir", args.tuned_dir)
     return tune(
-        args.controller or list(CONTROLLERS),
-        args.scenario or list(SCENARIOS),
+        controllers,
+        scenarios,
         args.out,
         args.trials,
         args.grid_trials,

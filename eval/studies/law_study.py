@@ -48,7 +48,7 @@ from eval.protocol import (
     scenario_env_kwargs,
     tuned_path,
 )
-from hexapod_env.cli import require_extra
+from hexapod_env.cli import check_output_folder, check_seed, require_extra
 
 __all__ = [
     "BASE_SCENARIO",
@@ -344,6 +344,7 @@ def main(argv: list[str] | None = None) -> dict:
         source = args.out / "law_study.json"
         if not source.is_file():
             parser.error(f"--tables: no {source}")
+        check_output_folder(parser, "--out", args.out)
         report = json.loads(source.read_text())
         _heat_map(args.out / "law_study_error.png", report)
         (args.out / "law_study.md").write_text(markdown_tables(report))
@@ -351,6 +352,10 @@ def main(argv: list[str] | None = None) -> dict:
         return report
     if args.episodes < 2:
         parser.error("--episodes must be >= 2 (intervals need several episodes)")
+    if args.reps < 1:
+        parser.error(f"--reps must be >= 1 (bootstrap replications), got {args.reps}")
+    check_seed(parser, "--seed", args.seed, args.episodes)
+    check_output_folder(parser, "--out", args.out)  # before the study runs, not after
     for model in args.model:
         if not Path(model).is_file():
             parser.error(f"--model {model}: no such file")

@@ -28,7 +28,12 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
-from hexapod_env.cli import parse_env_kwarg, require_extra
+from hexapod_env.cli import (
+    check_output_folder,
+    check_seed,
+    parse_env_kwarg,
+    require_extra,
+)
 
 __all__ = ["CAMERAS", "main", "render_walk"]
 
@@ -111,6 +116,10 @@ def render_walk(
             raise ValueError(f"{label} must be a multiple of 16 in [16, {top}], got {size!r}")
     if not (math.isfinite(seconds) and 0 < seconds <= 60):
         raise ValueError(f"seconds must be in (0, 60], got {seconds!r}")
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
+        raise ValueError(
+            f"fps must be an integer >= 1 dividing the agent's steps per second, got {fps!r}"
+        )
     kwargs = {"terrain": terrain, "variant": variant, "walk_time": float(seconds)}
     kwargs |= dict(env_kwargs or {})
     explicit = kwargs.pop("control_mode", None)
@@ -201,6 +210,12 @@ def main(argv: list[str] | None = None) -> dict:
     if not args.no_video:
         require_extra(parser, "video", ("imageio", "imageio_ffmpeg"))
     env_kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
+    check_seed(parser, "--seed", args.seed)
+    if args.fps < 1:
+        parser.error(
+            f"--fps must be >= 1 (a divisor of the agent's 50 steps per second), got {args.fps}"
+        )
+    check_output_folder(parser, "--out", args.out)  # before the walk is rendered
     if "MUJOCO_GL" not in os.environ:
         print("note: MUJOCO_GL is not set; headless, run with MUJOCO_GL=egl")
     try:
