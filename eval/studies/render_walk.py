@@ -105,7 +105,7 @@ def render_walk(
     """
     from matplotlib.image import imsave
 
-    from eval.evaluate import _policy_env_kwargs, load_policy, policy_mode
+    from eval.policy_specs import load_policy, policy_env_kwargs, policy_mode
 
     if terrain not in TERRAINS:
         raise ValueError(f"terrain must be one of {TERRAINS}, got {terrain!r}")
@@ -123,7 +123,7 @@ def render_walk(
     kwargs = {"terrain": terrain, "variant": variant, "walk_time": float(seconds)}
     kwargs |= dict(env_kwargs or {})
     explicit = kwargs.pop("control_mode", None)
-    kwargs = _policy_env_kwargs(policy, ENV_ID, kwargs, policy_mode(policy, explicit))
+    kwargs = policy_env_kwargs(policy, ENV_ID, kwargs, policy_mode(policy, explicit))
     env = gym.make(
         ENV_ID, render_mode="rgb_array", width=width, height=height, camera_name=camera, **kwargs
     )

@@ -1,0 +1,126 @@
+"""What a ``--policy`` spec is: a baseline, ``builtin``, ``tuned:<file>`` or a kept model;
+the policy it builds on an env, the control mode it acts in and the env kwargs it brings
+(:mod:`eval.evaluate`'s command line and every study that evaluates)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from baselines import POLICIES, make_policy
+from baselines.models import ModelError, load_trained_policy, run_metadata
+from eval.protocol import BUILTIN
+
+__all__ = [
+    "BASELINE_MODE",
+    "TUNED_CONTROLLER_KWARGS",
+    "is_baseline",
+    "load_policy",
+    "load_tuned_spec",
+    "policy_env_kwargs",
+    "policy_mode",
+]
+
+BASELINE_MODE = {
+    "kinematic": "switch",
+    "dynamic": "switch",
+    "threshold": "switch",
+    BUILTIN: "gains",
+}
+
+
+# env kwargs that define a tuned controller: the command line may not change them
+TUNED_CONTROLLER_KWARGS = ("control_mode", "variant", "law", "gain_range")
+
+
+def is_baseline(spec: str) -> bool:
+    return spec in POLICIES or spec == BUILTIN or spec.startswith("constant:")
+
+
+def load_tuned_spec(spec: str):
+    """The :class:`baselines.tuned.TunedBaseline` of a ``tuned:<file>`` spec."""
+    from baselines.tuned import load_tuned
+
+    path = spec.split(":", 1)[1]
+    if not path:
+        raise ValueError("--policy tuned:<file> needs the file of a tuned baseline")
+    return load_tuned(path)
+
+
+def load_policy(spec: str, env) -> object:
+    """A baseline by name, ``builtin``, ``tuned:<file>``, or a model saved by
+    :mod:`train.train` by path, acting in ``env`` (a model is loaded without unpickling)."""
+    if spec == BUILTIN:
+        if env.unwrapped.control_mode not in ("gains", "residual"):
+            raise ValueError(
+                "builtin is the zero action of 'gains' / 'residual' mode, the env is in "
+                f"{env.unwrapped.control_mode!r}"
+            )
+        return make_policy("paper", env)
+    if spec.startswith("constant:"):
+        _check_constant(spec, env)
+        return make_policy(spec, env)
+    if spec in POLICIES:
+        return make_policy(spec, env)
+    if spec.startswith("tuned:"):
+        return load_tuned_spec(spec).policy(env)
+    path = Path(spec)
+    if not path.exists() and path.with_suffix(".zip").exists():
+        path = path.with_suffix(".zip")
+    if not path.is_file():
+        raise ValueError(
+            f"--policy {spec!r} is neither a baseline ({', '.join([*POLICIES, BUILTIN])}, "
+            "constant:..., tuned:<file>) nor a model file"
+        )
+    return load_trained_policy(path, env)
+
+
+def _check_constant(spec: str, env) -> None:
+    try:
+        values = np.array([float(v) for v in spec.split(":", 1)[1].split(",")])
+    except ValueError:
+        raise ValueError(f"constant policy needs numbers, got {spec!r}") from None
+    low, high = env.action_space.low, env.action_space.high
+    if values.size not in (1, low.size):
+        raise ValueError(f"{spec!r}: give 1 or {low.size} values (the action has {low.size})")
+    if not np.all(np.isfinite(values)) or np.any(values < low) or np.any(values > high):
+        raise ValueError(
+            f"{spec!r}: every value must lie in the action space's [{low.min():g}, "
+            f"{high.max():g}] (values outside would be clipped)"
+        )
+
+
+def policy_mode(spec: str, explicit: str | None) -> str | None:
+    """The control mode a policy acts in (None: the env's default)."""
+    if spec == BUILTIN or spec.startswith("tuned:"):
+        if explicit not in (None, "gains"):
+            raise ValueError(f"--policy {spec} acts in 'gains' mode, --control-mode {explicit}")
+        return "gains"
+    if explicit is not None:
+        return explicit
+    if is_baseline(spec):
+        return BASELINE_MODE.get(spec)
+    mode = run_metadata(Path(spec)).get("env_kwargs", {}).get("control_mode")
+    if mode is not None and not isinstance(mode, str):
+        raise ModelError(f"the run.json of {spec}: control_mode must be a string, got {mode!r}")
+    return mode
+
+
+def policy_env_kwargs(spec: str, env_id: str, env_kwargs: dict, mode: str | None) -> dict:
+    """The env kwargs a policy runs with: ``env_kwargs`` and its mode; a tuned baseline's file
+    kwargs under them (see the module docstring for which wins)."""
+    kwargs = dict(env_kwargs)
+    if spec.startswith("tuned:"):
+        tuned = load_tuned_spec(spec)
+        if tuned.env_id != env_id:
+            raise ValueError(f"{spec} was tuned on {tuned.env_id}, this evaluation runs {env_id}")
+        file_kwargs = tuned.make_env_kwargs()
+        for key in TUNED_CONTROLLER_KWARGS:
+            if key in kwargs and key in file_kwargs and kwargs[key] != file_kwargs[key]:
+                raise ValueError(
+                    f"{spec} defines {key}={file_kwargs[key]!r}; the command line asks for "
+                    f"{kwargs[key]!r}: a tuned controller runs with its own {key}"
+                )
+        kwargs = {**file_kwargs, **kwargs}
+    return kwargs | ({"control_mode": mode} if mode else {})
