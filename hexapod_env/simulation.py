@@ -71,6 +71,32 @@ _STATUS_TEXT = {
 }
 
 
+# simulate's (obs_low, obs_high, obs) when no observation is asked for
+_NO_OBSERVATION = (
+    np.zeros(layout.OBSERVATION_SIZE, dtype=np.float32),
+    np.zeros(layout.OBSERVATION_SIZE, dtype=np.float32),
+    np.zeros((0, layout.OBSERVATION_SIZE), dtype=np.float32),
+)
+
+
+def _data_arrays(model: mujoco.MjModel, data: mujoco.MjData) -> tuple:
+    """What the loop reads of ``data`` (the MjData first, to know whose they are): the model's
+    and the data's C pointers and the arrays of ``data`` (views of its buffers, the same for
+    its life)."""
+    return (
+        data,
+        model._address,
+        data._address,
+        data.qpos,
+        data.qvel,
+        data.sensordata,
+        data.ctrl,
+        data.site_xmat,
+        data.site_xpos,
+        data.warning.number,
+    )
+
+
 def _rows(reference: FootReference, t: np.ndarray, params: LegParams, knee: int) -> np.ndarray:
     sample = reference.sample(t)
     q, qd, qdd = joint_space_reference(
@@ -289,6 +315,8 @@ class LegSimulation:
             )
             backend = "python"
         self.backend = backend
+        # what the compiled loop calls (an address: cheaper to hand over than the ctypes object)
+        self._step_address = world_loop.mj_step_address(self._step_fn) if backend == "numba" else 0
         self.qpos_adr = np.array([leg.qpos_adr for leg in self.legs], dtype=np.int64)
         self.dof_adr = np.array([leg.dof_adr for leg in self.legs], dtype=np.int64)
         self.act_adr = np.array([leg.actuator_ids for leg in self.legs], dtype=np.int64)
@@ -330,9 +358,17 @@ class LegSimulation:
         self.accumulated = np.zeros((self.n_legs, layout.ACC_SIZE))
         self._zero_blend = np.zeros(self.n_legs)
         self._zero_command = np.zeros((self.n_legs, 3))
+        self._data_arrays = None  # _data_arrays(model, data), made by the first advance
         self.tick = 0
         self._setup_body(body)
         self.set_signal_chain()
+
+    def __getstate__(self) -> dict:
+        """A copy (``copy.deepcopy``, pickle) drops the views of this MjData's arrays (its own
+        MjData makes its own at its first advance)."""
+        state = self.__dict__.copy()
+        state["_data_arrays"] = None
+        return state
 
     def _setup_body(self, body: BodyLayer | None) -> None:
         self.body = body
@@ -563,19 +599,30 @@ class LegSimulation:
         the planned body velocity (vx, vy, yaw rate). Raises RuntimeError without a body layer
         or before the first reset.
         """
-        if self.body is None or self.plan is None:
-            raise RuntimeError("body_readout needs a body layer and a reset with a BodyPlan")
+        height, shift, load = self.posture_readout()
         last = max(self.tick - 1, 0)
-        row = self.table[min(last, self.n_ticks - 1)]
         state = self._body_state
         return {
-            "height": float(state[layout.BS_HEIGHT]),
+            "height": height,
             "roll": float(state[layout.BS_ROLL]),
             "pitch": float(state[layout.BS_PITCH]),
-            "shift": row[:, layout.R_SHIFT].copy(),
-            "load": row[:, layout.R_LOAD].copy(),
+            "shift": shift,
+            "load": load,
             "command": self.plan.command[min(last, self.plan.n_ticks - 1)].copy(),
         }
+
+    def posture_readout(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """(``height``, ``shift``, ``load``) of :meth:`body_readout` alone (what an env's step
+        reports, without the rest of the readout)."""
+        if self.body is None or self.plan is None:
+            raise RuntimeError("body_readout needs a body layer and a reset with a BodyPlan")
+        table = self.table
+        row = table[min(max(self.tick - 1, 0), table.shape[0] - 1)]
+        return (
+            float(self._body_state[layout.BS_HEIGHT]),
+            row[:, layout.R_SHIFT].copy(),
+            row[:, layout.R_LOAD].copy(),
+        )
 
     @property
     def n_ticks(self) -> int:
@@ -628,33 +675,55 @@ class LegSimulation:
         blend: np.ndarray | None = None,
         command: np.ndarray | None = None,
         gain_scale: np.ndarray | None = None,
+        *,
+        gains: np.ndarray | None = None,
+        observation: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> tuple[int, str, np.ndarray]:
         """Run ``n_ticks`` ticks; returns (ticks run, status text, log (ticks, n_legs, LOG_SIZE)).
 
         ``noise``: standard-normal samples (n_ticks, n_legs, 2) for (force, proximity). The
         command arguments are held over the ticks (see :meth:`HybridController.tick`).
-        :attr:`accumulated` then holds the summed foot error (m) and motor work (J) per leg.
+        ``gains``: the controller's effective gains (:meth:`HybridController.effective_gains`)
+        when the caller already has them (then ``gain_scale`` must be None), e.g. an env whose
+        action did not change. ``observation``: (low, high, out) to have the loop write the
+        envs' per-leg observation after its last tick into ``out`` (n_legs,
+        ``layout.OBSERVATION_SIZE``) float32, C-contiguous
+        (:func:`hexapod_env.compiled.observation.step_observation`: what
+        :func:`~hexapod_env.compiled.observation.leg_observation` gives from
+        :meth:`joint_readings`, the last log row and :attr:`table`'s row of the last tick; not
+        written when no tick ran). :attr:`accumulated` then holds the summed foot error (m) and
+        motor work (J) per leg.
         """
         n = self.n_legs
         blend = self._zero_blend if blend is None else np.ascontiguousarray(blend, dtype=float)
         command = self._zero_command if command is None else np.ascontiguousarray(command, float)
-        gains = self.controller.effective_gains(gain_scale, check=self._check_inputs)
+        if gains is None:
+            gains = self.controller.effective_gains(gain_scale, check=self._check_inputs)
+        elif gain_scale is not None:
+            raise ValueError("give gain_scale or gains, not both")
         log = np.zeros((n_ticks, n, layout.LOG_SIZE))
         self.accumulated = np.zeros((n, layout.ACC_SIZE))
         d = self.data
+        arrays = self._data_arrays
+        if arrays is None or arrays[0] is not d:
+            arrays = self._data_arrays = _data_arrays(self.model, d)
+        _, model_ptr, data_ptr, qpos, qvel, sensordata, ctrl, site_xmat, site_xpos, warnings = (
+            arrays
+        )
+        controller = self.controller
         arguments = (
             n_ticks,
             self.tick,
-            self.controller.config,
+            controller.config,
             gains,
-            self.controller.state,
-            d.qpos,
-            d.qvel,
-            d.sensordata,
-            d.ctrl,
-            d.site_xmat,
-            d.site_xpos,
-            d.warning.number,
+            controller.state,
+            qpos,
+            qvel,
+            sensordata,
+            ctrl,
+            site_xmat,
+            site_xpos,
+            warnings,
             self.qpos_adr,
             self.dof_adr,
             self.act_adr,
@@ -678,11 +747,10 @@ class LegSimulation:
             self._body_cfg,
             self._body_state,
             self._plan,
+            *(_NO_OBSERVATION if observation is None else observation),
         )
         if self.backend == "numba":
-            ticks, status = world_loop.simulate(
-                self._step_fn, self.model._address, d._address, *arguments
-            )
+            ticks, status = world_loop.simulate(self._step_address, model_ptr, data_ptr, *arguments)
         else:
             ticks, status = self._python_loop()(self._python_step, 0, 0, *arguments)
         self.tick += ticks

@@ -412,3 +412,28 @@ def test_forced_law_is_refused_where_the_action_replaces_the_controller(env_id):
         gym.make(env_id, control_mode=mode, law="decide")
     with pytest.raises(ValueError, match=r"law must be one of \('decide', 'kinematic', 'dyn"):
         gym.make(env_id, law="sliding")
+
+
+@pytest.mark.parametrize(("env_id", "mode"), ENVS)
+def test_an_action_changed_in_place_is_decoded_anew(env_id, mode):
+    """The step reuses a decoded action only while its values stay the same: an action array
+    the caller changes in place between steps, or a list, acts as a new array of its values."""
+    sequence = [
+        np.full(_make(env_id, control_mode=mode).action_space.shape, v)
+        for v in (0.5, 0.5, -0.25, 0.5)
+    ]
+    runs = []
+    for in_place in (False, True):
+        env = _make(env_id, control_mode=mode)
+        env.reset(seed=3)
+        action = sequence[0].astype(np.float32)
+        out = []
+        for values in sequence:
+            if in_place:
+                action[:] = values  # the same array object, new values
+            else:
+                action = values.tolist()
+            obs, reward, *_ = env.step(action)
+            out.append((obs.tobytes(), reward))
+        runs.append(out)
+    assert runs[0] == runs[1]

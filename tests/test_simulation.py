@@ -168,3 +168,62 @@ def test_law_decide_leaves_the_trajectory_bit_for_bit():
     _, _, default = _sim("numba", "improved", "rail", payload=8.0).advance(2500, noise)
     _, _, decide = _sim("numba", "improved", "rail", payload=8.0, law="decide").advance(2500, noise)
     np.testing.assert_array_equal(default, decide)
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+@pytest.mark.parametrize(
+    "chain", [{}, {"sensor_latency_ticks": 3}, {"encoder_resolution": 0.002}], ids=str
+)
+def test_the_loop_packs_the_observation_leg_observation_gives(backend, chain):
+    """advance(observation=...) writes after its last tick what leg_observation gives from
+    joint_readings, the last log row and the last tick's reference row, also after a
+    divergence (the envs' step observation)."""
+    from hexapod_env.compiled.observation import leg_observation
+    from hexapod_env.envs.base import _LEG_HIGH, _LEG_LOW
+
+    sim = _sim(backend)
+    sim.set_signal_chain(**chain)
+    ref = FootReference(GaitParams(shape="paper"))
+    sim.reset(inverse_kinematics(ref.start), np.zeros(sim.model.nv), [ref])
+    noise = np.random.default_rng(2).standard_normal((20, 1, 2))
+    for k in range(4):
+        if k == 3:
+            sim.data.qvel[:] = 1e300  # an exploding state: NaN -> 0 and clipped
+        packed = np.full((1, layout.OBSERVATION_SIZE), np.nan, dtype=np.float32)
+        ticks, _, log = sim.advance(20, noise, observation=(_LEG_LOW, _LEG_HIGH, packed))
+        q, qd = sim.joint_readings()
+        expected = np.empty_like(packed)
+        row = sim.table[min(sim.tick - 1, sim.n_ticks - 1)]
+        leg_observation(q, qd, log[ticks - 1], row, _LEG_LOW, _LEG_HIGH, expected)
+        assert packed.tobytes() == expected.tobytes()
+
+
+def test_advance_takes_gains_or_a_gain_scale_not_both():
+    sim = _sim("numba")
+    gain_scale = np.full((1, 9), 1.5)
+    gains = sim.controller.effective_gains(gain_scale)
+    noise = np.zeros((30, 1, 2))
+    twin = _sim("numba")
+    _, _, log = sim.advance(30, noise, gain_scale=gain_scale)
+    _, _, log_gains = twin.advance(30, noise, gains=gains)
+    np.testing.assert_array_equal(log_gains, log)
+    with pytest.raises(ValueError, match="not both"):
+        sim.advance(1, noise, gain_scale=gain_scale, gains=gains)
+
+
+def test_a_deep_copy_steps_its_own_data():
+    """The loop's views of the MjData's arrays are the simulation's own: a copy made after an
+    advance (as the envs' __deepcopy__ makes it: the stateless ctypes mj_step shared) steps its
+    own MjData, the same trajectory as the original."""
+    import copy
+
+    sim = _sim("numba")
+    noise = np.random.default_rng(3).standard_normal((40, 1, 2))
+    sim.advance(20, noise[:20])
+    twin = copy.deepcopy(sim, {id(sim._step_fn): sim._step_fn})
+    qpos = sim.data.qpos.copy()
+    _, _, log_twin = twin.advance(20, noise[20:])
+    np.testing.assert_array_equal(sim.data.qpos, qpos)  # the original did not move
+    _, _, log = sim.advance(20, noise[20:])
+    np.testing.assert_array_equal(log_twin, log)
+    np.testing.assert_array_equal(twin.data.qpos, sim.data.qpos)

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
 from hexapod_env.layout import (
+    B_Q,
+    B_QD,
     L_BLEND,
     L_FOOT,
     L_FORCE,
@@ -24,9 +28,11 @@ from hexapod_env.layout import (
     O_REFERENCE,
     R_CYCLE,
     R_POS,
+    X_RESOLUTION,
+    X_SENSOR_TICKS,
 )
 
-__all__ = ["leg_observation"]
+__all__ = ["leg_observation", "step_observation"]
 
 
 @jit
@@ -58,6 +64,36 @@ def leg_observation(q, qd, last_log, ref_row, low, high, obs):
             if math.isnan(v):
                 v = 0.0
             o[i] = min(max(v, low[i]), high[i])
+
+
+@jit
+def step_observation(
+    tick, qpos, qvel, qpos_adr, dof_adr, chain, sensor_buffer, last_log, ref_row, low, high, obs
+):
+    """:func:`leg_observation` at the end of an agent step, in the world loop after its last
+    tick: the joint readings as the controller will read them at ``tick`` (the next one;
+    ``LegSimulation.joint_readings``: the state now, quantised to the encoder resolution, or
+    with a sensor latency the reading ``sensor_buffer`` holds for that tick)."""
+    n_legs = obs.shape[0]
+    q = np.empty((n_legs, 3))
+    qd = np.empty((n_legs, 3))
+    source = max(tick - int(chain[X_SENSOR_TICKS]), 0)
+    if source < tick:  # a reading the latency line already holds
+        old = sensor_buffer[source % sensor_buffer.shape[0]]
+        for leg in range(n_legs):
+            for j in range(3):
+                q[leg, j] = old[leg, B_Q + j]
+                qd[leg, j] = old[leg, B_QD + j]
+    else:
+        resolution = chain[X_RESOLUTION]
+        for leg in range(n_legs):
+            for j in range(3):
+                angle = qpos[qpos_adr[leg, j]]
+                if resolution > 0.0:
+                    angle = resolution * math.floor(angle / resolution + 0.5)
+                q[leg, j] = angle
+                qd[leg, j] = qvel[dof_adr[leg, j]]
+    leg_observation(q, qd, last_log, ref_row, low, high, obs)
 
 
 # --- the cache guard (hexapod_env.compiled.cache_guard) -----------------------------------------

@@ -19,11 +19,15 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.core import types as nb_types
+from numba.extending import intrinsic, overload
 
 from hexapod_env.compiled.body_layer import body_row, posture_tick
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
 from hexapod_env.compiled.controller_tick import controller_tick
 from hexapod_env.compiled.leg_model import foot_position
+from hexapod_env.compiled.observation import step_observation
 from hexapod_env.layout import (
     A_ERROR,
     A_WORK,
@@ -86,6 +90,8 @@ __all__ = [
     "STATUS_NONFINITE",
     "STATUS_OK",
     "STATUS_WARNING",
+    "mj_step_address",
+    "mj_step_call",
     "mj_step_function",
     "python_simulate",
     "simulate",
@@ -108,6 +114,43 @@ def mj_step_function():
             fn.restype = None
             return fn
     return None
+
+
+def mj_step_address(step_fn) -> int:
+    """The address of a ctypes ``mj_step`` (:func:`mj_step_function`): what :func:`simulate`
+    takes as ``step_fn`` to call it (unboxing a ctypes function costs the compiled call about a
+    microsecond, an integer nothing)."""
+    return ctypes.cast(step_fn, ctypes.c_void_p).value
+
+
+def mj_step_call(step_fn, model_ptr, data_ptr):
+    """One ``mj_step``: ``step_fn(model_ptr, data_ptr)``. In compiled code ``step_fn`` may also
+    be the C function's address (:func:`mj_step_address`), called directly."""
+    step_fn(model_ptr, data_ptr)
+
+
+@intrinsic
+def _call_address(typingctx, address, model_ptr, data_ptr):
+    """Call the C function ``void f(void *, void *)`` at ``address``."""
+
+    def codegen(context, builder, signature, args):
+        address, model, data = args
+        pointer = ir.IntType(8).as_pointer()
+        function = ir.FunctionType(ir.VoidType(), [pointer, pointer])
+        builder.call(
+            builder.inttoptr(address, function.as_pointer()),
+            [builder.inttoptr(model, pointer), builder.inttoptr(data, pointer)],
+        )
+        return context.get_dummy_value()
+
+    return nb_types.void(address, model_ptr, data_ptr), codegen
+
+
+@overload(mj_step_call)
+def _mj_step_call(step_fn, model_ptr, data_ptr):
+    if isinstance(step_fn, nb_types.Integer):
+        return lambda step_fn, model_ptr, data_ptr: _call_address(step_fn, model_ptr, data_ptr)
+    return lambda step_fn, model_ptr, data_ptr: step_fn(model_ptr, data_ptr)
 
 
 STATUS_OK, STATUS_NONFINITE, STATUS_WARNING = 0, 1, 2
@@ -153,8 +196,16 @@ def simulate(
     body_cfg,
     body_state,
     plan,
+    obs_low,
+    obs_high,
+    obs,
 ):
     """Run ``n_ticks`` physics steps with the controller in the loop; returns (ticks, status).
+
+    ``step_fn``: MuJoCo's ``mj_step`` as a ctypes function or its address (:func:`mj_step_call`).
+    ``obs`` (n_legs, OBSERVATION_SIZE) float32, or (0, OBSERVATION_SIZE) for none: after the
+    last tick, the envs' per-leg observation (:func:`step_observation`, clipped to
+    [``obs_low``, ``obs_high``]).
 
     Per tick: read the joints and the foot sensors (MuJoCo computes sensordata inside mj_step,
     from the state at the start of that step, so sensors lag the joints by one tick), apply the
@@ -198,6 +249,7 @@ def simulate(
     body_on = body_cfg[BC_ENABLED] > 0.5
     last_plan = plan.shape[0] - 1
     shift = np.zeros(n_legs)
+    ticks, status = n_ticks, STATUS_OK
     for k in range(n_ticks):
         tick = tick0 + k  # the episode tick: reference row and the signal chain's rings
         row = min(tick, last_row)
@@ -292,17 +344,42 @@ def simulate(
             ctrl[int(rail[RAIL_CARRIAGE_ACTUATOR])] = rail[RAIL_CARRIAGE_KP] * (
                 rail_schedule[row, SCHED_X] - x
             ) + rail[RAIL_CARRIAGE_KD] * (rail_schedule[row, SCHED_XD] - xd)
-        step_fn(model_ptr, data_ptr)
-        for i in range(qpos.shape[0]):
-            if not math.isfinite(qpos[i]):
-                return k + 1, STATUS_NONFINITE
-        for i in range(qvel.shape[0]):
-            if not math.isfinite(qvel[i]):
-                return k + 1, STATUS_NONFINITE
-        for i in range(warnings.shape[0]):
-            if warnings[i] > 0:
-                return k + 1, STATUS_WARNING
-    return n_ticks, STATUS_OK
+        mj_step_call(step_fn, model_ptr, data_ptr)
+        status = _state_status(qpos, qvel, warnings)
+        if status != STATUS_OK:
+            ticks = k + 1
+            break
+    if ticks > 0 and obs.shape[0] > 0:
+        step_observation(
+            tick0 + ticks,
+            qpos,
+            qvel,
+            qpos_adr,
+            dof_adr,
+            chain,
+            sensor_buffer,
+            log[ticks - 1],
+            ref_table[min(tick0 + ticks - 1, last_row)],
+            obs_low,
+            obs_high,
+            obs,
+        )
+    return ticks, status
+
+
+@jit
+def _state_status(qpos, qvel, warnings):
+    """STATUS_NONFINITE when the state is not finite, STATUS_WARNING on a MuJoCo warning."""
+    for i in range(qpos.shape[0]):
+        if not math.isfinite(qpos[i]):
+            return STATUS_NONFINITE
+    for i in range(qvel.shape[0]):
+        if not math.isfinite(qvel[i]):
+            return STATUS_NONFINITE
+    for i in range(warnings.shape[0]):
+        if warnings[i] > 0:
+            return STATUS_WARNING
+    return STATUS_OK
 
 
 def python_simulate(**callees):

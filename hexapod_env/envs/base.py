@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 import os
 import types
 from typing import ClassVar
@@ -271,6 +272,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             terrain_params=self._terrain_params(),
         )
         self._torque_limit = self.physics.torque_limit().reshape(-1)
+        self._force_adr0 = int(self.sim.force_adr[0])  # the first foot's touch sensor
         # per agent step: the limits per leg and their sum (the energy bound)
         self._torque_limit_legs = self._torque_limit.reshape(self.n_legs, 3)
         self._torque_limit_sum = float(self._torque_limit.sum())
@@ -282,6 +284,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._diverged = False
         self._elapsed_steps = 0
         self._needs_reset = True
+        self._noise = np.empty((self.frame_skip, self.n_legs, layout.NOISE_SIZE))
+        self._forget_action()
 
     def _check_camera(self, camera_name, camera_id) -> None:
         cameras = [self.model.camera(i).name for i in range(self.model.ncam)]
@@ -400,6 +404,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             return MODE_BLEND, (a[:, 0] + 1.0) / 2.0, None, None
         return MODE_TORQUE, None, a * limit, None
 
+    def _forget_action(self) -> None:
+        """Drop the decoded action :meth:`_step_command` reuses (a new episode decodes anew)."""
+        self._action_key = self._action_shape = self._action_command = None
+
     def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
         """The clipped action (in ``gains`` mode: the gain factors it gives, elementwise) as
         one row per leg (n_legs, per-leg size)."""
@@ -433,6 +441,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._diverged = False
         self._elapsed_steps = 0
         self._needs_reset = False
+        self._forget_action()
         self._last_log = self._initial_log()
         return self._get_obs()
 
@@ -464,13 +473,25 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def step(self, action):
         if self._needs_reset:
             raise ResetNeeded(f"call reset() before step() on {type(self).__name__}")
-        mode, blend, command, gain_scale = self._decode_action(action)
-        self.scenario_runtime.before_step(self.np_random, self.dt)
+        mode, blend, command, gains = self._step_command(action)
+        rng = self.np_random
+        self.scenario_runtime.before_step(rng, self.dt)
         self._before_step()
-        noise = self.np_random.standard_normal((self.frame_skip, self.n_legs, layout.NOISE_SIZE))
-        switches_before = self.controller.state[:, layout.S_SWITCHES].copy()
-        ticks, status, log = self.sim.advance(
-            self.frame_skip, noise, mode, blend, command, gain_scale
+        if self._noise.shape[0] != self.frame_skip:
+            self._noise = np.empty((self.frame_skip, self.n_legs, layout.NOISE_SIZE))
+        noise = rng.standard_normal(out=self._noise)  # the step's own draw, into its buffer
+        sim = self.sim
+        state = self.controller.state
+        switches_before = state[:, layout.S_SWITCHES].copy()
+        obs, legs_obs = self._new_observation()
+        ticks, status, log = sim.advance(
+            self.frame_skip,
+            noise,
+            mode,
+            blend,
+            command,
+            gains=gains,
+            observation=(_LEG_LOW, _LEG_HIGH, legs_obs),  # packed by the loop after its last tick
         )
         self._episode_ticks += ticks
         self._elapsed_steps += 1
@@ -478,16 +499,34 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self._last_step_ticks = ticks
         if ticks:
             self._last_log = log
-        new_switches = self.controller.state[:, layout.S_SWITCHES] - switches_before
-        self._switches += new_switches.astype(int)
-        obs = self._get_obs()  # finite even after a divergence (NaN -> 0, clipped)
-        terminated = self.task.terminated(obs)
-        truncated = self.task.truncated()
-        reward, reward_info = self.task.reward(ticks, new_switches, terminated)
+        new_switches = state[:, layout.S_SWITCHES] - switches_before
+        # whole counts: adding them as floats and casting is astype(int) then adding
+        np.add(self._switches, new_switches, out=self._switches, casting="unsafe")
+        if not ticks:
+            self._leg_observation(legs_obs)
+        self._finish_observation(obs)  # finite even after a divergence (NaN -> 0, clipped)
+        task = self.task
+        terminated = task.terminated(obs)
+        truncated = task.truncated()
+        reward, reward_info = task.reward(ticks, new_switches, terminated)
         info = self._info(reward_info)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, info
+
+    def _step_command(self, action):
+        """The checked action as the loop's (mode, blend, command torque, effective gains):
+        :meth:`_decode_action` and the controller's gains, reused while the action (its float64
+        bytes) and the settings it is decoded with stay the same, as a constant action does."""
+        action = np.asarray(action, dtype=np.float64)
+        key = (action.tobytes(), self.control_mode, self.gain_range, self._residual_fraction)
+        if key == self._action_key and action.shape == self._action_shape:
+            return self._action_command
+        mode, blend, command, gain_scale = self._decode_action(action)
+        gains = self.controller.effective_gains(gain_scale, check=False)
+        self._action_key, self._action_shape = key, action.shape
+        self._action_command = (mode, blend, command, gains)
+        return self._action_command
 
     # --- reward and episode end: the task's -----------------------------------------------------
     @property
@@ -510,7 +549,9 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     # --- observation ---------------------------------------------------------------------------
     def _last_row(self) -> np.ndarray:
         """Reference (n_legs, REF_SIZE) of the last tick run (the first after a reset)."""
-        return self.sim.table[min(max(self.sim.tick - 1, 0), self.sim.n_ticks - 1)]
+        sim = self.sim
+        table = sim.table
+        return table[min(max(sim.tick - 1, 0), table.shape[0] - 1)]
 
     def _foot_error(self) -> np.ndarray:
         """Reference minus foot (n_legs, 3) at the last tick, m, paper frame."""
@@ -520,9 +561,20 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         )
 
     def _get_obs(self) -> np.ndarray:
-        obs = np.empty((self.n_legs, LEG_OBSERVATION_SIZE), dtype=np.float32)
-        self._leg_observation(obs)
-        return obs.reshape(-1)
+        obs, legs_obs = self._new_observation()
+        self._leg_observation(legs_obs)
+        self._finish_observation(obs)
+        return obs
+
+    def _new_observation(self) -> tuple[np.ndarray, np.ndarray]:
+        """A new observation (float32, unfilled) and its per-leg blocks as a (n_legs,
+        LEG_OBSERVATION_SIZE) C-contiguous view (what the loop or :meth:`_leg_observation`
+        fills)."""
+        legs_obs = np.empty((self.n_legs, LEG_OBSERVATION_SIZE), dtype=np.float32)
+        return legs_obs.reshape(-1), legs_obs
+
+    def _finish_observation(self, obs: np.ndarray) -> None:
+        """Fill what follows the per-leg blocks of ``obs`` (here nothing)."""
 
     def _leg_observation(self, out: np.ndarray) -> None:
         """The per-leg observation blocks into ``out`` (n_legs, LEG_OBSERVATION_SIZE) float32."""
@@ -579,35 +631,73 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _info(self, reward_info: dict[str, float]) -> dict:
         """The step's info. Per-leg entries are scalars / (3,) arrays for a single leg and
         (n_legs, ...) arrays otherwise; ``foot_error_x/y/z`` average over the legs."""
+        if self.n_legs == 1:
+            info = self._one_leg_info(reward_info)
+        else:
+            info = self._legs_info(reward_info)
+        info["diverged"] = self._diverged
+        sim = self.sim
+        info["time"] = sim.tick * sim.dt
+        info["push"] = self.scenario_runtime.push_active
+        height = self.physics.platform_height()
+        if height is not None:
+            info["platform_height"] = height
+        info.update(self._extra_info())
+        return info
+
+    def _legs_info(self, reward_info: dict[str, float]) -> dict:
+        """The per-leg entries of :meth:`_info`, (n_legs, ...) arrays of their own."""
         last = self._last_log[-1]
         row = self._last_row()
         foot = last[:, layout.L_FOOT : layout.L_FOOT + 3]
         ref = row[:, layout.R_POS : layout.R_POS + 3]
         err = ref - foot
-        mean_err = err.sum(axis=0) / self.n_legs
+        mean_x, mean_y, mean_z = (np.add.reduce(err, axis=0) / self.n_legs).tolist()
         blend = last[:, layout.L_BLEND]
-        info = {
-            **reward_info,
-            "foot_error": _per_leg(err, fresh=True),
-            "foot_error_x": float(mean_err[0]),
-            "foot_error_y": float(mean_err[1]),
-            "foot_error_z": float(mean_err[2]),
-            "foot_position": _per_leg(foot),
-            "foot_reference": _per_leg(ref),
-            "active_law": _per_leg(np.where(np.isnan(blend), -1.0, blend), fresh=True),
-            "decided_law": _per_leg(last[:, layout.L_LAW].astype(int), fresh=True),
-            "dsmt_masses": _per_leg(last[:, layout.L_MASSES : layout.L_MASSES + 4]),
-            "phase": _per_leg(row[:, layout.R_PHASE].astype(int), fresh=True),
-            "contact": _per_leg(self.physics.foot_contact(), fresh=True),
-            "switches": _per_leg(self._switches),
-            "diverged": self._diverged,
-            "time": self.sim.tick * self.sim.dt,
-            "push": self.scenario_runtime.push_active,
-        }
-        height = self.physics.platform_height()
-        if height is not None:
-            info["platform_height"] = height
-        info.update(self._extra_info())
+        info = dict(reward_info)
+        info["foot_error"] = err
+        info["foot_error_x"] = mean_x
+        info["foot_error_y"] = mean_y
+        info["foot_error_z"] = mean_z
+        info["foot_position"] = foot.copy()
+        info["foot_reference"] = ref.copy()
+        info["active_law"] = np.where(np.isnan(blend), -1.0, blend)
+        info["decided_law"] = last[:, layout.L_LAW].astype(int)
+        info["dsmt_masses"] = last[:, layout.L_MASSES : layout.L_MASSES + 4].copy()
+        info["phase"] = row[:, layout.R_PHASE].astype(int)
+        info["contact"] = self.physics.foot_contact()
+        info["switches"] = self._switches.copy()
+        return info
+
+    def _one_leg_info(self, reward_info: dict[str, float]) -> dict:
+        """The entries of :meth:`_legs_info` for a single leg: Python scalars and (3,) / (4,)
+        arrays (the mean over one leg is its value)."""
+        last = self._last_log[-1, 0]
+        row = self._last_row()[0]
+        law, blend = last[layout.L_LAW], last[layout.L_BLEND]
+        phase = row[layout.R_PHASE]
+        if not (math.isfinite(law) and math.isfinite(phase)):  # astype(int)'s own conversion
+            info = self._legs_info(reward_info)
+            for key in _PER_LEG_INFO:
+                info[key] = _per_leg(info[key], fresh=True)
+            return info
+        foot = last[layout.L_FOOT : layout.L_FOOT + 3].copy()
+        ref = row[layout.R_POS : layout.R_POS + 3].copy()
+        err = ref - foot
+        error_x, error_y, error_z = err.tolist()
+        info = dict(reward_info)
+        info["foot_error"] = err
+        info["foot_error_x"] = error_x
+        info["foot_error_y"] = error_y
+        info["foot_error_z"] = error_z
+        info["foot_position"] = foot
+        info["foot_reference"] = ref
+        info["active_law"] = -1.0 if math.isnan(blend) else float(blend)
+        info["decided_law"] = int(law)
+        info["dsmt_masses"] = last[layout.L_MASSES : layout.L_MASSES + 4].copy()
+        info["phase"] = int(phase)
+        info["contact"] = bool(self.data.sensordata[self._force_adr0] > 0.0)
+        info["switches"] = int(self._switches[0])
         return info
 
     def close(self):
@@ -635,6 +725,20 @@ def _expand_layout(layout: tuple, scenario: Settings) -> Settings:
         if i == last:
             out.extend(rest)
     return Settings(out)
+
+
+# the entries of HybridControlEnv._legs_info that are one leg's value for a single leg
+_PER_LEG_INFO = (
+    "foot_error",
+    "foot_position",
+    "foot_reference",
+    "active_law",
+    "decided_law",
+    "dsmt_masses",
+    "phase",
+    "contact",
+    "switches",
+)
 
 
 def _per_leg(values: np.ndarray, fresh: bool = False):

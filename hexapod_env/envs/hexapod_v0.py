@@ -75,6 +75,9 @@ _COMMAND = BODY_OBSERVATION.slice("command")
 _CONTACT = BODY_OBSERVATION.slice("foot_contact")
 _BODY_LOW = np.concatenate([np.full(f.size, f.low) for f in BODY_OBSERVATION])
 _BODY_HIGH = np.concatenate([np.full(f.size, f.high) for f in BODY_OBSERVATION])
+# the ufunc behind np.clip, called without np.clip's Python-level argument handling (a fifth of
+# its cost on the body's 13 values); numpy < 2 keeps it in np.core
+_clip = (np._core if hasattr(np, "_core") else np.core).umath.clip
 
 
 MAX_COMMAND = 1.0  # m/s and rad/s: the command's observation range (fixed or drawn)
@@ -472,6 +475,7 @@ class HexapodEnv(HybridControlEnv):
         self._step_start = None
         # (height m, tilt deg, (roll, pitch, yaw) rad) of the torso, read once per step
         self._torso = None
+        self._torso_quaternion = None  # bytes of the quaternion _torso was read from
         self._body_obs = np.empty(BODY_OBSERVATION.size)  # float64 scratch of _get_obs
         nominal = ControllerGains().as_array()
         gains = ControllerGains.from_array(nominal * self.gain_scale)
@@ -668,8 +672,13 @@ class HexapodEnv(HybridControlEnv):
 
     def _before_step(self) -> None:
         p = self.physics
-        x, y = self.data.qpos[p.root_qpos : p.root_qpos + 2].tolist()
-        self._step_start = (self.sim.tick, x, y, p.yaw())
+        qpos, root = self.data.qpos, p.root_qpos
+        x, y = qpos[root : root + 2].tolist()
+        if qpos[root + 3 : root + 7].tobytes() == self._torso_quaternion:
+            yaw = self._torso[2][2]  # the torso has not moved since the last step's reading
+        else:
+            yaw = p.yaw()
+        self._step_start = (self.sim.tick, x, y, yaw)
 
     # --- observation -----------------------------------------------------------------------------
     def _command_at(self, tick: int) -> np.ndarray:
@@ -680,12 +689,18 @@ class HexapodEnv(HybridControlEnv):
         """Read the torso's height, tilt and attitude once for the step (or the reset): the
         observation, reward, termination and info all use these values."""
         p = self.physics
+        root = p.root_qpos
+        # the quaternion's bytes: its attitude is reused while it stays the same (_before_step)
+        self._torso_quaternion = self.data.qpos[root + 3 : root + 7].tobytes()
         self._torso = (p.torso_height(), p.tilt(), p.torso_attitude())
 
-    def _get_obs(self) -> np.ndarray:
-        self._read_torso()
+    def _new_observation(self) -> tuple[np.ndarray, np.ndarray]:
         obs = np.empty(OBSERVATION_SIZE, dtype=np.float32)
-        self._leg_observation(obs[:BODY_OFFSET].reshape(N_LEGS, LEG_OBSERVATION_SIZE))
+        return obs, obs[:BODY_OFFSET].reshape(N_LEGS, LEG_OBSERVATION_SIZE)
+
+    def _finish_observation(self, obs: np.ndarray) -> None:
+        """The torso's readings of the step (:meth:`_read_torso`) and the body's entries."""
+        self._read_torso()
         p = self.physics
         body = self._body_obs  # float64, NaN -> 0 and clipped, then cast, as the legs' entries
         body[0] = self._torso[0]
@@ -695,9 +710,8 @@ class HexapodEnv(HybridControlEnv):
         body[_COMMAND] = self._command_at(self.sim.tick - 1)
         body[_CONTACT] = p.foot_contact()
         np.copyto(body, 0.0, where=np.isnan(body))
-        np.clip(body, _BODY_LOW, _BODY_HIGH, out=body)
+        _clip(body, _BODY_LOW, _BODY_HIGH, out=body)
         obs[BODY_OFFSET:] = body
-        return obs
 
     # --- reward and termination ------------------------------------------------------------------
     @property
@@ -707,8 +721,9 @@ class HexapodEnv(HybridControlEnv):
 
     # --- info ------------------------------------------------------------------------------------
     def _extra_info(self) -> dict:
-        readout = self.sim.body_readout()
+        height_estimate, shift, load = self.sim.posture_readout()
         height, tilt, (roll, pitch, yaw) = self._torso
+        motion = self.task.motion
         return {
             "body_position": self.physics.torso_position(),
             "body_height": height,
@@ -716,11 +731,11 @@ class HexapodEnv(HybridControlEnv):
             "roll": roll,
             "pitch": pitch,
             "yaw": yaw,
-            "body_velocity": self.task.motion["body_velocity"].copy(),
-            "command": self.task.motion["command"].copy(),
-            "velocity_error": self.task.motion["velocity_error"],
+            "body_velocity": motion["body_velocity"].copy(),
+            "command": motion["command"].copy(),
+            "velocity_error": motion["velocity_error"],
             "fell": not self._diverged and self.task.fallen(),
-            "height_estimate": float(readout["height"]),
-            "posture_shift": readout["shift"],  # float64 copies of the table
-            "planned_load": readout["load"],
+            "height_estimate": height_estimate,
+            "posture_shift": shift,  # float64 copies of the table
+            "planned_load": load,
         }

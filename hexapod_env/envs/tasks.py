@@ -75,9 +75,10 @@ class Task:
         """(reward, reward_info) of the last step, as Gymnasium's MuJoCo envs return them:
         reward_info holds the :attr:`TERMS` by name, reward their sum."""
         terms = self.reward_terms(ticks, new_switches, terminated)
-        reward = 0.0
-        for i, value in enumerate(terms.values()):
-            reward = value if i == 0 else reward + value  # summed in TERMS order
+        values = iter(terms.values())
+        reward = next(values, 0.0)
+        for value in values:  # summed in TERMS order
+            reward += value
         return reward, terms
 
     def healthy(self, obs: np.ndarray) -> bool:
@@ -101,9 +102,11 @@ class Task:
     def termination_term(self, terminated: bool) -> float:
         """Ending early must never beat doing badly: the steps left cost what staying at the
         termination threshold would have cost."""
+        if not terminated:
+            return 0.0
         env = self.env
         remaining = max(env.episode_steps - env._elapsed_steps, 0)
-        return -remaining * self.step_termination_penalty if terminated else 0.0
+        return -remaining * self.step_termination_penalty
 
 
 class TrackingTask(Task):
@@ -171,25 +174,40 @@ class TrackingTask(Task):
     def reward_terms(self, ticks: int, new_switches: np.ndarray, terminated: bool = False):
         env = self.env
         tracking = energy = 0.0
+        one_leg = env.n_legs == 1  # a sum over one leg is its value
         if ticks:
             acc = env.sim.accumulated
-            mean_error = float(acc[:, layout.A_ERROR].sum()) / (ticks * env.n_legs)
-            work = float(acc[:, layout.A_WORK].sum())
+            if one_leg:
+                sums = acc[0].tolist()
+                error_sum, work = sums[layout.A_ERROR], sums[layout.A_WORK]
+            else:
+                # np.add.reduce: ndarray.sum's reduction without its Python-level wrapper
+                error_sum = float(np.add.reduce(acc[:, layout.A_ERROR]))
+                work = float(np.add.reduce(acc[:, layout.A_WORK]))
+            mean_error = error_sum / (ticks * env.n_legs)
             # after a divergence the state is meaningless: the step costs its worst case
             if env._diverged or not math.isfinite(mean_error):
                 mean_error = self.max_tracking_error
             tracking = -self.tracking_weight * mean_error / 0.01  # per cm of mean error
             bound = self.energy_bound(ticks)
             energy = -min(self.energy_weight * work, bound) if math.isfinite(work) else -bound
-        switch = -self.switch_weight * float(new_switches.sum())
-        termination = self.termination_term(terminated)
-        return dict(zip(REWARD_TERMS, (tracking, energy, switch, termination), strict=True))
+        switches = new_switches[0].item() if one_leg else float(np.add.reduce(new_switches))
+        return {
+            "reward_tracking": tracking,
+            "reward_energy": energy,
+            "reward_switch": -self.switch_weight * switches,
+            "reward_termination": self.termination_term(terminated),
+        }
 
     def healthy(self, obs: np.ndarray) -> bool:
         """Every foot within ``max_tracking_error`` of its reference (obs holds the errors:
         one block of ``layout.OBSERVATION`` per leg)."""
         limit = self.max_tracking_error**2
-        for leg_obs in obs.reshape(self.env.n_legs, layout.OBSERVATION_SIZE):
+        n_legs = self.env.n_legs
+        if n_legs == 1:  # the float32 entries, as in the loop below
+            ex, ey, ez = obs[_FOOT_ERROR]
+            return not ex * ex + ey * ey + ez * ez > limit
+        for leg_obs in obs.reshape(n_legs, layout.OBSERVATION_SIZE):
             ex, ey, ez = leg_obs[_FOOT_ERROR]
             if ex * ex + ey * ey + ez * ez > limit:
                 return False
