@@ -18,7 +18,6 @@ them), all off by default.
 
 from __future__ import annotations
 
-import functools
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -49,8 +48,10 @@ from hexapod_env.kinematics import (
     joint_space_reference,
 )
 from hexapod_env.posture import PostureController, PostureParams
+from hexapod_env.rail import RailSupport, load_share
 from hexapod_env.readouts import LegReadout
 from hexapod_env.reference import FootReference, Phase
+from hexapod_env.reference_table import reference_table
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 
@@ -97,73 +98,6 @@ def _data_arrays(model: mujoco.MjModel, data: mujoco.MjData) -> tuple:
     )
 
 
-def _rows(reference: FootReference, t: np.ndarray, params: LegParams, knee: int) -> np.ndarray:
-    sample = reference.sample(t)
-    q, qd, qdd = joint_space_reference(
-        sample.position, sample.velocity, sample.acceleration, params, knee
-    )
-    rows = np.zeros((len(t), layout.REF_SIZE))  # R_LOAD, R_SHIFT: 0 (no body layer)
-    rows[:, layout.R_POS : layout.R_POS + 3] = sample.position
-    rows[:, layout.R_Q : layout.R_Q + 3] = q
-    rows[:, layout.R_QD : layout.R_QD + 3] = qd
-    rows[:, layout.R_QDD : layout.R_QDD + 3] = qdd
-    rows[:, layout.R_PHASE] = sample.phase
-    rows[:, layout.R_CYCLE] = sample.cycle_phase
-    return rows
-
-
-@functools.lru_cache(maxsize=32)
-def _stepping_rows(
-    gait, phase_offset: float, params: LegParams, dt: float, n0: int, n: int, knee: int
-):
-    """Rows of ticks n0..n-1 (all after homing): they do not depend on where homing starts,
-    so every reset of an env reuses them."""
-    rows = _rows(
-        FootReference(gait, phase_offset=phase_offset), np.arange(n0, n) * dt, params, knee
-    )
-    rows.flags.writeable = False
-    return rows
-
-
-def reference_table(
-    references: list[FootReference], params: LegParams, dt: float, knee: int = 1
-) -> np.ndarray:
-    """Per-tick reference rows (n_ticks, n_legs, layout.REF_SIZE) over the gait's duration:
-    foot position, joint reference q, q', q'' (analytic IK), phase and cycle position."""
-    n_ticks = round(max(r.duration for r in references) / dt) + 1
-    table = np.empty((n_ticks, len(references), layout.REF_SIZE))
-    for leg, ref in enumerate(references):
-        n_home = min(math.ceil(ref.gait.homing_time / dt - 1e-9), n_ticks)
-        table[:n_home, leg] = _rows(ref, np.arange(n_home) * dt, params, knee)
-        table[n_home:, leg] = _stepping_rows(
-            ref.gait, ref.phase_offset, params, dt, n_home, n_ticks, knee
-        )
-    return table
-
-
-def load_share(phase: np.ndarray, dt: float, ramp_in: float, ramp_out: float) -> np.ndarray:
-    """Fraction of the platform's weight the leg carries, per tick, from the reference phase.
-
-    0 in homing and swing; in support it ramps up linearly over ``ramp_in`` s after touchdown
-    (the load transfer of the paper's touchdown dwell), stays 1, and ramps down over the last
-    ``ramp_out`` s before lift-off.
-    """
-    support = np.asarray(phase) == Phase.SUPPORT
-    n = len(support)
-    k = np.arange(n)
-    # index of the first tick of the support run each tick is in, and of its last tick
-    first = np.maximum.accumulate(np.where(support & ~np.r_[False, support[:-1]], k, 0))
-    last_flags = support & ~np.r_[support[1:], False]
-    nxt = np.where(last_flags, k, n)
-    last = np.minimum.accumulate(nxt[::-1])[::-1]
-    since = (k - first) * dt
-    # a support lasting to the end of the table has no lift-off to prepare for
-    until = np.where(last == n - 1, math.inf, (last - k + 1) * dt)
-    up = np.clip((since + dt) / ramp_in, 0.0, 1.0) if ramp_in > 0 else np.ones(n)
-    down = np.clip(until / ramp_out, 0.0, 1.0) if ramp_out > 0 else np.ones(n)
-    return np.where(support, up * down, 0.0)
-
-
 def _check_reach(plan: BodyPlan, hips: np.ndarray, max_shift: float, params: LegParams) -> None:
     """Every planned foot, shifted along its leg's z by up to ``max_shift``, is reachable."""
     pos = (np.asarray(plan.position) - hips) * np.array([1.0, -1.0, -1.0])  # paper frames
@@ -182,29 +116,6 @@ def _check_reach(plan: BodyPlan, hips: np.ndarray, max_shift: float, params: Leg
             f"posture shift of up to +-{max_shift} m leaves the leg's reach [{lo:.4f}, "
             f"{hi:.4f}] m from joint 2 (lower the speed, lift or max_shift)"
         )
-
-
-@dataclass(frozen=True)
-class RailSupport:
-    """How the rest of the robot holds and moves the platform on a rail mount.
-
-    Vertically, the rail actuator pushes ``(1 - share) (m g + kp (z0 - z) - kd z')``: when the
-    leg is off the ground (share 0) the other legs hold the platform at its home height z0 = 0
-    with a stiff spring-damper and its full weight; in support (share 1) they let go and the leg
-    alone carries ``carried_mass`` (payload + its own mass). ``share`` ramps over ``ramp_in`` s
-    after touchdown and ``ramp_out`` s before lift-off (:func:`load_share`). Horizontally, a stiff
-    servo (``carriage_kp``, ``carriage_kd``) drives the carriage along the body motion a planted
-    foot implies: the body moves forward at minus the foot reference's speed during support and
-    stands still otherwise, so the body walks over its stance foot and the foot need not slip.
-    """
-
-    carried_mass: float
-    kp: float = 20000.0  # N/m
-    kd: float = 1500.0  # N s/m
-    carriage_kp: float = 20000.0  # N/m
-    carriage_kd: float = 2000.0  # N s/m
-    ramp_in: float = 0.5  # s
-    ramp_out: float = 0.2  # s
 
 
 @dataclass(frozen=True)

@@ -13,11 +13,12 @@ from hexapod_env.assets import load_leg
 from hexapod_env.compiled.controller_tick import MODE_DECIDE, MODE_TORQUE
 from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.kinematics import forward_kinematics, inverse_kinematics, jacobian
+from hexapod_env.rail import RailSupport
 from hexapod_env.realism import ControllerModel, Realism, RealismParams, draw_episode
 from hexapod_env.reference import FootReference, GaitParams, Phase
 from hexapod_env.robot import GRAVITY, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
-from hexapod_env.simulation import LegSimulation, RailSupport
+from hexapod_env.simulation import LegSimulation
 
 HOME = np.array([0.0, -0.7074832118, 1.1902491351])
 PAYLOAD = 6.0

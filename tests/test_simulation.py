@@ -10,10 +10,11 @@ from hexapod_env.assets import load_leg
 from hexapod_env.compiled import world_loop
 from hexapod_env.controllers import HybridController
 from hexapod_env.kinematics import inverse_kinematics
+from hexapod_env.rail import RailSupport, load_share
 from hexapod_env.reference import FootReference, GaitParams, Phase
 from hexapod_env.robot import GRAVITY, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
-from hexapod_env.simulation import LegSimulation, RailSupport, load_share
+from hexapod_env.simulation import LegSimulation
 
 
 def _sim(

@@ -66,10 +66,11 @@ from hexapod_env.decision.neutrosophic import (
     SensorBeliefProfile,
 )
 from hexapod_env.kinematics import inverse_kinematics
+from hexapod_env.rail import RailSupport
 from hexapod_env.reference import FootReference, GaitParams, Phase
 from hexapod_env.robot import LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
-from hexapod_env.simulation import LegSimulation, RailSupport
+from hexapod_env.simulation import LegSimulation
 
 __all__ = [
     "FORCE_PROFILES",

@@ -15,11 +15,11 @@ from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_P
 from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import HybridControlEnv, check_law
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
+from hexapod_env.rail import RailSupport
 from hexapod_env.reference import REFERENCE_SHAPES, FootReference, GaitParams
 from hexapod_env.robot import LegParams
 from hexapod_env.scenario import check_choice
 from hexapod_env.settings import Choice, Int, Number, Optional, Setting, Settings
-from hexapod_env.simulation import RailSupport
 from hexapod_env.terrain import add_terrain
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "LEG_SETTINGS", "HexapodLegEnv"]
