@@ -24,6 +24,7 @@ __all__ = [
     "HEXAPOD_SCENE_XML",
     "LEG_SCENE_XML",
     "MOUNTS",
+    "check_mount_payload",
     "hexapod_spec",
     "leg_spec",
     "load_hexapod",
@@ -97,6 +98,15 @@ def _home_qpos(params: LegParams) -> np.ndarray:
     return inverse_kinematics(np.array([0.0, 0.0, GROUND_Z]), params)
 
 
+def check_mount_payload(mount: str, payload_kg: float) -> None:
+    """A rail carries a platform (payload_kg > 0); a fixed mount carries nothing (0): the one
+    check of the pair, for the scene and the env."""
+    if mount == "fixed" and payload_kg != 0.0:
+        raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
+    if mount == "rail" and payload_kg <= 0.0:
+        raise ValueError("mount='rail' needs payload_kg > 0 (the platform's own mass)")
+
+
 def leg_spec(
     params: LegParams = LegParams(),
     contact: ContactParams = ContactParams(),
@@ -108,10 +118,7 @@ def leg_spec(
         raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
     if not (math.isfinite(payload_kg) and payload_kg >= 0.0):
         raise ValueError(f"payload_kg must be finite and >= 0, got {payload_kg!r}")
-    if mount == "fixed" and payload_kg != 0.0:
-        raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
-    if mount == "rail" and payload_kg <= 0.0:
-        raise ValueError("mount='rail' needs payload_kg > 0 (the platform's own mass)")
+    check_mount_payload(mount, payload_kg)
     spec = mujoco.MjSpec.from_file(str(LEG_SCENE_XML))
     _apply_leg_params(spec, params)
     _apply_contact(spec, contact)

@@ -10,7 +10,7 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 
-from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, leg_spec
+from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, check_mount_payload, leg_spec
 from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
 from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import HybridControlEnv, check_law
@@ -298,10 +298,7 @@ class HexapodLegEnv(HybridControlEnv):
             payload_kg = 10.0 if mount == "rail" else 0.0
         self.mount = mount
         self.payload_kg = float(payload_kg)
-        if mount == "rail" and self.payload_kg <= 0:
-            raise ValueError("mount='rail' needs payload_kg > 0")
-        if mount == "fixed" and self.payload_kg != 0:
-            raise ValueError("payload_kg needs mount='rail': a fixed mount carries no load")
+        check_mount_payload(mount, self.payload_kg)
         self.leg_params = LegParams()
         self._reset_noise_scale = a.reset_noise_scale
         self.gait = GaitParams(
