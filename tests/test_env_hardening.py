@@ -259,3 +259,23 @@ def test_deepcopy_mid_episode_steps_exactly_like_the_original(env_id, wrapped):
     np.testing.assert_array_equal(env.unwrapped.data.qpos, state)
     clone.reset(seed=4)
     assert env.unwrapped.sim.tick == 270 * 20
+
+
+@pytest.mark.parametrize("env_id", ["HexapodLeg-v1", "Hexapod-v0"])
+def test_a_tiny_encoder_resolution_runs_on_both_backends_alike(env_id):
+    """encoder_resolution=1e-20 (accepted: [0, 0.01]) used to overflow numba's int64 floor: the
+    leg terminated at step 24, the hexapod fell at step 13, while the Python backend ran."""
+    runs = []
+    for backend in ("numba", "python"):
+        env = gym.make(env_id, encoder_resolution=1e-20, backend=backend)
+        env.reset(seed=3)
+        steps = []
+        for _ in range(30):
+            obs, reward, terminated, _, _ = env.step(np.zeros(env.action_space.shape, np.float32))
+            steps.append((obs, reward, terminated))
+        runs.append(steps)
+        env.close()
+    assert not any(t for _, _, t in runs[0])
+    for (o1, r1, _), (o2, r2, _) in zip(*runs, strict=True):
+        np.testing.assert_allclose(o1, o2, atol=1e-9)
+        assert abs(r1 - r2) < 1e-9

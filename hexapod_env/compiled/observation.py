@@ -90,7 +90,7 @@ def step_observation(
             for j in range(3):
                 angle = qpos[qpos_adr[leg, j]]
                 if resolution > 0.0:
-                    angle = resolution * math.floor(angle / resolution + 0.5)
+                    angle = resolution * np.floor(angle / resolution + 0.5)  # float floor
                 q[leg, j] = angle
                 qd[leg, j] = qvel[dof_adr[leg, j]]
     leg_observation(q, qd, last_log, ref_row, low, high, obs)

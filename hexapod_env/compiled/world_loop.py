@@ -258,8 +258,8 @@ def simulate(
             for j in range(3):
                 q[leg, j] = qpos[qpos_adr[leg, j]]
                 qd[leg, j] = qvel[dof_adr[leg, j]]
-                if resolution > 0.0:
-                    q[leg, j] = resolution * math.floor(q[leg, j] / resolution + 0.5)
+                if resolution > 0.0:  # a float floor: math.floor's int64 overflows
+                    q[leg, j] = resolution * np.floor(q[leg, j] / resolution + 0.5)
             f = sensordata[force_adr[leg]] + sensor_cfg[K_FORCE_NOISE] * noise[k, leg, N_FORCE]
             force[leg] = min(max(f, -sensor_cfg[K_FORCE_MAX]), sensor_cfg[K_FORCE_MAX])
             raw = sensordata[range_adr[leg]]
