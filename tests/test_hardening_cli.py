@@ -183,6 +183,21 @@ def test_law_study_reps_zero_is_an_error_before_the_study(tmp_path, capsys, no_w
     assert code == 2 and "--reps must be >= 1" in err
 
 
+def test_law_study_tuned_dir_that_is_missing_or_empty_is_an_error_before_the_study(
+    tmp_path, capsys, no_work
+):
+    """--tuned-dir /nonexistent used to exit 0 having run only the built-in controller."""
+    from eval.studies import law_study
+
+    argv = ["--out", str(tmp_path / "study"), "--scenario", "nominal", "--tuned-dir"]
+    code, err = _exit(law_study.main, [*argv, str(tmp_path / "nowhere")], capsys)
+    assert code == 2 and "no such folder" in err
+    (tmp_path / "empty").mkdir()
+    code, err = _exit(law_study.main, [*argv, str(tmp_path / "empty")], capsys)
+    assert code == 2 and "has no tuned file for ['kinematic-readme'" in err
+    assert not (tmp_path / "study").exists()
+
+
 @pytest.mark.parametrize("how", list(UNWRITABLE))
 def test_law_study_out_that_cannot_be_written_is_an_error_before_the_study(
     tmp_path, a_file, capsys, no_work, how

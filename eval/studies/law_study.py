@@ -359,6 +359,16 @@ def main(argv: list[str] | None = None) -> dict:
     for model in args.model:
         if not Path(model).is_file():
             parser.error(f"--model {model}: no such file")
+    if not args.tuned_dir.is_dir():
+        parser.error(f"--tuned-dir {args.tuned_dir}: no such folder (the tuned baselines)")
+    missing = [
+        f"{c}-readme" for c in CONTROLLERS if not tuned_path(c, "readme", args.tuned_dir).is_file()
+    ]
+    if missing:  # without its readme file a controller could run in no scenario
+        parser.error(
+            f"--tuned-dir {args.tuned_dir} has no tuned file for {missing} (each controller needs "
+            "at least its <controller>-readme.yaml; train.tune_baselines writes them)"
+        )
     report = run_study(
         args.scenario or list(SCENARIOS),
         args.model,
