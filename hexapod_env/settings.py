@@ -80,7 +80,7 @@ def check_number(
     """``value`` as a float if it is a real number (not a bool or a string) in the range."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a number (int or float), got {value!r}")
-    value = float(value)
+    value = float(value) + 0.0  # -0.0 -> 0.0 (it passes a >= 0 check, then misbehaves)
     low_ok = value > minimum if strict else value >= minimum
     high_ok = value < maximum if strict_max else value <= maximum
     if not (math.isfinite(value) and low_ok and high_ok):

@@ -279,3 +279,50 @@ def test_a_tiny_encoder_resolution_runs_on_both_backends_alike(env_id):
     for (o1, r1, _), (o2, r2, _) in zip(*runs, strict=True):
         np.testing.assert_allclose(o1, o2, atol=1e-9)
         assert abs(r1 - r2) < 1e-9
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kwargs", "message"),
+    [
+        ("HexapodLeg-v1", {"max_tracking_error": 1e200}, "max_tracking_error must be finite and"),
+        ("Hexapod-v0", {"max_tracking_error": 1e200}, "max_tracking_error must be finite and"),
+        ("HexapodLeg-v1", {"tracking_weight": 1e307}, "tracking_weight must be finite and in"),
+        ("HexapodLeg-v1", {"energy_weight": 1e307}, "energy_weight must be finite and in"),
+        ("Hexapod-v0", {"velocity_weight": 1e307}, "velocity_weight must be finite and in"),
+        ("HexapodLeg-v1", {"mount": "rail", "payload_kg": 200.0}, "payload_kg must be finite"),
+        ("HexapodLeg-v1", {"render_mode": "bogus"}, "render_mode must be one of"),
+        ("Hexapod-v0", {"default_camera_config": 5}, "default_camera_config must be a dict"),
+    ],
+)
+def test_kwargs_that_failed_late_are_refused_at_construction(env_id, kwargs, message):
+    """Issue 22 item 8: each of these was accepted, then overflowed at the first step (1e200),
+    gave a reward of -inf (1e307), parked the platform on the rail's end stop (200 kg) or failed
+    only at render()."""
+    import warnings
+
+    with warnings.catch_warnings(), pytest.raises(ValueError, match=message):
+        warnings.simplefilter("ignore", UserWarning)  # gym.make's own note on render_mode
+        gym.make(env_id, **kwargs)
+
+
+def test_the_largest_accepted_values_run_finite():
+    """At the bounds (weights 1e6, threshold 10 m, 50 kg on the rail) an episode stays finite,
+    and -0.0 reset noise is 0 (it passed the >= 0 check, then failed at reset)."""
+    env = gym.make(
+        "HexapodLeg-v1",
+        mount="rail",
+        payload_kg=50.0,
+        tracking_weight=1e6,
+        energy_weight=1e6,
+        switch_weight=1e6,
+        max_tracking_error=10.0,
+        reset_noise_scale=-0.0,
+    )
+    env.reset(seed=0)
+    assert env.unwrapped._reset_noise_scale == 0.0
+    for _ in range(60):
+        _, reward, terminated, truncated, _ = env.step(np.ones(9, np.float32))
+        assert np.isfinite(reward)
+        if terminated or truncated:
+            break
+    env.close()

@@ -198,6 +198,17 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         for size in ("width", "height"):
             if size in kwargs:
                 kwargs[size] = check_int(size, kwargs[size], 1, MAX_RENDER_SIZE)
+        render_mode = kwargs.get("render_mode")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got "
+                f"{render_mode!r}"
+            )
+        if default_camera_config is not None and not isinstance(default_camera_config, dict):
+            raise ValueError(
+                "default_camera_config must be a dict of MuJoCo camera attributes (distance, "
+                f"azimuth, elevation, lookat, ...) or None, got {default_camera_config!r}"
+            )
         if kwargs.get("render_mode") == "human" and not (
             os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
         ):

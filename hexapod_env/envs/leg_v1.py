@@ -22,7 +22,11 @@ from hexapod_env.scenario import check_choice
 from hexapod_env.settings import Choice, Int, Number, Optional, Setting, Settings
 from hexapod_env.terrain import add_terrain
 
-__all__ = ["DEFAULT_CAMERA_CONFIG", "LEG_SETTINGS", "HexapodLegEnv"]
+__all__ = ["DEFAULT_CAMERA_CONFIG", "LEG_SETTINGS", "MAX_RAIL_PAYLOAD_KG", "HexapodLegEnv"]
+
+# kg: the most the rail takes. Zero action, seed 0: at 50 kg the platform sags at most 6.0 cm
+# (mean foot error 31.5 mm); at 75 kg it parks on the rail's end stop (-0.3 m)
+MAX_RAIL_PAYLOAD_KG = 50.0
 
 DEFAULT_CAMERA_CONFIG = {
     "distance": 2.6,
@@ -62,8 +66,9 @@ LEG_SETTINGS = Settings(
         Setting(
             "payload_kg",
             None,
-            'platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`)',
-            Optional(Number()),
+            'platform mass on the rail (None: 10 kg on `"rail"`, 0 on `"fixed"`), at most what '
+            "the leg holds off the rail's end stop",
+            Optional(Number(0, False, MAX_RAIL_PAYLOAD_KG)),
             "kg",
             "robot",
         ),

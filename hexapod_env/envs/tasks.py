@@ -109,6 +109,12 @@ class Task:
         return -remaining * self.step_termination_penalty
 
 
+# bounds that keep the reward's arithmetic finite whatever the episode does (a weight of 1e307
+# made the reward -inf; a threshold of 1e200 overflowed at the first step)
+MAX_WEIGHT = 1e6
+MAX_TRACKING_ERROR = 10.0  # m, several times any leg's reach
+
+
 class TrackingTask(Task):
     """Follow the foot references cheaply and without chattering: HexapodLeg-v1's Rewards."""
 
@@ -119,28 +125,28 @@ class TrackingTask(Task):
                 "tracking_weight",
                 1.0,
                 "weight of the tracking term (per cm of mean foot error)",
-                Number(),
+                Number(0, False, MAX_WEIGHT),
                 group="reward",
             ),
             Setting(
                 "energy_weight",
                 0.01,
                 "weight of the energy term (per J of motor work)",
-                Number(),
+                Number(0, False, MAX_WEIGHT),
                 group="reward",
             ),
             Setting(
                 "switch_weight",
                 0.1,
                 "weight of the switch term (per law switch)",
-                Number(),
+                Number(0, False, MAX_WEIGHT),
                 group="reward",
             ),
             Setting(
                 "max_tracking_error",
                 0.5,
                 "foot error threshold of the reward and the episode end (Rewards, Episode End)",
-                Number(0, True),
+                Number(0, True, MAX_TRACKING_ERROR),
                 "m",
                 "reward",
             ),
@@ -257,7 +263,11 @@ class WalkingTask(TrackingTask):
             ),
             *(
                 Setting(
-                    f"{term}_weight", 0.1, f"weight of the {term} term", Number(), group="reward"
+                    f"{term}_weight",
+                    0.1,
+                    f"weight of the {term} term",
+                    Number(0, False, MAX_WEIGHT),
+                    group="reward",
                 )
                 for term in ("velocity", "height", "attitude")
             ),
