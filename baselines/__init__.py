@@ -1,8 +1,14 @@
 """Classical baseline policies (SB3's predict protocol) for the project's envs, and trained
-agents behind the same protocol (:mod:`baselines.models`, imported on first use: it needs
-Stable-Baselines3 and torch)."""
+agents behind the same protocol (:mod:`hexapod_env.baselines.models`, imported on first use: it needs
+Stable-Baselines3 and torch). Installed as ``hexapod_env.baselines``."""
 
-from baselines.policies import (
+from hexapod_env.checkout_names import alias_checkout_package
+
+alias_checkout_package(__name__)
+
+# ruff: noqa: E402 (the alias comes first)
+
+from hexapod_env.baselines.policies import (
     POLICIES,
     ConstantActionPolicy,
     DynamicOnlyPolicy,
@@ -33,7 +39,7 @@ __all__ = [
 
 def __getattr__(name: str):
     if name in _MODELS:  # lazily: importing the baselines must not pull in torch
-        from baselines import models
+        from hexapod_env.baselines import models
 
         return getattr(models, name)
-    raise AttributeError(f"module 'baselines' has no attribute {name!r}")
+    raise AttributeError(f"module 'hexapod_env.baselines' has no attribute {name!r}")

@@ -1,6 +1,6 @@
 """Trained Stable-Baselines3 agents as policies, and the project's pickle-free model files.
 
-What :mod:`train.train` and :mod:`eval.evaluate` both need lives here, below both of them:
+What :mod:`hexapod_env.train.train` and :mod:`hexapod_env.eval.evaluate` both need lives here, below both of them:
 
 * :data:`ALGORITHMS` (CLI name -> SB3 class) and :data:`OFF_POLICY`;
 * the hyperparameter files' values turned into SB3 keyword arguments
@@ -628,7 +628,7 @@ def _run_record(model_path: str | Path) -> tuple[Path, dict]:
 
 
 def run_metadata(model_path: str | Path) -> dict:
-    """The ``run.json`` of :mod:`train.train` beside a model (its folder or the one above), or
+    """The ``run.json`` of :mod:`hexapod_env.train.train` beside a model (its folder or the one above), or
     {} when there is none; a ``run.json`` that is not a JSON mapping, or not a regular file in
     it, is a :class:`ModelError`."""
     return _run_record(model_path)[1]
@@ -640,13 +640,13 @@ def _check_run_record(meta: dict, where: Path) -> tuple[str, dict]:
         raise ModelError(
             f"cannot tell the algorithm of {where}: its run.json has algo={algo!r} (one of "
             f"{sorted(ALGORITHMS)} expected); models are loaded only beside the run.json of "
-            "train.train"
+            "hexapod_env.train.train"
         )
     hyper = meta.get("hyperparams")
     if not isinstance(hyper, dict):
         raise ModelError(
             f"the run.json of {where} has no 'hyperparams' mapping (a run of an older "
-            "train.train, whose files were pickles: retrain it)"
+            "hexapod_env.train.train, whose files were pickles: retrain it)"
         )
     env_kwargs = meta.get("env_kwargs", {})
     if not isinstance(env_kwargs, dict):
@@ -655,7 +655,7 @@ def _check_run_record(meta: dict, where: Path) -> tuple[str, dict]:
 
 
 def load_trained_policy(path: str | Path, env) -> ModelPolicy:
-    """The policy of a model saved by :mod:`train.train`, acting in ``env``, loaded without
+    """The policy of a model saved by :mod:`hexapod_env.train.train`, acting in ``env``, loaded without
     unpickling: the network is rebuilt from the hyperparameters in the ``run.json`` beside it,
     its tensors read from the ``.zip`` with ``torch.load(weights_only=True)``, and the
     observation statistics from ``vecnormalize.json`` in the model's folder.
@@ -678,7 +678,7 @@ def load_trained_policy(path: str | Path, env) -> ModelPolicy:
     elif has_legacy:
         raise ModelError(
             f"{legacy} is a pickle (it can run code when opened) and is not read; convert it "
-            f"where you trust it (VecNormalize.load, then baselines.models.save_normalization) "
+            f"where you trust it (VecNormalize.load, then hexapod_env.baselines.models.save_normalization) "
             f"to {stats.name}"
         )
     elif normalize_kwargs(hyper) is not None and normalize_kwargs(hyper)["norm_obs"]:

@@ -27,9 +27,9 @@ and its size with aliases expanded bounded before anything is built
     validation: {return: -190.0, error_3d_mean_mm: 1.7, ...}   # flattened metrics
     provenance: {command: "...", commit: "..."}
 
-``eval.evaluate --policy tuned:<file>`` runs it; the sweep engine's ``gains`` trainable and the
+``hexapod_env.eval.evaluate --policy tuned:<file>`` runs it; the sweep engine's ``gains`` trainable and the
 tuning scripts write it with :func:`save_tuned`; the scoring both use is
-:func:`eval.scoring.score_gain_factors`.
+:func:`hexapod_env.eval.scoring.score_gain_factors`.
 
 The schema: ``format`` the string above; ``name`` and ``env_id`` short one-line strings (the
 env id a registered one); ``env_kwargs`` a mapping of the env's keyword arguments (names its
@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from baselines.policies import ConstantActionPolicy
+from hexapod_env.baselines.policies import ConstantActionPolicy
 from hexapod_env.bounded_yaml import load_yaml
 from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.folder_files import FolderFileError, atomic_write_text, read_text_inside

@@ -1,5 +1,5 @@
-"""Moved to :mod:`eval.studies.bench` (this path works for one release, with a warning)."""
+"""Moved to :mod:`hexapod_env.eval.studies.bench` (this path works for one release, with a warning)."""
 
-from eval._moved import forward
+from hexapod_env.eval._moved import forward
 
-forward(__name__, "eval.studies.bench")
+forward(__name__, "hexapod_env.eval.studies.bench")

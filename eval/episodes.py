@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from eval.contact_metrics import contact_metrics, gait_contact_metrics
-from eval.metrics import (  # aggregate_metrics: re-exported, it lived here
+from hexapod_env.eval.contact_metrics import contact_metrics, gait_contact_metrics
+from hexapod_env.eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     body_metrics,
     leg_metrics,
     tracking_metrics,
@@ -251,7 +251,7 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
 
 
 def _contact_quality(record: EpisodeRecord, dt: float):
-    """leg index -> that foot's contact quality (:mod:`eval.contact_metrics`) from the true
+    """leg index -> that foot's contact quality (:mod:`hexapod_env.eval.contact_metrics`) from the true
     contact force; a walking robot's leg adds its touchdowns per cycle and duty factor."""
     t = record.ticks
 

@@ -1,11 +1,11 @@
 """Evaluate controllers on the same seeds: the paper's hybrid, simpler laws, trained agents.
 
-    python -m eval.evaluate --policy paper --policy dynamic --episodes 3 --out runs/eval
+    python -m hexapod_env.eval.evaluate --policy paper --policy dynamic --episodes 3 --out runs/eval
 
 ``--policy`` (repeatable) is a baseline (``paper``, ``kinematic``, ``dynamic``, ``threshold``,
 ``constant:a1,a2,...`` with values in [-1, 1], see :mod:`baselines`), ``builtin`` (the built-in
 controller: ``gains`` mode, zero action), ``tuned:<file>`` (a tuned fixed-gain baseline, see
-:mod:`baselines.tuned`), or the path of a Stable-Baselines3 model saved by :mod:`train.train`
+:mod:`hexapod_env.baselines.tuned`), or the path of a Stable-Baselines3 model saved by :mod:`hexapod_env.train.train`
 (the ``run.json`` beside it describes its network and ``vecnormalize.json`` its observation
 statistics; only the model's tensors are read, nothing is unpickled). Every policy runs the
 same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` + 1, ... of ``--env`` with the
@@ -33,19 +33,19 @@ On a walking robot (``Hexapod-v0``) the summary also has ``body`` (the walk, fro
 steps' torso pose: ``distance_m``, ``forward_speed_mps``, ``command_speed_mps``,
 ``speed_error_mps`` / ``speed_error_fraction``, ``height_min_mm`` / ``height_max_mm`` against
 the nominal height, ``tilt_max_deg``, ``lateral_drift_m``, ``falls``, ...; see
-:func:`eval.metrics.body_metrics`, taken from the end of the stand to the episode's end) and
+:func:`hexapod_env.eval.metrics.body_metrics`, taken from the end of the stand to the episode's end) and
 ``legs`` (per leg: swing and support foot error per axis, switches, energy, contact share; see
-:func:`eval.metrics.leg_metrics`); two more tables print them, ``steps.csv`` gains the body's
+:func:`hexapod_env.eval.metrics.leg_metrics`); two more tables print them, ``steps.csv`` gains the body's
 columns (``body_x`` ... ``cmd_wz``, ``fell``) and four figures per policy are added: the body's
 x-y trajectory against the commanded one (``*_body_xy.png``), height and tilt over time
 (``*_height_tilt.png``), the gait diagram of foot contacts against the planned support
 (``*_gait.png``), and the DSmT masses of every leg (``*_dsmt.png``, one panel per leg).
 The leg figures (``*_axes``, ``*_errors``, ``*_trace3d``) show the first leg (front_left).
-Flattened (:func:`eval.metrics.flatten_metrics`) the new names are ``body/distance_m``,
+Flattened (:func:`hexapod_env.eval.metrics.flatten_metrics`) the new names are ``body/distance_m``,
 ``legs/front_left/phases/swing/z/mean_mm``, ...: the TensorBoard tags of the training's
 evaluations.
 
-    python -m eval.evaluate --env Hexapod-v0 --policy paper --policy builtin --episodes 2 \
+    python -m hexapod_env.eval.evaluate --env Hexapod-v0 --policy paper --policy builtin --episodes 2 \
         --out runs/eval_hexapod
 """
 
@@ -64,16 +64,16 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env
-from baselines import POLICIES
-from baselines.models import ModelError, ModelPolicy, run_metadata
-from eval.episodes import EpisodeRecord, episode_metrics, run_episode
-from eval.metrics import (  # aggregate_metrics: re-exported, it lived here
+from hexapod_env.baselines import POLICIES
+from hexapod_env.baselines.models import ModelError, ModelPolicy, run_metadata
+from hexapod_env.eval.episodes import EpisodeRecord, episode_metrics, run_episode
+from hexapod_env.eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     aggregate_metrics,
     jsonable,
 )
-from eval.policy_specs import is_baseline, load_policy, policy_env_kwargs, policy_mode
-from eval.protocol import BUILTIN
-from eval.tables import format_table
+from hexapod_env.eval.policy_specs import is_baseline, load_policy, policy_env_kwargs, policy_mode
+from hexapod_env.eval.protocol import BUILTIN
+from hexapod_env.eval.tables import format_table
 from hexapod_env.cli import check_seed, parse_env_kwarg
 from hexapod_env.folder_files import (
     FolderFileError,
@@ -152,7 +152,7 @@ OUTPUT_PATTERNS += ("*_body_xy.png", "*_height_tilt.png", "*_gait.png")  # a wal
 @functools.lru_cache(maxsize=8)
 def _builtin_controller_us(variant: str, rule: str, n_legs: int) -> float:
     """Compiled cost of one built-in controller tick per leg (measured once per setting)."""
-    from eval.timing import controller_tick_us
+    from hexapod_env.eval.timing import controller_tick_us
     from hexapod_env.controllers import HybridController
 
     return controller_tick_us(HybridController(variant=variant, rule=rule, n_legs=n_legs))
@@ -279,7 +279,7 @@ def _prepare_out(out: Path, clear: bool) -> None:
 
 def _label(spec: str) -> str:
     """A baseline's name; for a model, its file name, or ``<run>-<folder>`` for the
-    ``<run>/best/model.zip`` layout of :mod:`train.train`."""
+    ``<run>/best/model.zip`` layout of :mod:`hexapod_env.train.train`."""
     if spec in POLICIES or spec == BUILTIN:
         return spec
     if spec.startswith("constant:"):
@@ -330,10 +330,10 @@ def _write_outputs(out, result, records, plots: bool, written: list[str]) -> Non
     written.append("steps.csv")
     if not plots:
         return
-    from eval import plots as P
+    from hexapod_env.eval import plots as P
 
     def figure(name: str, plot, *args) -> None:
-        with atomic_path(out, name) as path:  # eval.plots writes to a path: a private one
+        with atomic_path(out, name) as path:  # hexapod_env.eval.plots writes to a path: a private one
             plot(path, *args)
         written.append(name)
 

@@ -281,7 +281,7 @@ class Metric:
     """One metric of an episode, and how the episodes of a policy combine into its summary.
 
     Args:
-        key: where it sits in one episode's metrics (:func:`eval.evaluate.episode_metrics`),
+        key: where it sits in one episode's metrics (:func:`hexapod_env.eval.evaluate.episode_metrics`),
             ``"/"``-joined; a segment with ``*`` stands for names known at run time: a phase, a
             leg (``legs/*/switches``), a reward term (``reward_*``).
         reduce: how the episodes combine, a key of :data:`REDUCTIONS`; None: the metric stays
@@ -449,7 +449,7 @@ _LEGS = (
         skip_undefined=True,
     ),
 )
-# Contact quality from the true contact force (eval.contact_metrics, where each is defined): the
+# Contact quality from the true contact force (hexapod_env.eval.contact_metrics, where each is defined): the
 # leg's under contact/, a walking robot's per leg under legs/*/contact/; undefined (a foot that
 # never touched down, never supported) is left out.
 _CONTACT_ROWS = (
@@ -549,7 +549,7 @@ def reduce_episodes(per_episode: Sequence[dict], metrics: Sequence[Metric] = MET
     if undeclared:
         raise MetricError(
             f"episode metrics without a declaration: {', '.join(undeclared)}; declare each "
-            "once in eval.metrics.METRICS (key, reduce, unit, doc) so it reaches the summary "
+            "once in hexapod_env.eval.metrics.METRICS (key, reduce, unit, doc) so it reaches the summary "
             "(reduce=None keeps it per episode only)"
         )
     out: dict = {}
@@ -573,7 +573,7 @@ def reduce_episodes(per_episode: Sequence[dict], metrics: Sequence[Metric] = MET
 
 
 def aggregate_metrics(per_episode: list[dict]) -> dict:
-    """The episodes of one policy (:func:`eval.evaluate.episode_metrics`) combined by
+    """The episodes of one policy (:func:`hexapod_env.eval.evaluate.episode_metrics`) combined by
     :data:`METRICS`: the mean over episodes, the worst episode for the maxima, the spread of the
     return (``return_std``), the count of diverged episodes; a phase an episode never visited is
     left out of that phase's errors; ``body`` and ``legs`` (a walking robot) as
@@ -609,7 +609,7 @@ def lookup_metric(name: str) -> Metric:
     for metric in METRICS:
         if metric.reduce is not None and _wildcard_regex(metric.summary_name).fullmatch(name):
             return metric
-    raise MetricError(f"{name!r} is no summary name of eval.metrics.METRICS")
+    raise MetricError(f"{name!r} is no summary name of hexapod_env.eval.metrics.METRICS")
 
 
 def flatten_metrics(summary: dict) -> dict[str, float]:

@@ -1,6 +1,6 @@
 """What a ``--policy`` spec is: a baseline, ``builtin``, ``tuned:<file>`` or a kept model;
 the policy it builds on an env, the control mode it acts in and the env kwargs it brings
-(:mod:`eval.evaluate`'s command line and every study that evaluates)."""
+(:mod:`hexapod_env.eval.evaluate`'s command line and every study that evaluates)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines import POLICIES, make_policy
-from baselines.models import ModelError, load_trained_policy, run_metadata
-from eval.protocol import BUILTIN
+from hexapod_env.baselines import POLICIES, make_policy
+from hexapod_env.baselines.models import ModelError, load_trained_policy, run_metadata
+from hexapod_env.eval.protocol import BUILTIN
 
 __all__ = [
     "BASELINE_MODE",
@@ -39,8 +39,8 @@ def is_baseline(spec: str) -> bool:
 
 
 def load_tuned_spec(spec: str):
-    """The :class:`baselines.tuned.TunedBaseline` of a ``tuned:<file>`` spec."""
-    from baselines.tuned import load_tuned
+    """The :class:`hexapod_env.baselines.tuned.TunedBaseline` of a ``tuned:<file>`` spec."""
+    from hexapod_env.baselines.tuned import load_tuned
 
     path = spec.split(":", 1)[1]
     if not path:
@@ -50,7 +50,7 @@ def load_tuned_spec(spec: str):
 
 def load_policy(spec: str, env) -> object:
     """A baseline by name, ``builtin``, ``tuned:<file>``, or a model saved by
-    :mod:`train.train` by path, acting in ``env`` (a model is loaded without unpickling)."""
+    :mod:`hexapod_env.train.train` by path, acting in ``env`` (a model is loaded without unpickling)."""
     if spec == BUILTIN:
         if env.unwrapped.control_mode not in ("gains", "residual"):
             raise ValueError(

@@ -6,11 +6,11 @@ drift onto the same episodes:
 
 | seeds | used for | by |
 |---|---|---|
-| below ``HELD_OUT_SEED`` (training seeds, 0, 1, 2 ...) | training | :mod:`train.train` |
-| ``HELD_OUT_SEED`` + k (10000 ...) | model selection of a training run | :mod:`train.train` |
+| below ``HELD_OUT_SEED`` (training seeds, 0, 1, 2 ...) | training | :mod:`hexapod_env.train.train` |
+| ``HELD_OUT_SEED`` + k (10000 ...) | model selection of a training run | :mod:`hexapod_env.train.train` |
 | ``TEST_SEED`` + k (20000 ...) | the final test of every study and table | evaluation, studies |
-| ``TUNING_TRAIN_SEEDS`` (30000 ...) | scoring a gain search's trials | train.tune_baselines |
-| ``TUNING_VALIDATION_SEEDS`` (31000 ...) | re-scoring the search's best | train.tune_baselines |
+| ``TUNING_TRAIN_SEEDS`` (30000 ...) | scoring a gain search's trials | hexapod_env.train.tune_baselines |
+| ``TUNING_VALIDATION_SEEDS`` (31000 ...) | re-scoring the search's best | hexapod_env.train.tune_baselines |
 | ``RESERVED_SEED`` and above (80000 ...) | independent checks only: nothing here uses them | -- |
 """
 

@@ -1,5 +1,5 @@
-"""Moved to :mod:`eval.studies.reproduce_paper` (this path works for one release, warning)."""
+"""Moved to :mod:`hexapod_env.eval.studies.reproduce_paper` (this path works for one release, warning)."""
 
-from eval._moved import forward
+from hexapod_env.eval._moved import forward
 
-forward(__name__, "eval.studies.reproduce_paper")
+forward(__name__, "hexapod_env.eval.studies.reproduce_paper")

@@ -1,8 +1,8 @@
 """Scoring a fixed-gain controller on seeds, the same way for tuning and for evaluation.
 
 :func:`score_gain_factors` runs the built-in controller with constant gain factors (the
-``gains`` action held fixed, see :mod:`baselines.tuned`) on the given seeds and returns the mean
-metrics flattened by the keys of :mod:`eval.evaluate`'s ``metrics.json`` (``return``,
+``gains`` action held fixed, see :mod:`hexapod_env.baselines.tuned`) on the given seeds and returns the mean
+metrics flattened by the keys of :mod:`hexapod_env.eval.evaluate`'s ``metrics.json`` (``return``,
 ``energy_J``, ``x/mean_mm``, ``phases/swing/z/max_mm``, ...). Black-box searches (the sweep
 engine's ``gains`` trainable, the tuning of the classical baselines) minimise or maximise one of
 these keys on training seeds and re-score the winner on validation seeds with the same function.
@@ -14,10 +14,10 @@ import math
 
 import gymnasium as gym
 
-from baselines.policies import ConstantActionPolicy
-from baselines.tuned import gains_action
-from eval.evaluate import episode_metrics, run_episode
-from eval.metrics import aggregate_metrics, flatten_metrics
+from hexapod_env.baselines.policies import ConstantActionPolicy
+from hexapod_env.baselines.tuned import gains_action
+from hexapod_env.eval.evaluate import episode_metrics, run_episode
+from hexapod_env.eval.metrics import aggregate_metrics, flatten_metrics
 
 __all__ = ["score_gain_factors"]
 

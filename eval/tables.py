@@ -1,4 +1,4 @@
-"""The comparison tables :func:`eval.evaluate.evaluate` prints: tracking per phase, contact
+"""The comparison tables :func:`hexapod_env.eval.evaluate.evaluate` prints: tracking per phase, contact
 quality, a walking robot's body and legs."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Files inside a run, sweep or evaluation folder, read and written so the folder cannot be
 turned against the user.
 
-A folder the project writes (``train.train --out``, ``train.sweep --out``, ``eval.evaluate
+A folder the project writes (``hexapod_env.train.train --out``, ``hexapod_env.train.sweep --out``, ``hexapod_env.eval.evaluate
 --out``) may later be shared, downloaded or tampered with, and what it holds is read back
 (``--resume``, evaluation of a model beside its ``run.json``). Every function here takes the
 folder (the user's: a symbolic link *to* it is followed, as any path the user names) and a
@@ -442,7 +442,7 @@ def atomic_write_json(
 @contextlib.contextmanager
 def atomic_path(folder: str | os.PathLike, name: str | os.PathLike) -> Iterator[Path]:
     """A path to write ``name`` through, for writers that take only a path (a figure of
-    :mod:`eval.plots`): it lies in a private temporary folder beside ``name`` (made with
+    :mod:`hexapod_env.eval.plots`): it lies in a private temporary folder beside ``name`` (made with
     mode 0700, so nothing is planted in it), and when the block ends without error the regular
     file written there is flushed and renamed onto ``name``; the temporary folder is removed
     either way. The base name is kept (a writer may pick its format by the suffix)."""

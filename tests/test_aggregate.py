@@ -1,4 +1,4 @@
-"""eval.aggregate: rliable's IQM and stratified bootstrap intervals, configurations over training
+"""hexapod_env.eval.aggregate: rliable's IQM and stratified bootstrap intervals, configurations over training
 seeds, and a sweep folder's models tested beside the built-in controller and a tuned baseline."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import yaml
 from rliable import metrics as rm
 from scipy.stats import trim_mean
 
-from eval.aggregate import (
+from hexapod_env.eval.aggregate import (
     AggregateError,
     _configuration_labels,
     aggregate_sweep,
@@ -71,11 +71,11 @@ def test_folder_without_finished_trials_is_a_clear_error(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_sweep_folder_models_builtin_and_tuned_on_the_same_seeds(tmp_path):
-    from baselines.tuned import TunedBaseline, save_tuned
-    from eval.evaluate import evaluate
+    from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
+    from hexapod_env.eval.evaluate import evaluate
     from hexapod_env.controllers import GAIN_NAMES
-    from train import train as T
-    from train.trainables import hyperparameter_file, train_argv
+    from hexapod_env.train import train as T
+    from hexapod_env.train.trainables import hyperparameter_file, train_argv
 
     config = {
         "env_id": "HexapodLeg-v1",
@@ -111,7 +111,7 @@ def test_sweep_folder_models_builtin_and_tuned_on_the_same_seeds(tmp_path):
     assert agent["runs"] == [1, 2] and np.shape(agent["scores"]["return"]) == (2, 3)
     assert np.shape(entries["builtin"]["scores"]["return"]) == (1, 3)
     assert report["test_seeds"] == [20_000, 20_001, 20_002]
-    # the same episodes eval.evaluate runs: the built-in controller's returns match
+    # the same episodes hexapod_env.eval.evaluate runs: the built-in controller's returns match
     direct = evaluate(
         "HexapodLeg-v1",
         ("builtin",),

@@ -12,11 +12,11 @@ PACKAGES = ("hexapod_env", "baselines", "eval", "train")
 
 def _layer(module: str) -> int:
     """1 package (hexapod_env, baselines), 2 evaluation, 3 training, 4 studies."""
-    if module.startswith("eval.studies"):
+    if module.startswith("hexapod_env.eval.studies"):
         return 4
-    if module.startswith("train"):
+    if module.startswith("hexapod_env.train"):
         return 3
-    if module.startswith("eval"):
+    if module.startswith("hexapod_env.eval"):
         return 2
     return 1
 
@@ -25,6 +25,8 @@ def _module_name(path: Path) -> str:
     parts = list(path.relative_to(ROOT).with_suffix("").parts)
     if parts[-1] == "__init__":
         parts = parts[:-1]
+    if parts[0] != "hexapod_env":  # the tool folders install under hexapod_env (package-dir)
+        parts = ["hexapod_env", *parts]
     return ".".join(parts)
 
 
@@ -73,9 +75,9 @@ def test_the_package_never_imports_the_policies_and_the_policies_not_the_evaluat
     env_to_baselines = [
         f"{a} -> {b}"
         for a, targets in graph.items()
-        if a.startswith("hexapod_env")
+        if _layer(a) == 1 and not a.startswith("hexapod_env.baselines")
         for b in targets
-        if b.startswith("baselines")
+        if b.startswith("hexapod_env.baselines")
     ]
     assert not env_to_baselines
 
@@ -105,7 +107,7 @@ def test_no_import_circle():
 def test_the_graph_is_read():
     """The reader finds the imports it should (a broken reader would pass the tests above)."""
     graph = _imports()
-    assert "eval.metrics" in graph["eval.evaluate"]
-    assert "train.sweep_file" in graph["train.sweep"]
-    assert "eval.protocol" in graph["eval.studies.law_study"]
+    assert "hexapod_env.eval.metrics" in graph["hexapod_env.eval.evaluate"]
+    assert "hexapod_env.train.sweep_file" in graph["hexapod_env.train.sweep"]
+    assert "hexapod_env.eval.protocol" in graph["hexapod_env.eval.studies.law_study"]
     assert "hexapod_env.scenario" in graph["hexapod_env.envs.base"]

@@ -10,7 +10,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import hexapod_env  # noqa: F401
-from baselines import (
+from hexapod_env.baselines import (
     POLICIES,
     DynamicOnlyPolicy,
     KinematicOnlyPolicy,

@@ -44,11 +44,11 @@ def test_a_missing_extra_is_named_with_its_install_line(capsys):
 @pytest.mark.parametrize(
     ("module", "argv", "extra"),
     [
-        ("train.sweep", ["--config", "x.yaml", "--out", "o"], "sweep"),
-        ("train.tune_baselines", ["--out", "o"], "sweep"),
-        ("eval.aggregate", ["sweep_folder"], "sweep"),
-        ("eval.studies.law_study", ["--out", "o"], "sweep"),
-        ("eval.studies.render_walk", ["--out", "o"], "video"),
+        ("hexapod_env.train.sweep", ["--config", "x.yaml", "--out", "o"], "sweep"),
+        ("hexapod_env.train.tune_baselines", ["--out", "o"], "sweep"),
+        ("hexapod_env.eval.aggregate", ["sweep_folder"], "sweep"),
+        ("hexapod_env.eval.studies.law_study", ["--out", "o"], "sweep"),
+        ("hexapod_env.eval.studies.render_walk", ["--out", "o"], "video"),
     ],
 )
 def test_a_command_that_needs_an_extra_says_so_before_any_work(

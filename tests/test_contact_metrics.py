@@ -1,4 +1,4 @@
-"""Contact quality (eval.contact_metrics) on hand-built feet: one that never lands, one that
+"""Contact quality (hexapod_env.eval.contact_metrics) on hand-built feet: one that never lands, one that
 bounces a known number of times, one that slides a known distance, one that lands cleanly."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from eval.contact_metrics import CONTACT_METRICS, contact_metrics, gait_contact_metrics
+from hexapod_env.eval.contact_metrics import CONTACT_METRICS, contact_metrics, gait_contact_metrics
 from hexapod_env.reference import Phase
 
 DT = 0.001

@@ -1,4 +1,4 @@
-"""train.convert_run: an older run's pickled statistics into the pickle-free form."""
+"""hexapod_env.train.convert_run: an older run's pickled statistics into the pickle-free form."""
 
 import json
 
@@ -10,13 +10,13 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import hexapod_env  # noqa: F401
-from baselines.models import load_trained_policy
-from train.convert_run import ConversionError, convert_run
-from train.train import CONFIG_DIR
+from hexapod_env.baselines.models import load_trained_policy
+from hexapod_env.train.convert_run import ConversionError, convert_run
+from hexapod_env.train.train import CONFIG_DIR
 
 
 def _old_run(folder, **config_changes):
-    """A run folder as the earlier train.train wrote it (pickled VecNormalize, old run.json)."""
+    """A run folder as the earlier hexapod_env.train.train wrote it (pickled VecNormalize, old run.json)."""
     entry = yaml.safe_load((CONFIG_DIR / "HexapodLeg-v1_gains_ppo.yaml").read_text())
     entry = entry["HexapodLeg-v1"]
     config = {

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import hexapod_env  # registers the envs
-from baselines import PaperHybridPolicy
+from hexapod_env.baselines import PaperHybridPolicy
 from hexapod_env.envs import CONTROL_MODES
 
 

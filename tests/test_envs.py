@@ -146,7 +146,7 @@ def test_observations_have_no_constant_entries_and_share_no_memory(env_id):
 @pytest.mark.parametrize("env_id", ["HexapodLeg-v1"])  # the hexapod's: test_hexapod_env.py
 @pytest.mark.parametrize("mode", ["gains", "residual"])
 def test_zero_action_is_the_built_in_controller(env_id, mode):
-    from eval.studies.reproduce_paper import run_paper_experiment
+    from hexapod_env.eval.studies.reproduce_paper import run_paper_experiment
 
     run = run_paper_experiment("paper")  # the built-in controller alone, same start
     env = gym.make(env_id, control_mode=mode, reset_noise_scale=0.0)

@@ -7,8 +7,8 @@ import json
 
 import pytest
 
-from eval import evaluate
-from eval.studies import bench, extenics
+from hexapod_env.eval import evaluate
+from hexapod_env.eval.studies import bench, extenics
 
 
 def test_evaluate_writes_table_json_csv_and_plots(tmp_path, capsys):
@@ -115,14 +115,14 @@ def _exit2(argv, capsys) -> str:
 def test_a_policy_reading_its_env_is_scored_on_that_env():
     import gymnasium as gym
 
-    from baselines import PaperHybridPolicy
-    from train.train import score_policy
+    from hexapod_env.baselines import PaperHybridPolicy
+    from hexapod_env.train.train import score_policy
 
     kwargs = {"control_mode": "torque", "n_steps": 1}
     built_on, scored_on = gym.make("HexapodLeg-v1", **kwargs), gym.make("HexapodLeg-v1", **kwargs)
     with pytest.raises(ValueError, match="built on another env"):
         evaluate.run_episode(scored_on, PaperHybridPolicy(built_on), seed=0)
-    # the training's evaluation builds the policy on the env it scores: same as eval.evaluate
+    # the training's evaluation builds the policy on the env it scores: same as hexapod_env.eval.evaluate
     summary, flat = score_policy("HexapodLeg-v1", kwargs, [10_000], PaperHybridPolicy)
     ref = evaluate.evaluate(
         "HexapodLeg-v1", ("paper",), 1, 10_000, kwargs, progress=False, plots=False
@@ -161,7 +161,7 @@ def test_reused_out_is_cleared_and_metrics_json_is_strict(tmp_path):
 
 
 def test_tuned_baseline_file_runs_with_its_env_kwargs(tmp_path, capsys):
-    from baselines.tuned import TunedBaseline, save_tuned
+    from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
     from hexapod_env.controllers import GAIN_NAMES
 
     factors = dict.fromkeys(GAIN_NAMES, 2.0)
@@ -188,7 +188,7 @@ def test_tuned_baseline_file_runs_with_its_env_kwargs(tmp_path, capsys):
 
 
 def test_law_and_realism_flags_reach_the_env():
-    from eval.evaluate import main
+    from hexapod_env.eval.evaluate import main
 
     flags = "--policy builtin --law dynamic --mount rail --joint-friction 1,2"
     flags += " --actuator-delay-ticks 2 --max-steps 2 --no-plots --no-progress"

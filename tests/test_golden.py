@@ -7,7 +7,7 @@ observations and infos, the step observations, the actions fed, the rewards, the
 terminated/truncated flags, every ``info`` entry (also one hash per key) and the 1 kHz record
 ``env.unwrapped.last_step_ticks()``; plus a few readable sanity values (steps, reward sum as a
 float repr, ...). :data:`PAPER_CASES` do the same for the paper's experiment
-(``eval.studies.reproduce_paper``: its ``main`` as ``python -m eval.studies.reproduce_paper`` runs
+(``hexapod_env.eval.studies.reproduce_paper``: its ``main`` as ``python -m hexapod_env.eval.studies.reproduce_paper`` runs
 it, whose metrics are stored in full, and ``run_paper_experiment``'s per-tick arrays). The stored
 values are ``tests/golden/trajectories.json`` and ``tests/golden/reproduce_paper.json``; the same
 function, :func:`trajectory_digest`, writes them and checks them, so the test only compares.
@@ -378,7 +378,7 @@ CASES = {
 }
 
 PAPER_CASES = {
-    # python -m eval.studies.reproduce_paper --ablation: both variants and the two mixed runs
+    # python -m hexapod_env.eval.studies.reproduce_paper --ablation: both variants and the two mixed runs
     "paper-main-ablation": {"reproduce_paper_main": ["--ablation"]},
     "paper-main-rail": {"reproduce_paper_main": ["--mount", "rail", "--payload-kg", "10"]},
     "paper-main-noise-pcr5-loaded": {
@@ -517,7 +517,7 @@ def _env_digest(case: dict) -> dict:
 
 
 def _paper_digest(case: dict) -> dict:
-    from eval.studies import reproduce_paper
+    from hexapod_env.eval.studies import reproduce_paper
 
     if "reproduce_paper_main" in case:
         out = io.StringIO()

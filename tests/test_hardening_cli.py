@@ -22,10 +22,10 @@ import torch
 import yaml
 
 import hexapod_env  # noqa: F401
-from baselines import models as M
-from eval import evaluate
-from train import train as T
-from train.run_folder import find_checkpoint
+from hexapod_env.baselines import models as M
+from hexapod_env.eval import evaluate
+from hexapod_env.train import train as T
+from hexapod_env.train.run_folder import find_checkpoint
 
 HYPER = {"n_timesteps": 130, "n_steps": 64, "batch_size": 32, "policy_kwargs": "dict(net_arch=[8])"}
 KEPT = sorted(Path(__file__).resolve().parents[1].glob("baselines/trained/*/model.zip"))
@@ -88,15 +88,15 @@ def no_work(monkeypatch):
 
     monkeypatch.setattr(gym, "make", refuse)
     monkeypatch.setattr(T, "load_config", refuse)
-    import eval.studies.law_study as law
-    import train.sweep as sweep
+    import hexapod_env.eval.studies.law_study as law
+    import hexapod_env.train.sweep as sweep
 
     monkeypatch.setattr(law, "run_study", refuse)
     monkeypatch.setattr(sweep, "run_sweep", refuse)
     return refuse
 
 
-# --- item 6: train.train -------------------------------------------------------------------------
+# --- item 6: hexapod_env.train.train -------------------------------------------------------------------------
 @pytest.mark.parametrize("how", list(UNWRITABLE))
 def test_train_out_that_cannot_be_written_is_an_error_before_training(
     tmp_path, a_file, capsys, no_work, how
@@ -128,7 +128,7 @@ def test_evaluate_seeds_out_of_range_are_errors(capsys, no_work, seed, episodes)
 
 
 def test_render_walk_fps_zero_is_an_error(tmp_path, capsys, no_work):
-    from eval.studies import render_walk
+    from hexapod_env.eval.studies import render_walk
 
     argv = ["--fps", "0", "--out", str(tmp_path / "pics"), "--no-video"]
     code, err = _exit(render_walk.main, argv, capsys)
@@ -139,7 +139,7 @@ def test_render_walk_fps_zero_is_an_error(tmp_path, capsys, no_work):
 
 @pytest.mark.parametrize("how", list(UNWRITABLE))
 def test_render_walk_out_that_cannot_be_written_is_an_error(tmp_path, a_file, capsys, no_work, how):
-    from eval.studies import render_walk
+    from hexapod_env.eval.studies import render_walk
 
     out, message = _unwritable(tmp_path, a_file, how)
     code, err = _exit(render_walk.main, ["--out", str(out), "--no-video"], capsys)
@@ -150,7 +150,7 @@ def test_render_walk_out_that_cannot_be_written_is_an_error(tmp_path, a_file, ca
 def test_sweep_out_that_cannot_be_written_is_an_error_before_ray(
     tmp_path, a_file, capsys, no_work, monkeypatch, how
 ):
-    from train import ray_runtime, sweep
+    from hexapod_env.train import ray_runtime, sweep
 
     monkeypatch.setattr(ray_runtime, "local_runtime_environment", lambda address: None)
     out, message = _unwritable(tmp_path, a_file, how)
@@ -165,7 +165,7 @@ def test_sweep_out_that_cannot_be_written_is_an_error_before_ray(
 def test_tune_baselines_folders_that_cannot_be_written_are_errors_before_tuning(
     tmp_path, a_file, capsys, no_work, how, flag
 ):
-    from train import tune_baselines
+    from hexapod_env.train import tune_baselines
 
     bad, message = _unwritable(tmp_path, a_file, how)
     folders = {"--tuned-dir": tmp_path / "tuned", "--out": tmp_path / "sweeps", flag: bad}
@@ -176,7 +176,7 @@ def test_tune_baselines_folders_that_cannot_be_written_are_errors_before_tuning(
 
 
 def test_law_study_reps_zero_is_an_error_before_the_study(tmp_path, capsys, no_work):
-    from eval.studies import law_study
+    from hexapod_env.eval.studies import law_study
 
     argv = ["--reps", "0", "--out", str(tmp_path / "study"), "--scenario", "nominal"]
     code, err = _exit(law_study.main, argv, capsys)
@@ -187,7 +187,7 @@ def test_law_study_tuned_dir_that_is_missing_or_empty_is_an_error_before_the_stu
     tmp_path, capsys, no_work
 ):
     """--tuned-dir /nonexistent used to exit 0 having run only the built-in controller."""
-    from eval.studies import law_study
+    from hexapod_env.eval.studies import law_study
 
     argv = ["--out", str(tmp_path / "study"), "--scenario", "nominal", "--tuned-dir"]
     code, err = _exit(law_study.main, [*argv, str(tmp_path / "nowhere")], capsys)
@@ -202,7 +202,7 @@ def test_law_study_tuned_dir_that_is_missing_or_empty_is_an_error_before_the_stu
 def test_law_study_out_that_cannot_be_written_is_an_error_before_the_study(
     tmp_path, a_file, capsys, no_work, how
 ):
-    from eval.studies import law_study
+    from hexapod_env.eval.studies import law_study
 
     out, message = _unwritable(tmp_path, a_file, how)
     code, err = _exit(law_study.main, ["--out", str(out), "--scenario", "nominal"], capsys)
@@ -221,7 +221,7 @@ def test_law_study_out_that_cannot_be_written_is_an_error_before_the_study(
     ids=["no config", "no env_kwargs", "no control_mode", "algo null", "no seed"],
 )
 def test_convert_run_with_an_incomplete_old_record_is_an_error(tmp_path, capsys, damage):
-    from train import convert_run
+    from hexapod_env.train import convert_run
 
     source = tmp_path / "old"
     (source / "best").mkdir(parents=True)
@@ -356,7 +356,7 @@ def test_resume_with_a_corrupted_rng_state_continues_from_the_previous_checkpoin
 
 # --- item 10: untrusted run.json sizes and weights -----------------------------------------------
 def _model_folder(tmp_path: Path, policy_kwargs: str = "dict(net_arch=[8])") -> Path:
-    """best/model.zip and run.json of a tiny PPO run, written as train.train writes them."""
+    """best/model.zip and run.json of a tiny PPO run, written as hexapod_env.train.train writes them."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     folder = tmp_path / "run" / "best"

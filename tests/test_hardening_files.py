@@ -24,8 +24,8 @@ import yaml
 from test_sweep import ray_env  # noqa: F401  (the fixture of the Ray driver test)
 
 import hexapod_env  # noqa: F401
-from eval import evaluate
-from train import train as T
+from hexapod_env.eval import evaluate
+from hexapod_env.train import train as T
 
 HYPER = {"n_timesteps": 130, "n_steps": 64, "batch_size": 32, "policy_kwargs": "dict(net_arch=[8])"}
 
@@ -216,7 +216,7 @@ def test_a_fifo_checkpoint_state_does_not_block_resume(run, capsys):
 
 # --- item 5: untrusted YAML -----------------------------------------------------------------------
 def _tuned_text(tmp_path: Path, **env_kwargs) -> Path:
-    from baselines.tuned import TunedBaseline, save_tuned
+    from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
     from hexapod_env.controllers import GAIN_NAMES
 
     tuned = TunedBaseline(
@@ -266,7 +266,7 @@ def test_a_tuned_gain_range_that_is_a_list_is_an_error_not_a_type_error(tmp_path
 
 # --- item 3: no lock on a sweep folder ------------------------------------------------------------
 def test_a_sweep_folder_held_by_a_driver_refuses_a_second_one(tmp_path, capsys, monkeypatch):
-    from train import sweep as S
+    from hexapod_env.train import sweep as S
 
     out = tmp_path / "sweep"
     out.mkdir()

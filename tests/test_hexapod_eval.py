@@ -1,5 +1,5 @@
 """Evaluation, pictures and benchmark of Hexapod-v0 (issue 9, items 4, 6, 7): the body metrics
-on synthetic walks, ``eval.evaluate`` on a short walk, ``eval.studies.render_walk`` and the bench's
+on synthetic walks, ``hexapod_env.eval.evaluate`` on a short walk, ``hexapod_env.eval.studies.render_walk`` and the bench's
 hexapod section."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from eval import evaluate
-from eval.metrics import (
+from hexapod_env.eval import evaluate
+from hexapod_env.eval.metrics import (
     BODY_METRICS,
     aggregate_body_metrics,
     aggregate_leg_metrics,
@@ -143,7 +143,7 @@ def test_a_fall_is_counted():
 
 @pytest.mark.slow
 def test_bench_quick_hexapod_section(tmp_path):
-    from eval.studies import bench
+    from hexapod_env.eval.studies import bench
 
     result = bench.main(["--quick", "--only", "hexapod", "--json", str(tmp_path / "b.json")])
     hexapod = result["hexapod"]
@@ -157,7 +157,7 @@ def test_bench_quick_hexapod_section(tmp_path):
 
 @pytest.mark.slow
 def test_render_walk_writes_a_frame_and_a_video(tmp_path):
-    from eval.studies import render_walk
+    from hexapod_env.eval.studies import render_walk
 
     argv = ["--seconds", "0.4", "--width", "160", "--height", "96", "--fps", "10"]
     result = render_walk.main([*argv, "--out", str(tmp_path), "--frame-time", "0.5"])
@@ -174,7 +174,7 @@ def test_render_walk_writes_a_frame_and_a_video(tmp_path):
 
 
 def test_render_walk_rejects_bad_arguments(tmp_path, capsys):
-    from eval.studies import render_walk
+    from hexapod_env.eval.studies import render_walk
 
     for argv, message in (
         (["--fps", "7"], "fps must divide"),

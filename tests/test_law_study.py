@@ -1,4 +1,4 @@
-"""The law study's grid and drivers (eval.studies.law_study, train.tune_baselines)."""
+"""The law study's grid and drivers (hexapod_env.eval.studies.law_study, hexapod_env.train.tune_baselines)."""
 
 from pathlib import Path
 
@@ -6,8 +6,8 @@ import gymnasium as gym
 import pytest
 
 import hexapod_env  # noqa: F401
-from baselines.tuned import TunedBaseline, save_tuned
-from eval.studies.law_study import (
+from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
+from hexapod_env.eval.studies.law_study import (
     CONTROLLERS,
     SCENARIOS,
     controller_env_kwargs,
@@ -16,8 +16,8 @@ from eval.studies.law_study import (
     tuned_path,
 )
 from hexapod_env.controllers import GAIN_NAMES
-from train.sweep import parse_sweep
-from train.tune_baselines import sweep_file
+from hexapod_env.train.sweep import parse_sweep
+from hexapod_env.train.tune_baselines import sweep_file
 
 
 @pytest.mark.parametrize("scenario", list(SCENARIOS))
@@ -67,8 +67,8 @@ def test_nominal_factors_of_the_paper_hybrid_score_as_the_builtin_controller(tmp
 def test_only_a_search_that_ran_its_whole_budget_is_kept(tmp_path, monkeypatch, finished):
     import yaml
 
-    import train.sweep
-    from train.tune_baselines import tune
+    import hexapod_env.train.sweep
+    from hexapod_env.train.tune_baselines import tune
 
     shipped = Path(__file__).resolve().parents[1] / "baselines" / "tuned" / "dynamic-nominal.yaml"
 
@@ -80,7 +80,7 @@ def test_only_a_search_that_ran_its_whole_budget_is_kept(tmp_path, monkeypatch, 
         data["search"]["trials"] = finished
         made.write_text(yaml.safe_dump(data, sort_keys=False))
 
-    monkeypatch.setattr(train.sweep, "run_sweep", fake_sweep)
+    monkeypatch.setattr(hexapod_env.train.sweep, "run_sweep", fake_sweep)
     kept = tmp_path / "tuned" / "dynamic-nominal.yaml"
     args = (["dynamic"], ["nominal"], tmp_path / "runs", 5, 5, tmp_path / "tuned")
     if finished < 5:  # an interrupted search (Ray Tune stopped early) must not become the file

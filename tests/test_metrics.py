@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from eval.metrics import tracking_metrics
+from hexapod_env.eval.metrics import tracking_metrics
 from hexapod_env.reference import Phase
 
 
@@ -63,7 +63,7 @@ def test_time_share_per_law():
 def test_flatten_metrics_names_and_values():
     import json
 
-    from eval.metrics import flatten_metrics, jsonable
+    from hexapod_env.eval.metrics import flatten_metrics, jsonable
 
     summary = {
         "x": {"mean_mm": 1.5, "max_mm": 3},
@@ -100,7 +100,7 @@ def test_flatten_metrics_names_and_values():
 def _walking_record(seed: int, n_steps: int = 40, ticks_per_step: int = 5):
     """A synthetic episode of a two-legged walking robot, shaped as :func:`run_episode` makes
     it: 1 kHz ticks (ticks, legs, ...) and per-step body samples (the first at reset)."""
-    from eval.evaluate import EpisodeRecord
+    from hexapod_env.eval.evaluate import EpisodeRecord
 
     rng = np.random.default_rng(seed)
     n, legs = n_steps * ticks_per_step, 2
@@ -141,7 +141,7 @@ def _walking_record(seed: int, n_steps: int = 40, ticks_per_step: int = 5):
 
 
 def _episodes(count: int = 3) -> list[dict]:
-    from eval.evaluate import episode_metrics
+    from hexapod_env.eval.evaluate import episode_metrics
 
     return [episode_metrics(_walking_record(seed), 0.001) for seed in range(count)]
 
@@ -155,12 +155,12 @@ def _leaves(node: dict, prefix: str = ""):
 
 
 def test_every_episode_metric_is_declared_once_with_unit_and_doc():
-    from eval.metrics import METRICS, REDUCTIONS
+    from hexapod_env.eval.metrics import METRICS, REDUCTIONS
 
     episodes = _episodes()
     for path in _leaves(episodes[0]):
         declared = [m for m in METRICS if m.matches(path)]
-        assert declared, f"{path} has no declaration in eval.metrics.METRICS"
+        assert declared, f"{path} has no declaration in hexapod_env.eval.metrics.METRICS"
         assert len({m.unit for m in declared}) == 1  # one metric, one unit
     names = [m.summary_name for m in METRICS if m.reduce is not None]
     assert len(names) == len(set(names))
@@ -175,8 +175,8 @@ def test_every_episode_metric_is_declared_once_with_unit_and_doc():
 
 
 def test_a_new_episode_metric_without_a_declaration_is_an_error_not_dropped():
-    from eval.evaluate import aggregate_metrics
-    from eval.metrics import MetricError, aggregate_body_metrics, aggregate_leg_metrics
+    from hexapod_env.eval.evaluate import aggregate_metrics
+    from hexapod_env.eval.metrics import MetricError, aggregate_body_metrics, aggregate_leg_metrics
 
     episodes = _episodes(2)
     summary = aggregate_metrics(episodes)  # as computed, everything is declared
@@ -202,7 +202,7 @@ def test_a_new_episode_metric_without_a_declaration_is_an_error_not_dropped():
 
 
 def test_the_summary_follows_the_declared_reductions():
-    from eval.metrics import aggregate_metrics, flatten_metrics, lookup_metric
+    from hexapod_env.eval.metrics import aggregate_metrics, flatten_metrics, lookup_metric
 
     episodes = _episodes(3)
     del episodes[1]["reward_tracking"]  # never reported in that episode: it contributed 0
@@ -230,7 +230,7 @@ def test_the_summary_follows_the_declared_reductions():
 
 
 def test_undefined_episodes_are_left_out_only_where_declared():
-    from eval.metrics import Metric, aggregate_metrics, reduce_episodes
+    from hexapod_env.eval.metrics import Metric, aggregate_metrics, reduce_episodes
 
     episodes = _episodes(2)
     for axis in ("x", "y", "z"):
@@ -249,7 +249,7 @@ def test_docs_metrics_md_holds_the_current_registry():
     """docs/metrics.md's table is the registry's (regenerate it with metrics_table())."""
     from pathlib import Path
 
-    from eval.metrics import METRICS, metrics_table
+    from hexapod_env.eval.metrics import METRICS, metrics_table
 
     text = (Path(__file__).resolve().parents[1] / "docs" / "metrics.md").read_text()
     assert text.endswith(metrics_table()), "docs/metrics.md is out of date: see its header"

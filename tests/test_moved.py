@@ -15,27 +15,31 @@ STUDIES = ("law_study", "reproduce_paper", "bench", "render_walk", "physics_repo
 
 @pytest.mark.parametrize("name", STUDIES)
 def test_old_study_path_is_the_moved_module_with_a_warning(name):
-    new = importlib.import_module(f"eval.studies.{name}")
+    new = importlib.import_module(f"hexapod_env.eval.studies.{name}")
+    sys.modules.pop(f"hexapod_env.eval.{name}", None)
     sys.modules.pop(f"eval.{name}", None)
-    with pytest.warns(DeprecationWarning, match=f"eval.{name} moved to eval.studies.{name}"):
-        old = importlib.import_module(f"eval.{name}")
+    match = f"hexapod_env.eval.{name} moved to hexapod_env.eval.studies.{name}"
+    with pytest.warns(DeprecationWarning, match=match):
+        old = importlib.import_module(f"hexapod_env.eval.{name}")
     assert old is new
-    assert getattr(importlib.import_module("eval"), name) is new
+    assert getattr(importlib.import_module("hexapod_env.eval"), name) is new
+    # the checkout's short name too (hexapod_env.checkout_names): the same module object
+    assert importlib.import_module(f"eval.{name}") is new
 
 
 def test_old_study_command_runs_the_moved_script():
     result = subprocess.run(
-        [sys.executable, "-m", "eval.extenics", "--help"],
+        [sys.executable, "-m", "hexapod_env.eval.extenics", "--help"],
         capture_output=True,
         text=True,
         check=True,
     )
     assert "Extenics from data" in result.stdout
-    assert "moved to 'python -m eval.studies.extenics'" in result.stderr
+    assert "moved to 'python -m hexapod_env.eval.studies.extenics'" in result.stderr
 
 
 # the old paths themselves, which warn by design
-OLD_PATHS = {f"eval.{name}" for name in STUDIES} | {"hexapod_env.controllers.kernel"}
+OLD_PATHS = {f"hexapod_env.eval.{name}" for name in STUDIES} | {"hexapod_env.controllers.kernel"}
 
 
 def test_no_module_of_the_project_imports_an_old_path():
@@ -44,12 +48,15 @@ def test_no_module_of_the_project_imports_an_old_path():
 
     root = Path(__file__).resolve().parents[1]
     modules = sorted(
-        ".".join(p.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+        ".".join(
+            ("hexapod_env",) * (package != "hexapod_env") + p.relative_to(root).with_suffix("").parts
+        ).removesuffix(".__init__")
         for package in ("hexapod_env", "baselines", "eval", "train")
         for p in (root / package).rglob("*.py")
     )
-    modules = [m for m in modules if m not in OLD_PATHS and m != "eval._moved"]
-    assert "eval.studies.law_study" in modules and "hexapod_env.compiled.world_loop" in modules
+    modules = [m for m in modules if m not in OLD_PATHS and m != "hexapod_env.eval._moved"]
+    assert "hexapod_env.eval.studies.law_study" in modules
+    assert "hexapod_env.compiled.world_loop" in modules
     code = (
         "import warnings; warnings.simplefilter('error', DeprecationWarning)\n"
         + "".join(f"import {m}\n" for m in modules)
@@ -59,4 +66,4 @@ def test_no_module_of_the_project_imports_an_old_path():
     subprocess.run([sys.executable, "-c", code], check=True)
     with warnings.catch_warnings():
         warnings.simplefilter("error", DeprecationWarning)
-        importlib.import_module("eval.studies.law_study")
+        importlib.import_module("hexapod_env.eval.studies.law_study")

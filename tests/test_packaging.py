@@ -148,15 +148,15 @@ def test_non_editable_install_runs_an_evaluation_outside_the_checkout(tmp_path):
     assert (dist_info / "licenses" / "LICENSE").is_file()
     assert "License-Expression: MIT" in (dist_info / "METADATA").read_text()
 
-    # a tiny evaluation, as `python -m eval.evaluate`, from outside the checkout; then the files
+    # a tiny evaluation, as `python -m hexapod_env.eval.evaluate`, from outside the checkout; then the files
     # of the modules it imported
     work = tmp_path / "work"
     work.mkdir()
-    argv = ["eval.evaluate", "--max-steps", "3", "--no-plots", "--out", str(work / "out")]
+    argv = ["hexapod_env.eval.evaluate", "--max-steps", "3", "--no-plots", "--out", str(work / "out")]
     script = (
         "import json, runpy, sys\n"
         f"sys.argv = {argv!r}\n"
-        "runpy.run_module('eval.evaluate', run_name='__main__', alter_sys=True)\n"
+        "runpy.run_module('hexapod_env.eval.evaluate', run_name='__main__', alter_sys=True)\n"
         "import train  # the one package the evaluation does not need\n"
         f"names = {[*PACKAGES, 'hexapod_env.envs.leg_v1', 'hexapod_env.assets']!r}\n"
         "print(json.dumps({n: sys.modules[n].__file__ for n in names if n in sys.modules}))\n"
@@ -193,7 +193,7 @@ for env_id, kwargs in (("HexapodLeg-v1", {}), ("Hexapod-v0", {"render_mode": "rg
     if kwargs:
         env.render()
     env.close()
-from eval.evaluate import main
+from hexapod_env.eval.evaluate import main
 main(["--episodes", "1", "--max-steps", "5", "--out", sys.argv[1], "--no-plots",
       "--no-progress", "--policy", "builtin", "--policy", "paper"])
 print(json.dumps(sorted({name.split(".")[0] for name in sys.modules})))

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from eval.studies import reproduce_paper
+from hexapod_env.eval.studies import reproduce_paper
 
 
 @pytest.fixture(scope="module")

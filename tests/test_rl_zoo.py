@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from train.train import CONFIG_DIR
+from hexapod_env.train.train import CONFIG_DIR
 
 pytest.importorskip("rl_zoo3")
 
@@ -96,7 +96,7 @@ def test_rl_zoo3_builds_the_model_of_every_shipped_file(tmp_path, path):
     model, _ = manager.setup_experiment()
     assert type(model).__name__.lower() == algo
     assert model.get_env().get_attr("control_mode") == [mode]
-    assert manager.normalize  # VecNormalize, as train.train uses
+    assert manager.normalize  # VecNormalize, as hexapod_env.train.train uses
     zero = [type(c).__name__ for c in manager.callbacks] == ["ZeroInitCallback"]
     assert zero == (mode in ("gains", "residual"))
     model.get_env().close()

@@ -1,4 +1,4 @@
-"""Sweeps on Ray Tune (train.sweep): bad files fail before Ray, a two-trial sweep with its
+"""Sweeps on Ray Tune (hexapod_env.train.sweep): bad files fail before Ray, a two-trial sweep with its
 aggregate table, a killed worker restarts from its checkpoint, a killed driver resumes, Ray stays
 on loopback and sends no usage stats, and a sweep attaches to a head started by the test.
 
@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from train.sweep import SweepError, load_sweep, main, parse_sweep
+from hexapod_env.train.sweep import SweepError, load_sweep, main, parse_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = ROOT / "train" / "sweeps"
@@ -130,10 +130,10 @@ def _environ(pid: int) -> dict[str, str] | None:
 
 
 def _driver(args: list[str], env: dict, log: Path) -> subprocess.Popen:
-    """``python -m train.sweep ARGS`` in its own session (its Ray runtime in its group)."""
+    """``python -m hexapod_env.train.sweep ARGS`` in its own session (its Ray runtime in its group)."""
     with open(log, "w") as fh:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "train.sweep", *args],
+            [sys.executable, "-m", "hexapod_env.train.sweep", *args],
             cwd=ROOT,
             env=env,
             stdout=fh,
@@ -341,7 +341,7 @@ def test_shipped_sweep_files_are_valid():
 def test_yaml_samplers_become_tune_samplers():
     from ray import tune
 
-    from train.sweep import to_tune_space
+    from hexapod_env.train.sweep import to_tune_space
 
     space = to_tune_space(
         {
@@ -409,7 +409,7 @@ def fake_ray_init(monkeypatch):
 
 
 def test_a_local_runtime_starts_with_usage_stats_off(fake_ray_init, monkeypatch):
-    from train import sweep
+    from hexapod_env.train import sweep
 
     with pytest.raises(_InitCalled):
         sweep._init_ray(None)
@@ -425,9 +425,9 @@ def test_a_local_runtime_starts_with_usage_stats_off(fake_ray_init, monkeypatch)
 
 
 def test_the_sweep_command_sets_it_before_ray_is_imported(monkeypatch, tmp_path):
-    """``python -m train.sweep`` without --address: the settings are in the environment
+    """``python -m hexapod_env.train.sweep`` without --address: the settings are in the environment
     before anything imports Ray (Ray reads the loopback switch at import)."""
-    from train import sweep
+    from hexapod_env.train import sweep
 
     seen = {}
 
@@ -448,7 +448,7 @@ def test_the_sweep_command_sets_it_before_ray_is_imported(monkeypatch, tmp_path)
 
 @pytest.mark.parametrize("how", ["argument", "RAY_ADDRESS"])
 def test_attaching_to_a_cluster_leaves_its_settings_alone(fake_ray_init, monkeypatch, how):
-    from train import sweep
+    from hexapod_env.train import sweep
 
     if how == "RAY_ADDRESS":
         monkeypatch.setenv("RAY_ADDRESS", "127.0.0.1:6379")
@@ -460,7 +460,7 @@ def test_attaching_to_a_cluster_leaves_its_settings_alone(fake_ray_init, monkeyp
 
 
 def test_the_sweep_benchmark_starts_its_runtime_the_same_way(fake_ray_init):
-    from eval.studies import bench
+    from hexapod_env.eval.studies import bench
 
     with pytest.raises(_InitCalled):
         bench.bench_sweep(quick=True)
@@ -475,7 +475,7 @@ def test_ray_imported_too_early_is_a_warning(fake_ray_init, monkeypatch):
     import ray  # noqa: F401
     from ray._private import ray_constants
 
-    from train.ray_runtime import start_ray
+    from hexapod_env.train.ray_runtime import start_ray
 
     monkeypatch.setattr(ray_constants, "ENABLE_RAY_CLUSTER", True)
     with pytest.warns(RuntimeWarning, match="listens on the external interface"):
@@ -692,7 +692,7 @@ def test_sweep_attaches_to_a_head_started_by_the_test(tmp_path, ray_env):
         text = log.read_text()
         assert f"Connecting to existing Ray cluster at address: 127.0.0.1:{port}" in text
         assert len(_results(out)) == 2
-        from baselines.tuned import load_tuned
+        from hexapod_env.baselines.tuned import load_tuned
 
         tuned = load_tuned(out / "tuned" / "attached.yaml")
         assert tuned.search["trials"] == 2 and tuned.search["validation_seeds"] == [2]
@@ -710,7 +710,7 @@ def test_search_algorithms_and_scheduler_are_tunes_and_optunas():
     from ray.tune.search.basic_variant import BasicVariantGenerator
     from ray.tune.search.optuna import OptunaSearch
 
-    from train.sweep import _scheduler, _search_alg
+    from hexapod_env.train.sweep import _scheduler, _search_alg
 
     gains = {
         "trainable": "gains",

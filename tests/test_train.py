@@ -12,10 +12,10 @@ import torch
 import yaml
 
 import hexapod_env  # noqa: F401
-from eval import evaluate
-from eval.evaluate import load_policy
-from train import train as T
-from train.algorithms import ALGORITHMS
+from hexapod_env.eval import evaluate
+from hexapod_env.eval.evaluate import load_policy
+from hexapod_env.train import train as T
+from hexapod_env.train.algorithms import ALGORITHMS
 
 TINY = {
     "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[16])"},
@@ -40,7 +40,7 @@ def _config(tmp_path, algo, zero=True, train=None, **extra):
     """A tiny rl-zoo3 hyperparameter file (the format of train/configs)."""
     entry = {"n_timesteps": 1000, "normalize": True, **TINY[algo], **extra}
     if zero:
-        entry["callback"] = "train.callbacks.ZeroInitCallback"
+        entry["callback"] = "hexapod_env.train.callbacks.ZeroInitCallback"
     section = {"eval_freq": 150, "eval_episodes": 1, "checkpoint_freq": 100, **(train or {})}
     path = tmp_path / f"{algo}.yaml"
     path.write_text(yaml.safe_dump({"HexapodLeg-v1": entry, T.TRAIN_SECTION: section}))
@@ -93,7 +93,7 @@ def test_training_smoke_run_writes_everything(tmp_path, algo, mode):
 
 
 def test_zero_init_starts_exactly_at_the_paper_controller(tmp_path):
-    from train.gain_schedule import gain_schedule
+    from hexapod_env.train.gain_schedule import gain_schedule
 
     metrics, out = _run(tmp_path, "ppo", "gains", 64, learning_rate=0.0)
     schedule = gain_schedule(str(out / "final" / "model.zip"), [0])
@@ -169,13 +169,13 @@ def test_resume_refuses_corrupt_and_incompatible_checkpoints(tmp_path, capsys):
 
 
 def test_every_shipped_config_builds_its_model():
-    from baselines.models import build_model
+    from hexapod_env.baselines.models import build_model
 
     for path in sorted(T.CONFIG_DIR.glob("*.yaml")):
         env_id, mode, algo = path.stem.rsplit("_", 2)
         config = T.load_config(env_id, mode, algo)
         hyper = config["hyperparams"]
-        zero = hyper.get("callback") == "train.callbacks.ZeroInitCallback"
+        zero = hyper.get("callback") == "hexapod_env.train.callbacks.ZeroInitCallback"
         assert zero == (mode in ("gains", "residual"))
         assert hyper["env_kwargs"]["control_mode"] == mode
         assert algo in ALGORITHMS and mode in ("gains", "residual", "switch", "torque")
@@ -208,7 +208,7 @@ def _argv(tmp_path, algo, mode, steps, out, **extra):
 def test_report_gets_flat_metrics_and_a_resumable_checkpoint(tmp_path):
     """The Ray Tune contract: report(metrics, checkpoint_dir) after each evaluation, and a run
     folder restored from that checkpoint continues from it."""
-    from baselines.models import ModelPolicy  # noqa: F401  (the re-export target exists)
+    from hexapod_env.baselines.models import ModelPolicy  # noqa: F401  (the re-export target exists)
 
     calls = []
 
@@ -376,7 +376,7 @@ def test_corrupt_run_records_give_clear_errors(tmp_path, capsys):
 def test_tensorboard_logs_every_metric_for_agent_and_builtin_controller(tmp_path):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from eval.metrics import flatten_metrics
+    from hexapod_env.eval.metrics import flatten_metrics
 
     metrics, out = _run(tmp_path, "ppo", "switch", 160, zero=False)
     (events,) = (out / "tb").rglob("events.*")
@@ -404,7 +404,7 @@ def test_tensorboard_logs_every_metric_for_agent_and_builtin_controller(tmp_path
     assert [p.step for p in points] == [150, 192]  # the callback's, then the final model's
     assert acc.Scalars("eval/mean_reward")[0].value == pytest.approx(points[0].value)
     # in switch mode the baseline is the built-in controller (gains mode, zero action)
-    from baselines import PaperHybridPolicy
+    from hexapod_env.baselines import PaperHybridPolicy
 
     summary, _ = T.score_policy(
         "HexapodLeg-v1",

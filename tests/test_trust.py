@@ -17,9 +17,9 @@ import torch
 import yaml
 
 import hexapod_env  # noqa: F401
-from baselines import models as M
-from eval import evaluate
-from train import train as T
+from hexapod_env.baselines import models as M
+from hexapod_env.eval import evaluate
+from hexapod_env.train import train as T
 
 HYPER = {"n_timesteps": 100, "n_steps": 64, "batch_size": 32, "policy_kwargs": "dict(net_arch=[8])"}
 
@@ -35,7 +35,7 @@ class _Payload:
 
 
 def _model_folder(tmp_path, normalize=True):
-    """A model folder as train.train writes it (run.json, model.zip, vecnormalize.json)."""
+    """A model folder as hexapod_env.train.train writes it (run.json, model.zip, vecnormalize.json)."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     folder = tmp_path / "run" / "best"

@@ -1,4 +1,4 @@
-"""The tuned-baseline file format (baselines.tuned) and its scoring (eval.scoring)."""
+"""The tuned-baseline file format (hexapod_env.baselines.tuned) and its scoring (hexapod_env.eval.scoring)."""
 
 import re
 
@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 import hexapod_env  # noqa: F401
-from baselines.tuned import (
+from hexapod_env.baselines.tuned import (
     TUNED_FORMAT,
     TunedBaseline,
     TunedBaselineError,
@@ -16,7 +16,7 @@ from baselines.tuned import (
     load_tuned,
     save_tuned,
 )
-from eval.scoring import score_gain_factors
+from hexapod_env.eval.scoring import score_gain_factors
 from hexapod_env.controllers import GAIN_NAMES
 
 ENV = "HexapodLeg-v1"

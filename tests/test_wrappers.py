@@ -9,7 +9,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
 import hexapod_env  # noqa: F401  (registers the bare id)
-from baselines import ThresholdSwitchPolicy
+from hexapod_env.baselines import ThresholdSwitchPolicy
 from hexapod_env.envs.base import LEG_OBSERVATION
 from hexapod_env.wrappers import (
     PLANAR_GAIT_ENTRIES,

@@ -1,10 +1,10 @@
-"""Convert a model of an older ``train.train`` run (pickled statistics) into the pickle-free form.
+"""Convert a model of an older ``hexapod_env.train.train`` run (pickled statistics) into the pickle-free form.
 
-    python -m train.convert_run runs/old/best --trust-pickle --out docs/models/ppo_gains_s1
+    python -m hexapod_env.train.convert_run runs/old/best --trust-pickle --out docs/models/ppo_gains_s1
 
 Runs made before the pickle-free formats keep their VecNormalize statistics as
 ``vecnormalize.pkl`` and a ``run.json`` without the rl-zoo3 hyperparameter entry, so
-:func:`baselines.models.load_trained_policy` refuses them. This command, run *once, where you
+:func:`hexapod_env.baselines.models.load_trained_policy` refuses them. This command, run *once, where you
 trust the file* (a pickle runs code when opened: ``--trust-pickle`` says you made it), writes a
 folder that it loads: ``model.zip`` (copied), ``vecnormalize.json`` and a ``run.json`` whose
 ``hyperparams`` are the shipped file's entry for the run's algorithm and mode, after checking
@@ -42,7 +42,7 @@ class ConversionError(ValueError):
 
 def _same_hyperparameters(old: dict, entry: dict) -> list[str]:
     """Differences between an old run's ``config`` and an rl-zoo3 entry (empty: the same)."""
-    from baselines.models import parse_expression
+    from hexapod_env.baselines.models import parse_expression
 
     diffs = []
     kwargs = parse_expression(entry["policy_kwargs"]) if "policy_kwargs" in entry else {}
@@ -68,7 +68,7 @@ def _same_hyperparameters(old: dict, entry: dict) -> list[str]:
     return diffs
 
 
-# what an older train.train wrote into run.json, and what each field must be
+# what an older hexapod_env.train.train wrote into run.json, and what each field must be
 _OLD_FIELDS = {
     "env_id": str,
     "algo": str,
@@ -92,7 +92,7 @@ def _check_old_record(old: dict, where: Path) -> None:
         bad.append("env_kwargs.control_mode (str)")
     if bad:
         raise ConversionError(
-            f"{where} is not a complete run record of an older train.train: missing or wrong "
+            f"{where} is not a complete run record of an older hexapod_env.train.train: missing or wrong "
             f"{', '.join(bad)}; nothing converted"
         )
 
@@ -128,9 +128,9 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
     if "hyperparams" in old:
         raise ConversionError(f"{record_path} is already a current run record: nothing to do")
     _check_old_record(old, record_path)
-    from baselines.models import save_normalization
-    from train.run_folder import TrainingError
-    from train.train import load_config
+    from hexapod_env.baselines.models import save_normalization
+    from hexapod_env.train.run_folder import TrainingError
+    from hexapod_env.train.train import load_config
 
     mode = old["env_kwargs"]["control_mode"]
     try:

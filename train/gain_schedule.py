@@ -1,10 +1,10 @@
 """What gains a ``gains``-mode agent chose: the factors per phase, and their mean as one action.
 
-    python -m train.gain_schedule runs/ppo_gains_rough_payload/best/model.zip [--seeds 30000 30001]
+    python -m hexapod_env.train.gain_schedule runs/ppo_gains_rough_payload/best/model.zip [--seeds 30000 30001]
 
 Runs the agent deterministically in the scenario it was trained in (``run.json``) on the given
 seeds, prints the mean gain factor (``gain_range ** a``) of every gain in each phase, and the
-mean action as a ``constant:...`` policy for :mod:`eval.evaluate`: fixed gains that tell how
+mean action as a ``constant:...`` policy for :mod:`hexapod_env.eval.evaluate`: fixed gains that tell how
 much of the agent's gain comes from stiffer gains alone and how much from scheduling them.
 """
 
@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401
-from eval.evaluate import load_policy, run_metadata
+from hexapod_env.eval.evaluate import load_policy, run_metadata
 from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.reference import Phase
 
@@ -57,7 +57,7 @@ def gain_schedule(model_path: str, seeds: list[int]) -> dict:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("model", help="a gains-mode model saved by train.train")
+    parser.add_argument("model", help="a gains-mode model saved by hexapod_env.train.train")
     parser.add_argument("--seeds", type=int, nargs="+", default=[30000, 30001, 30002])
     args = parser.parse_args(argv)
     result = gain_schedule(args.model, args.seeds)

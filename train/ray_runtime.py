@@ -1,7 +1,7 @@
 """Starting Ray for this project: a runtime it starts itself stays on this machine.
 
-Every Ray runtime the project starts goes through :func:`start_ray` (``train.sweep``,
-``eval.bench``; ``tests/test_sweep.py`` checks that no other module calls ``ray.init``).
+Every Ray runtime the project starts goes through :func:`start_ray` (``hexapod_env.train.sweep``,
+``hexapod_env.eval.bench``; ``tests/test_sweep.py`` checks that no other module calls ``ray.init``).
 
 * **Attaching** to a running cluster (an ``address``, or ``RAY_ADDRESS`` in the environment, which
   ``ray.init`` follows) changes nothing in the environment: the cluster keeps its own settings.
@@ -13,7 +13,7 @@ Every Ray runtime the project starts goes through :func:`start_ray` (``train.swe
     from the machine's external interface. A sweep on one machine has no business doing that.
   - ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0``: Ray binds 127.0.0.1 for all its sockets instead
     of the external interface. Ray reads it once, when it is first imported in a process, so
-    :func:`local_runtime_environment` must run before ``import ray`` (``train.sweep.main``
+    :func:`local_runtime_environment` must run before ``import ray`` (``hexapod_env.train.sweep.main``
     calls it first); if Ray was imported earlier with it unset, :func:`start_ray` warns that
     the runtime will listen on the external interface. Never set it on a real cluster: the
     nodes must reach each other.
@@ -84,7 +84,7 @@ def start_ray(address: str | None = None, **init_kwargs) -> bool:
             warnings.warn(
                 "Ray was imported before RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 was set: this "
                 "local runtime listens on the external interface; set it before Ray's first "
-                "import (or call train.ray_runtime.local_runtime_environment() first)",
+                "import (or call hexapod_env.train.ray_runtime.local_runtime_environment() first)",
                 RuntimeWarning,
                 stacklevel=2,
             )

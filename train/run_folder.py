@@ -1,4 +1,4 @@
-"""The run folder of :mod:`train.train`: what it holds, how it is written and read back.
+"""The run folder of :mod:`hexapod_env.train.train`: what it holds, how it is written and read back.
 
 A run folder (``--out``) is the run's whole state on disk. This module writes it (JSON written
 atomically, the model with its VecNormalize statistics as JSON and its replay buffer as npz,
@@ -9,7 +9,7 @@ the folder, the newest intact checkpoint found even when the manifest is lost, t
 compared field by field on ``--resume``, the RNG state restored. :func:`lock_folder` keeps a second
 process out of a folder being trained into (``train.lock``, an OS lock freed when the process
 dies). :class:`RunFolder` is the state of one folder while it trains; what is trained and how it
-is scored is :mod:`train.train`'s.
+is scored is :mod:`hexapod_env.train.train`'s.
 
 Every file of the folder is read and written with :mod:`hexapod_env.folder_files`, by its name
 inside the run folder: no link in the folder is followed (a linked ``train.lock``, output,
@@ -34,8 +34,8 @@ import numpy as np
 import torch
 from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.models import NORMALIZATION_FILE, save_normalization
-from eval.metrics import jsonable
+from hexapod_env.baselines.models import NORMALIZATION_FILE, save_normalization
+from hexapod_env.eval.metrics import jsonable
 from hexapod_env.folder_files import (
     MAX_LARGE_BYTES,
     FolderFileError,
@@ -296,7 +296,7 @@ def load_buffer(buffer, folder: Path, name: str) -> None:
 
 def save_model(model, folder: Path, name: str, with_buffer: bool = False) -> dict:
     """Model (+ VecNormalize statistics as JSON, + the replay buffer as npz if asked) into the
-    folder ``name`` of run folder ``folder``; returns the file names (those :mod:`eval.evaluate`
+    folder ``name`` of run folder ``folder``; returns the file names (those :mod:`hexapod_env.eval.evaluate`
     looks for)."""
     make_dirs_inside(folder, name)
     files = {"model": "model.zip"}

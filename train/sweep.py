@@ -1,22 +1,22 @@
 """Sweeps on Ray Tune: many seeds, scenarios, hyperparameters and gain searches from one YAML.
 
-    python -m train.sweep --config train/sweeps/smoke.yaml --out runs/smoke
-    python -m train.sweep --config train/sweeps/smoke.yaml --out runs/smoke --resume
-    python -m train.sweep --config train/sweeps/ppo_seeds.yaml --out runs/ppo_seeds --address auto
+    python -m hexapod_env.train.sweep --config train/sweeps/smoke.yaml --out runs/smoke
+    python -m hexapod_env.train.sweep --config train/sweeps/smoke.yaml --out runs/smoke --resume
+    python -m hexapod_env.train.sweep --config train/sweeps/ppo_seeds.yaml --out runs/ppo_seeds --address auto
 
 A sweep file (``train/sweeps/*.yaml``, see ``docs/sweeps.md``) names a trainable and a search
 space:
 
-* ``trainable: train`` -- each trial is one :func:`train.train.train` run (same configs, same
+* ``trainable: train`` -- each trial is one :func:`hexapod_env.train.train.train` run (same configs, same
   held-out evaluation beside the built-in controller), reported to Tune at every evaluation with
   a complete checkpoint; space keys ``env_id``, ``control_mode``, ``algo``, ``seed``,
   ``timesteps``, ``eval_freq``, ``eval_episodes``, ``n_envs``, ``env_kwargs``,
   ``hyperparameters`` (merged over ``train/configs/<env>_<mode>_<algo>.yaml``).
 * ``trainable: gains`` -- black-box tuning of the fixed controller: the 9 gain factors (default:
   each log-uniform over [1 / gain_range, gain_range]) and any env kwargs, scored on
-  ``train_seeds`` with :func:`eval.scoring.score_gain_factors`; the best is re-scored on
-  ``validation_seeds`` and written with :func:`baselines.tuned.save_tuned` to
-  ``<out>/tuned/<name>.yaml`` (``eval.evaluate --policy tuned:<file>`` runs it).
+  ``train_seeds`` with :func:`hexapod_env.eval.scoring.score_gain_factors`; the best is re-scored on
+  ``validation_seeds`` and written with :func:`hexapod_env.baselines.tuned.save_tuned` to
+  ``<out>/tuned/<name>.yaml`` (``hexapod_env.eval.evaluate --policy tuned:<file>`` runs it).
 
 Values in the space are constants or Tune's samplers spelled as one-key mappings:
 ``{grid_search: [...]}``, ``{choice: [...]}``, ``{uniform: [lo, hi]}``,
@@ -28,13 +28,13 @@ Values in the space are constants or Tune's samplers spelled as one-key mappings
 
 The whole file is checked before Ray starts: unknown keys, an empty search space, unknown
 algorithms, control modes, hyperparameters or env kwargs (every candidate env is constructed
-once) are a :class:`SweepError` that says what is allowed (:mod:`train.sweep_file` holds the
-file's schema, :mod:`train.sweep_space` the samplers; this module runs a checked sweep).
+once) are a :class:`SweepError` that says what is allowed (:mod:`hexapod_env.train.sweep_file` holds the
+file's schema, :mod:`hexapod_env.train.sweep_space` the samplers; this module runs a checked sweep).
 
 ``--out`` holds ``sweep.yaml`` (the file as run), ``tune/`` (Ray Tune's experiment: results,
 checkpoints, state for ``--resume``), ``trials/<trial id>/`` (each trial's ``trial.json``,
-``starts.jsonl`` and, for ``train``, its :mod:`train.train` run folder ``run/``), and at the end
-``tuned/<name>.yaml`` (gains) or ``aggregate/`` (train: :mod:`eval.aggregate`). A lock
+``starts.jsonl`` and, for ``train``, its :mod:`hexapod_env.train.train` run folder ``run/``), and at the end
+``tuned/<name>.yaml`` (gains) or ``aggregate/`` (train: :mod:`hexapod_env.eval.aggregate`). A lock
 (``sweep.lock``, an OS lock the system frees when the driver dies, however it dies) keeps a
 second driver out of a live sweep: a second ``--resume`` (or start) into it is refused with exit
 2 before Ray starts. The folder's files are read and written with
@@ -61,7 +61,7 @@ from hexapod_env.folder_files import (
     kind_inside,
     lock_inside,
 )
-from train.sweep_file import (
+from hexapod_env.train.sweep_file import (
     SEARCH_ALGORITHMS,
     TRAINABLES,
     Sweep,
@@ -70,7 +70,7 @@ from train.sweep_file import (
     parse_sweep,
     read_sweep_yaml,
 )
-from train.sweep_space import SAMPLERS, candidates, to_tune_space
+from hexapod_env.train.sweep_space import SAMPLERS, candidates, to_tune_space
 
 __all__ = [
     "LOCK_FILE",
@@ -97,7 +97,7 @@ def lock_sweep(out: Path):
         return lock_inside(out, LOCK_FILE)
     except FolderLockedError as exc:
         raise SweepError(
-            f"{out} is a live sweep: another train.sweep (pid {exc.holder}) holds its lock; a "
+            f"{out} is a live sweep: another hexapod_env.train.sweep (pid {exc.holder}) holds its lock; a "
             "second driver would mark its trials ERROR. Wait for it to finish (or stop it), "
             "then --resume; or use another --out"
         ) from None
@@ -137,7 +137,7 @@ def _scheduler(sweep: Sweep):
 def _trainable(sweep: Sweep, out: Path):
     from ray import tune
 
-    from train import trainables
+    from hexapod_env.train import trainables
 
     if sweep.trainable == "train":
         fn = tune.with_parameters(trainables.train_trial, out=str(out))
@@ -149,9 +149,9 @@ def _trainable(sweep: Sweep, out: Path):
 
 
 def _init_ray(address: str | None) -> bool:
-    """Start a local Ray runtime (loopback, usage stats off: :mod:`train.ray_runtime`) or attach
+    """Start a local Ray runtime (loopback, usage stats off: :mod:`hexapod_env.train.ray_runtime`) or attach
     to ``address``; True if this call did."""
-    from train.ray_runtime import start_ray
+    from hexapod_env.train.ray_runtime import start_ray
 
     return start_ray(address)
 
@@ -172,15 +172,15 @@ def run_sweep(
         config: the sweep file (with ``resume`` optional: the copy in ``out`` is used).
         out: the sweep folder; its absolute path is Ray's ``storage_path``.
         address: a running Ray cluster (``"auto"`` or ``host:port``); None starts a local one
-            on 127.0.0.1 with Ray's usage stats off (:mod:`train.ray_runtime`; an explicit
+            on 127.0.0.1 with Ray's usage stats off (:mod:`hexapod_env.train.ray_runtime`; an explicit
             ``RAY_USAGE_STATS_ENABLED=1`` turns them back on). Attaching changes nothing.
         num_samples, max_concurrent: override the file's values.
         resume: continue the sweep in ``out`` with ``Tuner.restore``: finished trials are kept,
             unfinished and errored ones continue from their last checkpoint.
-        aggregate: for ``train`` sweeps, run :mod:`eval.aggregate` at the end.
+        aggregate: for ``train`` sweeps, run :mod:`hexapod_env.eval.aggregate` at the end.
         command: the command line recorded as provenance of a tuned-baseline file.
     """
-    from train.ray_runtime import local_runtime_environment
+    from hexapod_env.train.ray_runtime import local_runtime_environment
 
     local_runtime_environment(address)  # before the first import of Ray (it reads it then)
     out = Path(out).resolve()
@@ -284,7 +284,7 @@ def _run_locked(sweep: Sweep | None, out: Path, *, config, address, num_samples,
     if sweep.trainable == "gains":
         write_tuned(sweep, results, out, command)
     elif aggregate and not errors:
-        from eval.aggregate import aggregate_sweep
+        from hexapod_env.eval.aggregate import aggregate_sweep
 
         agg = sweep.aggregate
         aggregate_sweep(
@@ -301,8 +301,8 @@ def _run_locked(sweep: Sweep | None, out: Path, *, config, address, num_samples,
 
 def write_tuned(sweep: Sweep, results, out: Path, command: str | None = None) -> Path:
     """Re-score the best gains trial on the validation seeds and write ``tuned/<name>.yaml``."""
-    from baselines.tuned import TunedBaseline, save_tuned
-    from eval.scoring import score_gain_factors
+    from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
+    from hexapod_env.eval.scoring import score_gain_factors
 
     finished = [r for r in results if r.error is None and r.metrics.get(sweep.metric) is not None]
     if not finished:
@@ -329,7 +329,7 @@ def write_tuned(sweep: Sweep, results, out: Path, command: str | None = None) ->
         },
         validation=validation,
         provenance={
-            "command": command or f"python -m train.sweep --out {out.name}",
+            "command": command or f"python -m hexapod_env.train.sweep --out {out.name}",
             "commit": _commit(),
         },
     )
@@ -367,10 +367,10 @@ def main(argv: list[str] | None = None):
     parser.add_argument("--num-samples", type=int, help="override the file's num_samples")
     parser.add_argument("--max-concurrent", type=int, help="trials at once (override)")
     parser.add_argument("--resume", action="store_true", help="continue the sweep in --out")
-    parser.add_argument("--no-aggregate", action="store_true", help="no eval.aggregate at the end")
+    parser.add_argument("--no-aggregate", action="store_true", help="no hexapod_env.eval.aggregate at the end")
     args = parser.parse_args(argv)
     require_extra(parser, "sweep", ("ray", "optuna"))
-    from train.ray_runtime import local_runtime_environment
+    from hexapod_env.train.ray_runtime import local_runtime_environment
 
     local_runtime_environment(args.address)  # loopback, no usage stats, before Ray is imported
     for flag in ("num_samples", "max_concurrent"):
@@ -378,7 +378,7 @@ def main(argv: list[str] | None = None):
             parser.error(f"--{flag.replace('_', '-')} must be >= 1")
     check_output_folder(parser, "--out", args.out)  # before Ray starts
     argv_used = sys.argv[1:] if argv is None else argv
-    command = "python -m train.sweep " + " ".join(shlex.quote(a) for a in argv_used)
+    command = "python -m hexapod_env.train.sweep " + " ".join(shlex.quote(a) for a in argv_used)
     os.environ.setdefault("PYTHONUNBUFFERED", "1")
     try:
         results = run_sweep(

@@ -1,11 +1,11 @@
 """The sweep file: its keys, their checks and the :class:`Sweep` a checked file becomes.
 
 :func:`load_sweep` reads a YAML file (``train/sweeps/*.yaml``, see ``docs/sweeps.md`` and
-:mod:`train.sweep`) and :func:`parse_sweep` checks the mapping in it, everything that can be
+:mod:`hexapod_env.train.sweep`) and :func:`parse_sweep` checks the mapping in it, everything that can be
 checked without Ray: unknown keys, an empty search space, unknown trainables, search algorithms,
 schedulers, algorithms, control modes, hyperparameters or env kwargs, and every candidate env
 constructed once. A problem is a :class:`SweepError` that says what is allowed. The samplers of
-the space are :mod:`train.sweep_space`'s; running a checked sweep is :mod:`train.sweep`'s.
+the space are :mod:`hexapod_env.train.sweep_space`'s; running a checked sweep is :mod:`hexapod_env.train.sweep`'s.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import yaml
 
 from hexapod_env.bounded_yaml import load_yaml
 from hexapod_env.folder_files import FolderFileError, read_text_inside
-from train.sweep_space import (
+from hexapod_env.train.sweep_space import (
     SweepError,
     as_number,
     candidates,
@@ -64,7 +64,7 @@ TOP_KEYS = {
     "space": "the search space",
     "train_seeds": "gains: episode seeds each trial is scored on",
     "validation_seeds": "gains: episode seeds the best trial is re-scored on",
-    "aggregate": "train: {episodes, seed, model, tuned} for eval.aggregate at the end",
+    "aggregate": "train: {episodes, seed, model, tuned} for hexapod_env.eval.aggregate at the end",
 }
 TRAIN_SPACE = (
     "env_id",
@@ -320,10 +320,10 @@ def _check_scheduler(scheduler, trainable: str) -> dict | None:
 
 
 def _check_train_space(sweep: Sweep) -> None:
-    from baselines.models import ALGORITHMS, NON_ALGORITHM_KEYS
+    from hexapod_env.baselines.models import ALGORITHMS, NON_ALGORITHM_KEYS
     from hexapod_env.envs import CONTROL_MODES
-    from train.run_folder import TrainingError
-    from train.train import TRAIN_KEYS, load_config
+    from hexapod_env.train.run_folder import TrainingError
+    from hexapod_env.train.train import TRAIN_KEYS, load_config
 
     space = sweep.space
     unknown = sorted(set(space) - set(TRAIN_SPACE))

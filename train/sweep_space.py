@@ -1,11 +1,11 @@
-"""The search space of a sweep file as YAML spells it (see :mod:`train.sweep_file`).
+"""The search space of a sweep file as YAML spells it (see :mod:`hexapod_env.train.sweep_file`).
 
 A node of the space is a constant, a mapping of nodes, or one of Ray Tune's samplers spelled as
 a one-key mapping (``{loguniform: [1e-4, 1e-3]}``, ``{grid_search: [...]}``, ...: the names in
 :data:`SAMPLERS`). This module says what each sampler needs (:func:`check_sampler`), which values
 a node can take, so that they can be checked before any trial (:func:`candidates`), and turns a
 space into Tune's param space (:func:`to_tune_space`, which imports Ray when it is called).
-Both the file's checks and the Ray Tune driver :mod:`train.sweep` read the space through it.
+Both the file's checks and the Ray Tune driver :mod:`hexapod_env.train.sweep` read the space through it.
 """
 
 from __future__ import annotations

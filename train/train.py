@@ -1,11 +1,11 @@
 """Train Stable-Baselines3 agents on top of the built-in controller, judged against it.
 
-    python -m train.train --control-mode gains --algo ppo --timesteps 500000 --out runs/ppo_gains
+    python -m hexapod_env.train.train --control-mode gains --algo ppo --timesteps 500000 --out runs/ppo_gains
 
 Hyperparameters come from ``train/configs/<env>_<mode>_<algo>.yaml``, rl-zoo3 hyperparameter
 files (``--config`` picks another): the entry under the env id is what rl-zoo3 reads
 (``n_timesteps``, ``env_kwargs`` with the control mode, ``policy_kwargs``, ``normalize``,
-``callback: train.callbacks.ZeroInitCallback`` for the zero start, SB3 arguments); the top-level
+``callback: hexapod_env.train.callbacks.ZeroInitCallback`` for the zero start, SB3 arguments); the top-level
 ``hexapod_train`` entry, which rl-zoo3 never reads, holds this script's ``eval_freq``,
 ``eval_episodes`` and ``checkpoint_freq``. In ``gains`` and ``residual`` modes the zero start
 makes the untrained (deterministic) agent *be* the built-in controller, so training can only be
@@ -18,7 +18,7 @@ and ``best/`` as of that step) with ``checkpoints/latest.json`` naming the newes
 ``evaluations.json``, ``best/`` (the best model on the validation seeds), ``final/``,
 ``learning_curve.png`` and ``final_eval/metrics.json`` (the best model and the built-in
 controller on the *test* seeds, never used for selection). The project's files are JSON / npz:
-nothing this script reads back is unpickled; :mod:`train.run_folder` writes and reads them.
+nothing this script reads back is unpickled; :mod:`hexapod_env.train.run_folder` writes and reads them.
 
 Seeds: training envs use ``--seed`` + rank; model selection the validation seeds
 ``HELD_OUT_SEED`` (10000) + k; ``final_eval`` the test seeds ``--test-seed`` (``TEST_SEED``,
@@ -52,7 +52,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 import hexapod_env
-from baselines.models import (
+from hexapod_env.baselines.models import (
     ALGORITHMS,
     ModelError,
     ModelPolicy,
@@ -62,8 +62,8 @@ from baselines.models import (
     make_vecnormalize,
     normalize_kwargs,
 )
-from eval.metrics import flatten_metrics
-from eval.protocol import HELD_OUT_SEED, TEST_SEED
+from hexapod_env.eval.metrics import flatten_metrics
+from hexapod_env.eval.protocol import HELD_OUT_SEED, TEST_SEED
 from hexapod_env.bounded_yaml import load_yaml
 from hexapod_env.cli import (
     check_output_folder,
@@ -82,10 +82,10 @@ from hexapod_env.folder_files import (
     read_json_inside,
     read_text_inside,
 )
-from train import callbacks as project_callbacks
-from train.callbacks import zero_last_layer
-from train.run_folder import (
-    LOCK_FILE,  # noqa: F401 (re-exported: tests name it as train.train.LOCK_FILE)
+from hexapod_env.train import callbacks as project_callbacks
+from hexapod_env.train.callbacks import zero_last_layer
+from hexapod_env.train.run_folder import (
+    LOCK_FILE,  # noqa: F401 (re-exported: tests name it as hexapod_env.train.train.LOCK_FILE)
     RUN_FORMAT,
     RunFolder,
     TrainingError,
@@ -107,9 +107,9 @@ from train.run_folder import (
     write_json,
 )
 
-# the names these had when they lived here (tests/test_trust.py reads them from train.train)
-from train.run_folder import rng_state as _rng_state  # noqa: F401
-from train.run_folder import set_rng_state as _set_rng_state  # noqa: F401
+# the names these had when they lived here (tests/test_trust.py reads them from hexapod_env.train.train)
+from hexapod_env.train.run_folder import rng_state as _rng_state  # noqa: F401
+from hexapod_env.train.run_folder import set_rng_state as _set_rng_state  # noqa: F401
 
 __all__ = [
     "CONFIG_DIR",
@@ -169,7 +169,7 @@ def load_config(env_id: str, mode: str | None, algo: str, path: str | Path | Non
             raise TrainingError(
                 f"{path}: {key!r} under {env_id!r} would reach the algorithm; project keys go "
                 f"under {TRAIN_SECTION!r}, the zero start is 'callback: "
-                "train.callbacks.ZeroInitCallback', activation_fn goes in policy_kwargs"
+                "hexapod_env.train.callbacks.ZeroInitCallback', activation_fn goes in policy_kwargs"
             )
     if "n_timesteps" not in hyper:
         raise TrainingError(f"{path}: the {env_id!r} entry needs n_timesteps (rl-zoo3 requires it)")
@@ -189,8 +189,12 @@ def load_config(env_id: str, mode: str | None, algo: str, path: str | Path | Non
     return {"hyperparams": hyper, "train": {**TRAIN_KEYS, **extra}, "path": str(path)}
 
 
+# where a config's `callback` entries may come from: the module, and its name in older files
+CALLBACK_MODULES = ("hexapod_env.train.callbacks", "train.callbacks")
+
+
 def _callbacks(hyper: dict) -> list[BaseCallback]:
-    """The ``callback`` entries of a config, restricted to :mod:`train.callbacks`."""
+    """The ``callback`` entries of a config, restricted to :mod:`hexapod_env.train.callbacks`."""
     raw = hyper.get("callback")
     names = [] if raw is None else raw if isinstance(raw, list) else [raw]
     out = []
@@ -199,9 +203,10 @@ def _callbacks(hyper: dict) -> list[BaseCallback]:
         if isinstance(entry, dict) and len(entry) == 1:
             entry, kwargs = next(iter(entry.items()))
         module, _, cls = str(entry).rpartition(".")
-        if module != "train.callbacks" or cls not in project_callbacks.__all__:
+        # "train.callbacks": the name before the tools moved under hexapod_env (older files)
+        if module not in CALLBACK_MODULES or cls not in project_callbacks.__all__:
             raise TrainingError(
-                f"callback {entry!r}: train.train runs only train.callbacks."
+                f"callback {entry!r}: hexapod_env.train.train runs only hexapod_env.train.callbacks."
                 f"{{{', '.join(n for n in project_callbacks.__all__ if n[0].isupper())}}}"
             )
         out.append(getattr(project_callbacks, cls)(**(kwargs or {})))
@@ -239,8 +244,8 @@ def score_policy(
 ) -> tuple[dict, dict]:
     """(summary, flat metrics) of a policy on ``seeds``: ``make_policy(env)`` is called with the
     env it is scored on, so a policy that reads its env's internals reads the right one."""
-    from eval.evaluate import episode_metrics, run_episode
-    from eval.metrics import aggregate_metrics
+    from hexapod_env.eval.evaluate import episode_metrics, run_episode
+    from hexapod_env.eval.metrics import aggregate_metrics
 
     env = gym.make(env_id, **env_kwargs)
     try:
@@ -266,7 +271,7 @@ def _curve_point(summary: dict, flat: dict) -> dict:
 
 class _Run(RunFolder):
     """A run folder while it trains: the held-out evaluations that fill it (the folder's
-    bookkeeping is :class:`train.run_folder.RunFolder`'s)."""
+    bookkeeping is :class:`hexapod_env.train.run_folder.RunFolder`'s)."""
 
     def __init__(self, args, record: dict, out: Path):
         seeds = [HELD_OUT_SEED + k for k in range(int(record["train"]["eval_episodes"]))]
@@ -279,7 +284,7 @@ class _Run(RunFolder):
 
     def ensure_baseline(self) -> None:
         if self.baseline is None:
-            from baselines import PaperHybridPolicy  # zero action in gains mode
+            from hexapod_env.baselines import PaperHybridPolicy  # zero action in gains mode
 
             summary, flat = score_policy(
                 self.env_id, builtin_env_kwargs(self.env_kwargs), self.seeds, PaperHybridPolicy
@@ -326,7 +331,7 @@ class RunCallback(BaseCallback):
 
     An evaluation scores the agent (deterministic) and logs it with the built-in controller's
     score on the same validation seeds to TensorBoard (``eval/<metric>``, ``baseline/<metric>``,
-    names of :func:`eval.metrics.flatten_metrics`, plus SB3's ``eval/mean_reward`` and
+    names of :func:`hexapod_env.eval.metrics.flatten_metrics`, plus SB3's ``eval/mean_reward`` and
     ``eval/mean_ep_length``), keeps the best model in ``best/``, saves a checkpoint and then calls
     ``report(metrics, checkpoint_dir)``."""
 
@@ -391,7 +396,7 @@ def train(args, report: Callable | None = None) -> dict:
     Args:
         args: the validated arguments of :func:`parse_args`.
         report: if given, called as ``report(metrics, checkpoint_dir)`` right after each
-            held-out evaluation: ``metrics`` is :func:`eval.metrics.flatten_metrics` of the
+            held-out evaluation: ``metrics`` is :func:`hexapod_env.eval.metrics.flatten_metrics` of the
             agent's summary, ``timesteps``, and the built-in controller's under ``baseline/``;
             ``checkpoint_dir`` (a ``Path``) holds a complete checkpoint of that timestep, for
             :func:`restore_run` and ``--resume``.
@@ -495,7 +500,7 @@ def _train_locked(args, record: dict, out: Path, report) -> dict:
         run.save_checkpoint(model, steps)
     save_model(model, out, "final")
     _learning_curve(out)
-    from eval.evaluate import evaluate
+    from hexapod_env.eval.evaluate import evaluate
 
     make_dirs_inside(out, "final_eval")  # a real folder of the run, not a link out of it
     metrics = evaluate(

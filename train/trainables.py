@@ -1,4 +1,4 @@
-"""Ray Tune function trainables of :mod:`train.sweep`: a :mod:`train.train` run, a gains search.
+"""Ray Tune function trainables of :mod:`hexapod_env.train.sweep`: a :mod:`hexapod_env.train.train` run, a gains search.
 
 Each runs in one Ray worker process (plus, for ``n_envs > 1``, its ``SubprocVecEnv`` children:
 one process tree with the CPUs its trial declares) and keeps its files in
@@ -7,8 +7,8 @@ one process tree with the CPUs its trial declares) and keeps its files in
 * ``trial.json``: the trial's resolved config and name;
 * ``starts.jsonl``: one line per start of the trial (pid, host, the timestep count it restored,
   or 0 for a fresh start), so a restart after a failure or a ``--resume`` is visible;
-* ``run/``: the :mod:`train.train` run folder (``train`` trials), whose ``best/`` and ``final/``
-  models :mod:`eval.aggregate` tests;
+* ``run/``: the :mod:`hexapod_env.train.train` run folder (``train`` trials), whose ``best/`` and ``final/``
+  models :mod:`hexapod_env.eval.aggregate` tests;
 * ``done.json``: written when the trial has finished.
 
 Each is written atomically inside the sweep folder, never through a link
@@ -36,7 +36,7 @@ from hexapod_env.folder_files import (
 
 __all__ = ["gains_trial", "hyperparameter_file", "train_argv", "train_trial", "trial_folder"]
 
-RUN = "run"  # the train.train run folder inside a trial's folder
+RUN = "run"  # the hexapod_env.train.train run folder inside a trial's folder
 
 
 def _single_thread() -> None:
@@ -79,7 +79,7 @@ def _start(out: str, config: dict, restored: int) -> Path:
 
 
 def train_argv(config: dict, run_dir: Path, hyper_file: Path) -> list[str]:
-    """The :mod:`train.train` command line of a trial's config."""
+    """The :mod:`hexapod_env.train.train` command line of a trial's config."""
     argv = [
         "--env", str(config["env_id"]),
         "--control-mode", str(config["control_mode"]),
@@ -101,10 +101,10 @@ def train_argv(config: dict, run_dir: Path, hyper_file: Path) -> list[str]:
 
 def hyperparameter_file(config: dict) -> dict:
     """The rl-zoo3 hyperparameter file of a trial: the shipped file of (env, mode, algo) with
-    the trial's ``hyperparameters`` over it. Keys of ``train.train.TRAIN_KEYS``
+    the trial's ``hyperparameters`` over it. Keys of ``hexapod_env.train.train.TRAIN_KEYS``
     (``eval_freq``, ``eval_episodes``, ``checkpoint_freq``) go to its ``hexapod_train`` entry,
     the rest to the env's entry (a given ``policy_kwargs`` replaces the file's whole)."""
-    from train import train as T
+    from hexapod_env.train import train as T
 
     base = T.load_config(config["env_id"], config["control_mode"], config["algo"])
     hyper, train_keys = dict(base["hyperparams"]), dict(base["train"])
@@ -121,9 +121,9 @@ def _checkpoint_timesteps(folder: Path) -> int:
 
 
 def train_trial(config: dict, out: str) -> None:
-    """One :func:`train.train.train` run as a Tune function trainable.
+    """One :func:`hexapod_env.train.train.train` run as a Tune function trainable.
 
-    Reports ``train.train``'s metrics (the flattened keys of :mod:`eval.evaluate`'s
+    Reports ``hexapod_env.train.train``'s metrics (the flattened keys of :mod:`hexapod_env.eval.evaluate`'s
     ``metrics.json``, ``timesteps``, ``baseline/<key>``) at every held-out evaluation with the
     complete checkpoint of that timestep (a ``checkpoints/step_<N>`` folder); restarted by Tune
     (a failed worker, ``--resume``) it continues from ``tune.get_checkpoint()`` with
@@ -138,8 +138,8 @@ def train_trial(config: dict, out: str) -> None:
     _single_thread()
     from ray import tune
 
-    from train import train as T
-    from train.run_folder import checkpoint_state, find_checkpoint
+    from hexapod_env.train import train as T
+    from hexapod_env.train.run_folder import checkpoint_state, find_checkpoint
 
     checkpoint = tune.get_checkpoint()
     trial = trial_folder(out, tune.get_context().get_trial_id())
@@ -161,7 +161,7 @@ def train_trial(config: dict, out: str) -> None:
         _start(out, config, 0)
         T.train(T.parse_args(argv), report=report)
     else:
-        # a self-contained checkpoints/step_<N> folder of the run: train.train rolls the run
+        # a self-contained checkpoints/step_<N> folder of the run: hexapod_env.train.train rolls the run
         # folder back to it (evaluations, best model) and continues from there
         with checkpoint.as_directory() as path:
             _start(out, config, _checkpoint_timesteps(Path(path)))
@@ -177,12 +177,12 @@ def gains_trial(config: dict, out: str, train_seeds: list[int]) -> None:
         config: ``env_id``, ``env_kwargs`` (``control_mode`` is ``"gains"``), ``gain_factors``
             (the 9 factors, keys ``hexapod_env.controllers.GAIN_NAMES``).
         out: the sweep folder.
-        train_seeds: the episode seeds of :func:`eval.scoring.score_gain_factors`.
+        train_seeds: the episode seeds of :func:`hexapod_env.eval.scoring.score_gain_factors`.
     """
     _single_thread()
     from ray import tune
 
-    from eval.scoring import score_gain_factors
+    from hexapod_env.eval.scoring import score_gain_factors
 
     trial = _start(out, config, 0)
     env_kwargs = {**config["env_kwargs"], "control_mode": "gains"}

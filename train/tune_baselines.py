@@ -1,16 +1,16 @@
 """Tune the classical baselines: every fixed controller's gain factors, per scenario, same budget.
 
-    python -m train.tune_baselines --out runs/tune            # every controller x scenario
-    python -m train.tune_baselines --controller dynamic --scenario readme --trials 100 --out runs/t
+    python -m hexapod_env.train.tune_baselines --out runs/tune            # every controller x scenario
+    python -m hexapod_env.train.tune_baselines --controller dynamic --scenario readme --trials 100 --out runs/t
 
-For each controller of :data:`eval.protocol.CONTROLLERS` (kinematic only, dynamic only, the
+For each controller of :data:`hexapod_env.eval.protocol.CONTROLLERS` (kinematic only, dynamic only, the
 paper's hybrid, the improved hybrid, the force-threshold switch; all in ``gains`` mode with
-constant factors) and each scenario of :data:`eval.protocol.SCENARIOS`, a sweep of the
-``gains`` trainable of :mod:`train.sweep` (Optuna TPE through Ray Tune) searches that
+constant factors) and each scenario of :data:`hexapod_env.eval.protocol.SCENARIOS`, a sweep of the
+``gains`` trainable of :mod:`hexapod_env.train.sweep` (Optuna TPE through Ray Tune) searches that
 controller's own gain factors log-uniformly over [1/8, 8] (wider than the ``gains`` action's
 x4; the other law's factors stay 1), maximising the return on 3 training seeds; the best is
 re-scored on 10 validation seeds and kept as ``baselines/tuned/<controller>-<scenario>.yaml``
-(``eval.evaluate --policy tuned:<file>`` runs it). Every controller gets the same budget in a
+(``hexapod_env.eval.evaluate --policy tuned:<file>`` runs it). Every controller gets the same budget in a
 scenario (``--trials``, default 100 for ``readme``, ``--grid-trials`` elsewhere). A pair whose
 file exists is skipped, so the command resumes where it stopped.
 """
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import yaml
 
-from eval.protocol import (
+from hexapod_env.eval.protocol import (
     CONTROLLERS,
     SCENARIOS,
     TUNED_DIR,
@@ -43,7 +43,7 @@ VALIDATION_SEEDS = TUNING_VALIDATION_SEEDS
 
 
 def sweep_file(controller: str, scenario: str, trials: int, seed: int = 0) -> dict:
-    """The ``gains`` sweep (a :mod:`train.sweep` file as a mapping) of one pair."""
+    """The ``gains`` sweep (a :mod:`hexapod_env.train.sweep` file as a mapping) of one pair."""
     env_kwargs = controller_env_kwargs(controller, scenario)
     env_kwargs.pop("control_mode")
     searched = CONTROLLERS[controller]["gains"]
@@ -79,7 +79,7 @@ def tune(
     max_concurrent: int | None = None,
 ) -> list[Path]:
     """Tune every (controller, scenario) pair without a kept file; returns the files written."""
-    from train.sweep import run_sweep
+    from hexapod_env.train.sweep import run_sweep
 
     written = []
     for scenario in scenarios:
@@ -99,12 +99,12 @@ def tune(
                 out, config.name, yaml.safe_dump(sweep_file(controller, scenario, budget))
             )
             command = (
-                "python -m train.tune_baselines "
+                "python -m hexapod_env.train.tune_baselines "
                 f"--controller {controller} --scenario {scenario} --trials {budget} "
                 f"--grid-trials {budget}"
             )
             run_sweep(config, folder, max_concurrent=max_concurrent, command=command)
-            from baselines.tuned import load_tuned
+            from hexapod_env.baselines.tuned import load_tuned
 
             made = folder / "tuned" / f"{pair}.yaml"
             finished = load_tuned(made).search["trials"]

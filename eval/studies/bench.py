@@ -1,6 +1,6 @@
 """Benchmarks, side by side in one run (these machines are noisy: compare ratios, not runs).
 
-    python -m eval.studies.bench [--json PATH] [--quick] [--only SECTION ...] [--sweep]
+    python -m hexapod_env.eval.studies.bench [--json PATH] [--quick] [--only SECTION ...] [--sweep]
 
 Sections:
 
@@ -41,7 +41,7 @@ import mujoco
 import numba
 import numpy as np
 
-from eval.timing import controller_inputs, controller_tick_us
+from hexapod_env.eval.timing import controller_inputs, controller_tick_us
 from hexapod_env.controllers import HybridController, JointReference
 
 __all__ = [
@@ -396,7 +396,7 @@ SECTIONS = {
 
 
 def bench_sweep(quick: bool = False) -> dict[str, float]:
-    """Training throughput of :mod:`train.sweep` on this machine: total PPO env steps per
+    """Training throughput of :mod:`hexapod_env.train.sweep` on this machine: total PPO env steps per
     second with 1 and with 2 concurrent trials of the ``train`` trainable (``gains`` mode, one
     env per trial, 1 CPU each), in one local Ray runtime, and their ratio.
 
@@ -410,8 +410,8 @@ def bench_sweep(quick: bool = False) -> dict[str, float]:
 
     import yaml
 
-    from train.ray_runtime import start_ray
-    from train.sweep import run_sweep
+    from hexapod_env.train.ray_runtime import start_ray
+    from hexapod_env.train.sweep import run_sweep
 
     steps = 4096 if quick else 16384
     out: dict[str, float] = {}

@@ -1,6 +1,6 @@
 """Extenics from data: measure each law, rebuild the matter elements, rerun the decision.
 
-    python -m eval.studies.extenics [--json PATH] [--quick]
+    python -m hexapod_env.eval.studies.extenics [--json PATH] [--quick]
 
 The paper's offline stage (Sec. 3) grades the kinematic (R1) and dynamic (R2) laws by hand and
 says the result "could be reiterated for future datasets". This script measures, in MuJoCo,
@@ -27,9 +27,9 @@ import mujoco
 import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
-from baselines import DynamicOnlyPolicy, KinematicOnlyPolicy
-from eval.evaluate import episode_metrics, run_episode
-from eval.timing import controller_tick_us
+from hexapod_env.baselines import DynamicOnlyPolicy, KinematicOnlyPolicy
+from hexapod_env.eval.evaluate import episode_metrics, run_episode
+from hexapod_env.eval.timing import controller_tick_us
 from hexapod_env.assets import load_leg
 from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision import extenics

@@ -1,24 +1,24 @@
 """The law study: tuned fixed controllers and learned policies on a grid of scenarios.
 
-    python -m eval.studies.law_study --out docs/results/law_study
-    python -m eval.studies.law_study --scenario readme --scenario friction --episodes 20 \
+    python -m hexapod_env.eval.studies.law_study --out docs/results/law_study
+    python -m hexapod_env.eval.studies.law_study --scenario readme --scenario friction --episodes 20 \
         --out runs/study
-    python -m eval.studies.law_study --out docs/results/law_study --tables   # tables from the JSON
+    python -m hexapod_env.eval.studies.law_study --out docs/results/law_study --tables   # tables from the JSON
 
 Does switching between the paper's two laws buy anything, and where? Every controller of
 :data:`CONTROLLERS` (kinematic only, dynamic only, the paper's hybrid, the improved hybrid, the
 force-threshold switch) runs with its gain factors tuned for that scenario (the files
-``baselines/tuned/<controller>-<scenario>.yaml`` written by :mod:`train.tune_baselines`), beside
+``baselines/tuned/<controller>-<scenario>.yaml`` written by :mod:`hexapod_env.train.tune_baselines`), beside
 the untuned built-in controller and any trained models (``--model``, repeatable; trained on the
 ``readme`` scenario only, so the other columns measure how they transfer), on the same
 ``--episodes`` test seeds of every scenario of :data:`SCENARIOS` (seeds from ``--seed``, 20000:
 neither tuning, nor training, nor model selection used them).
 
 Per controller and scenario it reports, for each metric (the flattened keys of
-:mod:`eval.evaluate`'s ``metrics.json``: per-axis and per-phase errors, energy, switches,
+:mod:`hexapod_env.eval.evaluate`'s ``metrics.json``: per-axis and per-phase errors, energy, switches,
 return), the interquartile mean over the score matrix (runs x test episodes: a trained
 configuration's runs are its training seeds; a fixed controller is one run) with its 95 %
-stratified bootstrap interval (:func:`eval.aggregate.interval_estimates`, episodes resampled
+stratified bootstrap interval (:func:`hexapod_env.eval.aggregate.interval_estimates`, episodes resampled
 too). It writes ``law_study.json`` (estimates and per-episode scores), ``law_study.csv`` and a
 heat map of the mean 3-D foot error (controllers x scenarios) ``law_study_error.png`` and
 the README's tables ``law_study.md``.
@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.metrics import jsonable
-from eval.protocol import (
+from hexapod_env.eval.metrics import jsonable
+from hexapod_env.eval.protocol import (
     BASE_SCENARIO,
     CONTROLLERS,
     LEG_ENV_ID,
@@ -71,7 +71,7 @@ def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
     """The tuned baseline of a controller for a scenario: its own file, else the factors tuned on
     the ``readme`` scenario (where the agents are trained) run in this scenario; with the
     scenario it was tuned on (None if neither file exists)."""
-    from baselines.tuned import TunedBaseline, load_tuned
+    from hexapod_env.baselines.tuned import TunedBaseline, load_tuned
 
     own = tuned_path(controller, scenario, tuned_dir)
     if own.exists():
@@ -93,9 +93,9 @@ def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
 
 
 def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]:
-    """Flattened metrics of each episode of one policy (``eval.evaluate`` conventions)."""
-    from eval.evaluate import evaluate
-    from eval.metrics import flatten_metrics
+    """Flattened metrics of each episode of one policy (``hexapod_env.eval.evaluate`` conventions)."""
+    from hexapod_env.eval.evaluate import evaluate
+    from hexapod_env.eval.metrics import flatten_metrics
 
     with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
         result = evaluate(
@@ -114,7 +114,7 @@ def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]
 
 def _estimates(runs: list[list[dict]], keys, reps: int) -> dict:
     """IQM and interval per key of a (runs, episodes) score set."""
-    from eval.aggregate import interval_estimates
+    from hexapod_env.eval.aggregate import interval_estimates
 
     matrices = {}
     for key in keys:
@@ -172,7 +172,7 @@ def _study_scenario(scenario, groups, seeds, tuned_dir, reps, keys) -> dict:
     """Every controller of one scenario: ``{label: {kind, ..., estimates, scores}}``."""
     import tempfile
 
-    from baselines.tuned import save_tuned
+    from hexapod_env.baselines.tuned import save_tuned
 
     scratch = Path(tempfile.mkdtemp(prefix="law_study_"))
     base = scenario_env_kwargs(scenario)
@@ -367,7 +367,7 @@ def main(argv: list[str] | None = None) -> dict:
     if missing:  # without its readme file a controller could run in no scenario
         parser.error(
             f"--tuned-dir {args.tuned_dir} has no tuned file for {missing} (each controller needs "
-            "at least its <controller>-readme.yaml; train.tune_baselines writes them)"
+            "at least its <controller>-readme.yaml; hexapod_env.train.tune_baselines writes them)"
         )
     report = run_study(
         args.scenario or list(SCENARIOS),

@@ -1,6 +1,6 @@
 """How closely the pure math matches MuJoCo, and what one call of each costs.
 
-    python -m eval.studies.physics_report [--samples 500] [--json PATH]
+    python -m hexapod_env.eval.studies.physics_report [--samples 500] [--json PATH]
 
 Prints the maximum errors of the kinematics and dynamics (:mod:`hexapod_env.kinematics`,
 :mod:`hexapod_env.dynamics`) against MuJoCo (site positions, ``mj_jacSite``, ``mj_fullM``,

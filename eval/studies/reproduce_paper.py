@@ -1,9 +1,9 @@
 """Reproduce the paper's experiment (Sec. 6-7, Fig. 17-22) with both controller variants.
 
-    python -m eval.studies.reproduce_paper [--json PATH] [--plots DIR]
-    python -m eval.studies.reproduce_paper --mount rail --payload-kg 10
-    python -m eval.studies.reproduce_paper --preset paper-loaded --fidelity
-    python -m eval.studies.reproduce_paper --model printed --fidelity
+    python -m hexapod_env.eval.studies.reproduce_paper [--json PATH] [--plots DIR]
+    python -m hexapod_env.eval.studies.reproduce_paper --mount rail --payload-kg 10
+    python -m hexapod_env.eval.studies.reproduce_paper --preset paper-loaded --fidelity
+    python -m hexapod_env.eval.studies.reproduce_paper --model printed --fidelity
 
 The leg of Table 1 on its fixed mount homes (2 s) and takes the paper's three steps (7 s each:
 3 s swing, 1 s touchdown dwell, 3 s support stroke) under the hybrid controller, once with the
@@ -54,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.metrics import AXES, tracking_metrics
+from hexapod_env.eval.metrics import AXES, tracking_metrics
 from hexapod_env import layout
 from hexapod_env.assets import load_leg
 from hexapod_env.controllers import VARIANTS, ControllerGains, HybridController, KinematicGains
@@ -473,7 +473,7 @@ def format_table(runs: list[PaperRun]) -> str:
 
 
 def write_plots(runs: list[PaperRun], folder: Path) -> list[Path]:
-    from eval import plots
+    from hexapod_env.eval import plots
 
     written = []
     for run in runs:

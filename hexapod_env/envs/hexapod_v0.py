@@ -372,6 +372,10 @@ class HexapodEnv(HybridControlEnv):
     leg's: for tests and quick looks use a short `walk_time`.
 
     ## Version History
+    * v1 (`"Hexapod-v1"`, this class's defaults): the behaviour changes below, each a kwarg
+      whose default is the new behaviour; `"Hexapod-v0"` is this class with the previous values
+      (``hexapod_env.registration.PREVIOUS_BEHAVIOUR``), bit for bit the v0 env, kept while the
+      tuned files and kept models that name it are redone.
     * v0: first version.
     """
 

@@ -225,6 +225,10 @@ class HexapodLegEnv(HybridControlEnv):
       clear "needs a display" error).
 
     ## Version History
+    * v2 (`"HexapodLeg-v2"`, this class's defaults): the behaviour changes below, each a kwarg
+      whose default is the new behaviour; `"HexapodLeg-v1"` is this class with the previous
+      values (``hexapod_env.registration.PREVIOUS_BEHAVIOUR``), bit for bit the v1 env, kept
+      while the tuned files and kept models that name it are redone.
     * v1: ending an episode early is penalised (``reward_termination``: the steps left at the
       tracking penalty of `max_tracking_error`); a divergence terminates (was: truncates) with
       that penalty and a bounded step reward (tracking at `max_tracking_error`, energy clipped
@@ -236,7 +240,7 @@ class HexapodLegEnv(HybridControlEnv):
       (v0: a fresh, un-reset env); the fixed mount reads unloaded support through
       ``FIXED_MOUNT_FORCE_PROFILE`` (force threshold X = 0 N: an unloaded foot is uncertain and
       the proximity sensor decides; the rail keeps X = 5 N), so fixed-mount trajectories follow
-      ``eval.reproduce_paper``'s; ``backend="python"`` runs the numpy reference controller
+      ``hexapod_env.eval.reproduce_paper``'s; ``backend="python"`` runs the numpy reference controller
       too (v0: the compiled controller inside the Python loop); new kwarg `law` (a forced
       kinematic, dynamic or force-threshold law, in ``gains`` / ``residual``); model error and
       realism kwargs (`mass_error` ... `ground_damping_range`, all off by default: bitwise the

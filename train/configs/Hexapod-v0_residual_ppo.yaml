@@ -24,7 +24,7 @@ Hexapod-v0:
   max_grad_norm: 0.5
   policy_kwargs: "dict(activation_fn=nn.Tanh, net_arch=[128, 128], log_std_init=-1.5)"
   normalize: "{'norm_obs': True, 'norm_reward': True}"
-  callback: train.callbacks.ZeroInitCallback
+  callback: hexapod_env.train.callbacks.ZeroInitCallback
 hexapod_train:
   eval_freq: 50000
   eval_episodes: 3

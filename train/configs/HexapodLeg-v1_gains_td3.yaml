@@ -20,7 +20,7 @@ HexapodLeg-v1:
   noise_std: 0.1
   policy_kwargs: "dict(net_arch=[128, 128])"
   normalize: "{'norm_obs': True, 'norm_reward': True}"
-  callback: train.callbacks.ZeroInitCallback
+  callback: hexapod_env.train.callbacks.ZeroInitCallback
 hexapod_train:
   eval_freq: 50000
   eval_episodes: 3

@@ -19,7 +19,7 @@ HexapodLeg-v1:
   ent_coef: auto
   policy_kwargs: "dict(net_arch=[128, 128], log_std_init=-1.5)"
   normalize: "{'norm_obs': True, 'norm_reward': True}"
-  callback: train.callbacks.ZeroInitCallback
+  callback: hexapod_env.train.callbacks.ZeroInitCallback
 hexapod_train:
   eval_freq: 50000
   eval_episodes: 3

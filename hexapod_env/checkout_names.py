@@ -1,0 +1,84 @@
+"""The tools' short names in a checkout: ``eval``, ``train`` and ``baselines`` as the installed
+``hexapod_env.eval``, ``hexapod_env.train`` and ``hexapod_env.baselines``.
+
+The repo's top-level folders ``eval/``, ``train/`` and ``baselines/`` are installed under the
+project's namespace (``pyproject.toml`` maps them), so ``pip install`` puts no generic top-level
+package in site-packages. In a checkout, Python still finds the folders under their short names
+from the working directory (``python -m eval.evaluate``); each folder's ``__init__`` then calls
+:func:`alias_checkout_package`, which makes the short name *the same module objects* as the
+namespaced one: ``eval.metrics is hexapod_env.eval.metrics``, never two copies in one process.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.abc
+import importlib.util
+import sys
+
+__all__ = ["NAMESPACE", "SHORT_NAMES", "alias_checkout_package"]
+
+NAMESPACE = "hexapod_env"
+SHORT_NAMES = ("eval", "train", "baselines")
+
+
+class _AliasLoader(importlib.abc.Loader):
+    """Loads ``<short>.x`` as the module ``hexapod_env.<short>.x`` (the same object)."""
+
+    def __init__(self, target: str, target_loader):
+        self.target = target
+        self.target_loader = target_loader
+
+    def create_module(self, spec):
+        return importlib.import_module(self.target)
+
+    def exec_module(self, module) -> None:
+        """Nothing to run: the target module ran when it was imported."""
+
+    def get_code(self, fullname: str):  # for ``python -m <short>.x`` (runpy runs the file)
+        return self.target_loader.get_code(self.target)
+
+    def is_package(self, fullname: str) -> bool:
+        return bool(self.target_loader.is_package(self.target))
+
+    def get_source(self, fullname: str):
+        return self.target_loader.get_source(self.target)
+
+
+class _AliasFinder(importlib.abc.MetaPathFinder):
+    """Finds ``<short>.x`` for the short names aliased so far."""
+
+    def __init__(self):
+        self.short_names: set[str] = set()
+
+    def find_spec(self, fullname, path=None, target=None):
+        short = fullname.partition(".")[0]
+        if short not in self.short_names or fullname == short:
+            return None
+        real = f"{NAMESPACE}.{fullname}"
+        real_spec = importlib.util.find_spec(real)
+        if real_spec is None:
+            return None
+        spec = importlib.util.spec_from_loader(
+            fullname,
+            _AliasLoader(real, real_spec.loader),
+            origin=real_spec.origin,
+            is_package=real_spec.submodule_search_locations is not None,
+        )
+        if spec is not None and real_spec.submodule_search_locations is not None:
+            spec.submodule_search_locations = list(real_spec.submodule_search_locations)
+        return spec
+
+
+_FINDER = _AliasFinder()
+
+
+def alias_checkout_package(name: str) -> None:
+    """Called by a tool package's ``__init__`` under its ``name``: when that is the short name
+    (a checkout's folder found from the working directory), make it the namespaced package."""
+    if name not in SHORT_NAMES:
+        return
+    if _FINDER not in sys.meta_path:
+        sys.meta_path.insert(0, _FINDER)
+    _FINDER.short_names.add(name)
+    sys.modules[name] = importlib.import_module(f"{NAMESPACE}.{name}")
