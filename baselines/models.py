@@ -1,6 +1,7 @@
 """Trained Stable-Baselines3 agents as policies, and the project's pickle-free model files.
 
-What :mod:`hexapod_env.train.train` and :mod:`hexapod_env.eval.evaluate` both need lives here, below both of them:
+What :mod:`hexapod_env.train.train` and :mod:`hexapod_env.eval.evaluate` both need lives here,
+below both of them:
 
 * :data:`ALGORITHMS` (CLI name -> SB3 class) and :data:`OFF_POLICY`;
 * the hyperparameter files' values turned into SB3 keyword arguments
@@ -23,6 +24,10 @@ nearly 300 times the kept models' largest (Hexapod-v0's [128, 128] PPO, 72 thous
 model built only to predict gets a rollout or replay buffer of a couple of transitions, whatever
 the file asks. The weights are loaded only into the tensors the architecture declares (the
 names SB3 saves, with their shapes), never set on another attribute of the model.
+
+The kept models (package data under :data:`TRAINED_DIR`, one folder per run) are found by their
+folder's name from any folder: :func:`kept_model_names`, :func:`find_kept_model`
+(``--policy model:ppo_gains_s1``).
 
 Every file is read with :mod:`hexapod_env.folder_files` from the folder of the ``run.json``
 (the run folder): no link inside it is followed, only regular files are read (a FIFO is refused,
@@ -54,13 +59,17 @@ from hexapod_env.folder_files import (
 
 __all__ = [
     "ALGORITHMS",
+    "MODEL_FILE",
     "NORMALIZATION_FILE",
     "OFF_POLICY",
+    "TRAINED_DIR",
     "ModelError",
     "ModelPolicy",
     "algorithm_kwargs",
     "build_model",
     "check_network",
+    "find_kept_model",
+    "kept_model_names",
     "load_normalization",
     "load_trained_policy",
     "load_weights",
@@ -76,6 +85,9 @@ ALGORITHMS = {"ppo": PPO, "sac": SAC, "td3": TD3}
 OFF_POLICY = ("sac", "td3")  # algorithms with a replay buffer
 NORMALIZATION_FILE = "vecnormalize.json"
 NORMALIZATION_FORMAT = "hexapod_env/vecnormalize/1"
+# the kept models: <name>/model.zip beside its run.json (package data, installed with the module)
+TRAINED_DIR = Path(__file__).resolve().parent / "trained"
+MODEL_FILE = "model.zip"
 
 # bounds on a network described by a (possibly untrusted) hyperparameter entry
 MAX_LAYER_WIDTH = 4096  # units in one hidden layer
@@ -568,6 +580,26 @@ def make_vecnormalize(venv, state: dict | None = None, **kwargs):
     return vn
 
 
+# --- kept models -------------------------------------------------------------------------------
+def kept_model_names() -> list[str]:
+    """The kept models by name: the folders of :data:`TRAINED_DIR` holding a ``model.zip``
+    and its ``run.json`` (``ppo_gains_s1``, ``hexapod_gains_s0``, ...)."""
+    return sorted(
+        p.name
+        for p in TRAINED_DIR.iterdir()
+        if (p / MODEL_FILE).is_file() and (p / "run.json").is_file()
+    )
+
+
+def find_kept_model(name: str) -> Path:
+    """The ``model.zip`` of the kept model ``name`` (a folder name of :data:`TRAINED_DIR`),
+    from any folder; a :class:`ModelError` naming the kept ones when there is none."""
+    names = kept_model_names()
+    if name not in names:
+        raise ModelError(f"no kept model {name!r}; the kept ones: {', '.join(names)}")
+    return TRAINED_DIR / name / MODEL_FILE
+
+
 # --- trained policies -----------------------------------------------------------------------------
 class ModelPolicy:
     """An SB3 model (with its VecNormalize statistics) behind the predict protocol.
@@ -628,9 +660,9 @@ def _run_record(model_path: str | Path) -> tuple[Path, dict]:
 
 
 def run_metadata(model_path: str | Path) -> dict:
-    """The ``run.json`` of :mod:`hexapod_env.train.train` beside a model (its folder or the one above), or
-    {} when there is none; a ``run.json`` that is not a JSON mapping, or not a regular file in
-    it, is a :class:`ModelError`."""
+    """The ``run.json`` of :mod:`hexapod_env.train.train` beside a model (its folder or the one
+    above), or {} when there is none; a ``run.json`` that is not a JSON mapping, or not a
+    regular file in it, is a :class:`ModelError`."""
     return _run_record(model_path)[1]
 
 
@@ -655,9 +687,9 @@ def _check_run_record(meta: dict, where: Path) -> tuple[str, dict]:
 
 
 def load_trained_policy(path: str | Path, env) -> ModelPolicy:
-    """The policy of a model saved by :mod:`hexapod_env.train.train`, acting in ``env``, loaded without
-    unpickling: the network is rebuilt from the hyperparameters in the ``run.json`` beside it,
-    its tensors read from the ``.zip`` with ``torch.load(weights_only=True)``, and the
+    """The policy of a model saved by :mod:`hexapod_env.train.train`, acting in ``env``, loaded
+    without unpickling: the network is rebuilt from the hyperparameters in the ``run.json``
+    beside it, its tensors read from the ``.zip`` with ``torch.load(weights_only=True)``, and the
     observation statistics from ``vecnormalize.json`` in the model's folder.
 
     A ``vecnormalize.pkl`` (older runs, rl-zoo3) is refused rather than unpickled."""
@@ -678,8 +710,8 @@ def load_trained_policy(path: str | Path, env) -> ModelPolicy:
     elif has_legacy:
         raise ModelError(
             f"{legacy} is a pickle (it can run code when opened) and is not read; convert it "
-            f"where you trust it (VecNormalize.load, then hexapod_env.baselines.models.save_normalization) "
-            f"to {stats.name}"
+            "where you trust it (VecNormalize.load, then "
+            f"hexapod_env.baselines.models.save_normalization) to {stats.name}"
         )
     elif normalize_kwargs(hyper) is not None and normalize_kwargs(hyper)["norm_obs"]:
         raise ModelError(f"{path} was trained with normalised observations, {stats} is missing")

@@ -27,7 +27,9 @@ and its size with aliases expanded bounded before anything is built
     validation: {return: -190.0, error_3d_mean_mm: 1.7, ...}   # flattened metrics
     provenance: {command: "...", commit: "..."}
 
-``hexapod_env.eval.evaluate --policy tuned:<file>`` runs it; the sweep engine's ``gains`` trainable and the
+``hexapod_env.eval.evaluate --policy tuned:<file>`` runs it (``tuned:<name>``, e.g.
+``tuned:dynamic-readme``, is a shipped file by name, from any folder: :data:`TUNED_DIR`,
+:func:`tuned_names`, :func:`find_tuned`); the sweep engine's ``gains`` trainable and the
 tuning scripts write it with :func:`save_tuned`; the scoring both use is
 :func:`hexapod_env.eval.scoring.score_gain_factors`.
 
@@ -63,15 +65,20 @@ from hexapod_env.folder_files import FolderFileError, atomic_write_text, read_te
 __all__ = [
     "MAX_TUNED_BYTES",
     "PLAIN_DEPTH",
+    "TUNED_DIR",
     "TUNED_FORMAT",
     "TunedBaseline",
     "TunedBaselineError",
+    "find_tuned",
     "gains_action",
     "load_tuned",
     "save_tuned",
+    "tuned_names",
 ]
 
 TUNED_FORMAT = "hexapod_env/tuned-baseline/1"
+# the shipped tuned files (package data: installed beside this module)
+TUNED_DIR = Path(__file__).resolve().parent / "tuned"
 _FIELDS = (
     "format",
     "name",
@@ -366,10 +373,34 @@ def save_tuned(baseline: TunedBaseline, path: str | Path, folder: str | Path | N
     return path
 
 
+def tuned_names() -> list[str]:
+    """The shipped tuned files by name (``dynamic-readme``, ...: the file names without
+    ``.yaml``)."""
+    return sorted(p.stem for p in TUNED_DIR.glob("*.yaml"))
+
+
+def find_tuned(spec: str | Path) -> Path:
+    """The file of a tuned baseline given by path or by a shipped file's name: an existing
+    path is itself; otherwise a bare name (``dynamic-readme``, ``.yaml`` optional, no folder) is
+    the shipped file of :data:`TUNED_DIR`. Neither: a :class:`TunedBaselineError` that names
+    the shipped ones."""
+    path = Path(spec)
+    if path.exists():
+        return path
+    stem = path.name.removesuffix(".yaml")
+    if len(path.parts) == 1 and (TUNED_DIR / f"{stem}.yaml").is_file():
+        return TUNED_DIR / f"{stem}.yaml"
+    raise TunedBaselineError(
+        f"no tuned-baseline file {path}, and no shipped one of that name (the shipped ones: "
+        f"{', '.join(tuned_names())})"
+    )
+
+
 def load_tuned(path: str | Path) -> TunedBaseline:
     """Read a tuned-baseline file as untrusted data (see the module docstring: a bounded
-    regular file, bounded YAML, every field checked); clear errors when malformed."""
-    path = Path(path)
+    regular file, bounded YAML, every field checked); clear errors when malformed. ``path``
+    may also be a shipped file's name (:func:`find_tuned`)."""
+    path = find_tuned(path)
     if not path.is_file():
         raise TunedBaselineError(f"no tuned-baseline file {path}")
     try:

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hexapod_env.envs.tasks import CONTACT_FORCE_N, RELEASE_FORCE_N
 from hexapod_env.reference import Phase
 
 __all__ = [
@@ -47,8 +48,8 @@ __all__ = [
     "in_contact",
 ]
 
-CONTACT_FORCE_N = 1.0  # N, a force above this lands the foot
-RELEASE_FORCE_N = 0.0  # N, a force at or below this (none) lifts it
+# N: a force above CONTACT_FORCE_N lands the foot, one at or below RELEASE_FORCE_N (none) lifts
+# it; declared once, with the reward's contact term (hexapod_env.envs.tasks), which counts the same
 TOUCHDOWN_WINDOW_S = 0.05  # s, the window after a touchdown that holds its impact
 CONTACT_METRICS = (
     "touchdowns",

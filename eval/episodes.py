@@ -9,14 +9,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hexapod_env import layout
+from hexapod_env.baselines.policies import ConstantActionPolicy, PaperHybridPolicy
 from hexapod_env.eval.contact_metrics import contact_metrics, gait_contact_metrics
 from hexapod_env.eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     body_metrics,
+    calibration_floor,
+    calibration_metrics,
     leg_metrics,
     tracking_metrics,
 )
+from hexapod_env.fixed_episode import fast_path_enabled, not_covered, run_fixed_episode
 
-__all__ = ["BODY_SAMPLES", "EpisodeRecord", "episode_metrics", "run_episode"]
+__all__ = ["BODY_SAMPLES", "EpisodeRecord", "episode_metrics", "fixed_action", "run_episode"]
 
 # per-step body samples a walking robot's info carries: record key -> info key
 BODY_SAMPLES = {
@@ -53,10 +58,26 @@ class EpisodeRecord:
     policy_seconds: float = 0.0
     diverged: bool = False
     reward_terms: dict[str, float] = field(default_factory=dict)
+    # (ticks, n_legs) m, where a link-length error is drawn: |p_ref - FK_plant(q_ref)| per tick
+    calibration_floor: np.ndarray | None = None
 
 
-def run_episode(env, policy, seed: int, max_steps: int | None = None) -> EpisodeRecord:
-    """Run one seeded episode; collect the 1 kHz ticks and one row per agent step and leg."""
+def run_episode(
+    env,
+    policy,
+    seed: int,
+    max_steps: int | None = None,
+    fast: bool | None = None,
+    rows: bool = True,
+) -> EpisodeRecord:
+    """Run one seeded episode; collect the 1 kHz ticks and one row per agent step and leg
+    (``rows=False``: no rows, for callers that only need :func:`episode_metrics`).
+
+    A fixed controller (:func:`fixed_action`: ``tuned:``,
+    ``constant:``, the built-in controller) runs the whole episode in one compiled call
+    (:func:`hexapod_env.fixed_episode.run_fixed_episode`), bitwise the stepped episode; any
+    other policy, or an env that call does not cover, is stepped. ``fast=False`` always steps
+    (None: :func:`hexapod_env.fixed_episode.fast_path_enabled`)."""
     u = env.unwrapped
     built_on = getattr(policy, "_envs", None)
     if built_on and not any(e is u for e in built_on):
@@ -64,16 +85,26 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
             f"{type(policy).__name__} was built on another env and reads that env's internals; "
             "build the policy on the env it runs in"
         )
+    if fast is None:
+        fast = fast_path_enabled()
+    if fast and not_covered(env) is None:
+        t0 = time.perf_counter()
+        action = fixed_action(policy, env)
+        t1 = time.perf_counter()
+        if action is not None:
+            episode = run_fixed_episode(env, action, seed, max_steps)
+            record = _new_record(u, seed, episode.reset_info)
+            record.policy_seconds = t1 - t0
+            record.env_seconds = time.perf_counter() - t1
+            for reward, info in zip(episode.rewards.tolist(), episode.infos, strict=True):
+                _add_step(record, u, reward, info, rows)
+            record.ticks = episode.ticks
+            record.body = {k: np.array(v) for k, v in record.body.items()}
+            record.calibration_floor = _calibration_floor(u, record.ticks)
+            return record
     obs, info = env.reset(seed=seed)
     ticks: dict[str, list] = {}
-    record = EpisodeRecord(seed=seed, ticks={}, leg_names=_leg_names(u))
-    walking = "body_position" in info
-    body: dict[str, list] = {key: [] for key in BODY_SAMPLES} if walking else {}
-    if walking:
-        record.walk_start = float(getattr(getattr(u, "walk", None), "stand_time", 0.0))
-        record.nominal_height = float(u.nominal_height)
-        record.gait_period = float(u.walk.cycle)
-        _add_body_sample(body, info)
+    record = _new_record(u, seed, info)
     start_flag = np.array([True])
     while True:
         t0 = time.perf_counter()
@@ -84,22 +115,75 @@ def run_episode(env, policy, seed: int, max_steps: int | None = None) -> Episode
         t2 = time.perf_counter()
         record.policy_seconds += t1 - t0
         record.env_seconds += t2 - t1
-        record.episode_return += float(reward)
-        record.steps += 1
         for key, value in u.last_step_ticks().items():
             ticks.setdefault(key, []).append(value)
-        for key, value in info.items():
-            if key.startswith("reward_"):
-                record.reward_terms[key] = record.reward_terms.get(key, 0.0) + float(value)
-        record.rows.extend(_rows(u, info, reward, record.steps))
-        if walking:
-            _add_body_sample(body, info)
-        record.diverged = record.diverged or bool(info.get("diverged", False))
+        _add_step(record, u, reward, info, rows)
         if terminated or truncated or (max_steps is not None and record.steps >= max_steps):
             break
     record.ticks = {k: np.concatenate(v) for k, v in ticks.items()}
-    record.body = {k: np.array(v) for k, v in body.items()}
+    record.body = {k: np.array(v) for k, v in record.body.items()}
+    record.calibration_floor = _calibration_floor(u, record.ticks)
     return record
+
+
+def _calibration_floor(u, ticks: dict) -> np.ndarray | None:
+    """Where the episode drew a link-length error: the floor of each tick run (ticks, n_legs),
+    m, from the episode's reference table (its joint reference came from the controller's
+    lengths) and the plant's lengths (:func:`hexapod_env.eval.metrics.calibration_floor`)."""
+    if not getattr(u.scenario.realism, "length_error", 0.0) > 0.0 or "time" not in ticks:
+        return None
+    sim = u.sim
+    index = np.minimum(np.rint(ticks["time"] / sim.dt).astype(int), sim.n_ticks - 1)
+    rows = sim.table[index]
+    return calibration_floor(
+        rows[..., layout.R_Q : layout.R_Q + 3],
+        rows[..., layout.R_POS : layout.R_POS + 3],
+        sim.params,
+    )
+
+
+def fixed_action(policy, env) -> np.ndarray | None:
+    """The action ``policy`` takes at every step of ``env`` if it is a fixed controller
+    (:class:`~hexapod_env.baselines.policies.ConstantActionPolicy`, the ``tuned:`` and
+    ``constant:`` specs; :class:`~hexapod_env.baselines.policies.PaperHybridPolicy` in
+    ``gains`` / ``residual``, the built-in controller), as its ``predict`` returns it; None
+    for any other policy."""
+    u = getattr(env, "unwrapped", env)
+    kind = type(policy)
+    if kind is PaperHybridPolicy and getattr(u, "control_mode", None) in ("gains", "residual"):
+        pass
+    elif kind is not ConstantActionPolicy:
+        return None
+    probe = np.zeros(env.observation_space.shape, dtype=np.float32)  # the action ignores it
+    action, _ = policy.predict(probe, episode_start=np.array([True]), deterministic=True)
+    return action
+
+
+def _new_record(u, seed: int, reset_info: dict) -> EpisodeRecord:
+    """The record of an episode just reset (a walking robot's first body sample: the reset's);
+    ``body`` holds lists until the episode ends."""
+    record = EpisodeRecord(seed=seed, ticks={}, leg_names=_leg_names(u))
+    if "body_position" in reset_info:
+        record.body = {key: [] for key in BODY_SAMPLES}
+        record.walk_start = float(getattr(getattr(u, "walk", None), "stand_time", 0.0))
+        record.nominal_height = float(u.nominal_height)
+        record.gait_period = float(u.walk.cycle)
+        _add_body_sample(record.body, reset_info)
+    return record
+
+
+def _add_step(record: EpisodeRecord, u, reward: float, info: dict, rows: bool) -> None:
+    """One agent step into the record: return, reward terms, rows, body sample, divergence."""
+    record.episode_return += float(reward)
+    record.steps += 1
+    for key, value in info.items():
+        if key.startswith("reward_"):
+            record.reward_terms[key] = record.reward_terms.get(key, 0.0) + float(value)
+    if rows:
+        record.rows.extend(_rows(u, info, reward, record.steps))
+    if record.body:
+        _add_body_sample(record.body, info)
+    record.diverged = record.diverged or bool(info.get("diverged", False))
 
 
 def _leg_names(env) -> tuple[str, ...]:
@@ -212,6 +296,9 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
     pooled.update(record.reward_terms)  # each reward_* term summed over the episode
     pooled["steps"] = record.steps
     pooled["diverged"] = record.diverged
+    floor = record.calibration_floor
+    if floor is not None:
+        pooled.update(calibration_metrics(floor, pooled["error_3d_mean_mm"]))
     if record.body:
         b = record.body
         pooled["body"] = body_metrics(
@@ -247,12 +334,15 @@ def episode_metrics(record: EpisodeRecord, dt: float) -> dict:
             }
             for i, s in enumerate(legs)
         }
+        if floor is not None:
+            for i, leg in enumerate(pooled["legs"].values()):
+                leg.update(calibration_metrics(floor[:, i], leg["error_3d_mean_mm"]))
     return pooled
 
 
 def _contact_quality(record: EpisodeRecord, dt: float):
-    """leg index -> that foot's contact quality (:mod:`hexapod_env.eval.contact_metrics`) from the true
-    contact force; a walking robot's leg adds its touchdowns per cycle and duty factor."""
+    """leg index -> that foot's contact quality (:mod:`hexapod_env.eval.contact_metrics`) from
+    the true contact force; a walking robot's leg adds its touchdowns per cycle and duty factor."""
     t = record.ticks
 
     def of(leg: int) -> dict:

@@ -5,14 +5,18 @@
 ``--policy`` (repeatable) is a baseline (``paper``, ``kinematic``, ``dynamic``, ``threshold``,
 ``constant:a1,a2,...`` with values in [-1, 1], see :mod:`baselines`), ``builtin`` (the built-in
 controller: ``gains`` mode, zero action), ``tuned:<file>`` (a tuned fixed-gain baseline, see
-:mod:`hexapod_env.baselines.tuned`), or the path of a Stable-Baselines3 model saved by :mod:`hexapod_env.train.train`
-(the ``run.json`` beside it describes its network and ``vecnormalize.json`` its observation
+:mod:`hexapod_env.baselines.tuned`; ``tuned:<name>`` a shipped one by name, e.g.
+``tuned:dynamic-readme``), ``model:<name>`` (a kept model by its folder's name, e.g.
+``model:ppo_gains_s1``), or the path of a Stable-Baselines3 model saved by
+:mod:`hexapod_env.train.train` (the ``run.json`` beside it describes its network and ``vecnormalize.json`` its observation
 statistics; only the model's tensors are read, nothing is unpickled). Every policy runs the
 same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` + 1, ... of ``--env`` with the
 given env kwargs. Each policy acts in ``--control-mode`` if given; otherwise in the mode it needs
 (``paper``: the env's default, where zero action is the built-in controller; ``kinematic``,
 ``dynamic``, ``threshold``: ``switch``; ``builtin`` and ``tuned:``: ``gains``; a trained model:
-the mode it was trained in). All modes share the physics and the seeds.
+the mode it was trained in). All modes share the physics and the seeds. A fixed controller
+(``builtin``, ``paper`` in ``gains`` / ``residual``, ``constant:``, ``tuned:``) runs each
+episode whole in one compiled call (:mod:`hexapod_env.fixed_episode`), bitwise the stepped one.
 
 A ``tuned:`` file brings its env kwargs (variant, forced law, gain range, scenario): the command
 line's scenario kwargs win over the file's (to test the same controller on another scenario),
@@ -71,7 +75,13 @@ from hexapod_env.eval.metrics import (  # aggregate_metrics: re-exported, it liv
     aggregate_metrics,
     jsonable,
 )
-from hexapod_env.eval.policy_specs import is_baseline, load_policy, policy_env_kwargs, policy_mode
+from hexapod_env.eval.policy_specs import (
+    is_baseline,
+    load_policy,
+    policy_env_kwargs,
+    policy_mode,
+    resolve_policy_spec,
+)
 from hexapod_env.eval.protocol import BUILTIN
 from hexapod_env.eval.tables import format_table
 from hexapod_env.cli import check_seed, parse_env_kwarg
@@ -454,7 +464,10 @@ def main(argv: list[str] | None = None) -> dict:
         help="default: the env a --policy model was trained on (its run.json), else HexapodLeg-v1",
     )
     parser.add_argument(
-        "--policy", action="append", help="baseline name or SB3 model path (repeatable)"
+        "--policy",
+        action="append",
+        help="baseline name, tuned:<file or name>, model:<kept model> or SB3 model path "
+        "(repeatable)",
     )
     parser.add_argument("--episodes", type=int, default=1)
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
@@ -487,7 +500,8 @@ def main(argv: list[str] | None = None) -> dict:
                 f"{item}: give one of them"
             )
         env_kwargs[key] = parsed
-    policies = tuple(args.policy or ["paper"])
+    # shipped files by name (tuned:<name>, model:<name>) as their paths, from any folder
+    policies = tuple(resolve_policy_spec(spec) for spec in args.policy or ["paper"])
     env_id = _env_of_models(policies, args.env, parser)
     try:
         return evaluate(

@@ -35,6 +35,8 @@ __all__ = [
     "aggregate_leg_metrics",
     "aggregate_metrics",
     "body_metrics",
+    "calibration_floor",
+    "calibration_metrics",
     "flatten_metrics",
     "jsonable",
     "leg_metrics",
@@ -117,6 +119,26 @@ def tracking_metrics(
     if torque is not None:
         out["torque_rms_Nm"] = float(np.sqrt(np.mean(np.square(torque)))) if len(torque) else 0.0
     return out
+
+
+def calibration_floor(joint_reference: np.ndarray, reference: np.ndarray, plant) -> np.ndarray:
+    """Per tick, the unobservable floor of the foot error under calibration (link-length) error,
+    m: |p_ref - FK_plant(q_ref)|, with q_ref the joint reference the controller computed from
+    p_ref with its own (wrong) lengths (the reference table's ``R_Q``) and FK with the plant's
+    true lengths (``plant``, a :class:`~hexapod_env.robot.LegParams`): what even perfect joint
+    tracking leaves. Arrays (..., 3) -> (...)."""
+    from hexapod_env.kinematics import forward_kinematics
+
+    reference = np.asarray(reference, float)
+    feet = forward_kinematics(np.asarray(joint_reference, float).reshape(-1, 3), plant)
+    return np.linalg.norm(reference - feet.reshape(reference.shape), axis=-1)
+
+
+def calibration_metrics(floor_m: np.ndarray, error_3d_mean_mm: float) -> dict[str, float]:
+    """``calibration_floor_mm`` (the mean of :func:`calibration_floor` over the ticks, given in
+    m) and ``error_above_floor_mm`` (``error_3d_mean_mm`` minus it) of one run."""
+    floor_mm = float(np.mean(floor_m) * 1000.0) if np.size(floor_m) else float("nan")
+    return {"calibration_floor_mm": floor_mm, "error_above_floor_mm": error_3d_mean_mm - floor_mm}
 
 
 LEG_PHASES = ("swing", "support")  # the phases a walking leg's metrics keep (no homing)
@@ -281,9 +303,10 @@ class Metric:
     """One metric of an episode, and how the episodes of a policy combine into its summary.
 
     Args:
-        key: where it sits in one episode's metrics (:func:`hexapod_env.eval.evaluate.episode_metrics`),
-            ``"/"``-joined; a segment with ``*`` stands for names known at run time: a phase, a
-            leg (``legs/*/switches``), a reward term (``reward_*``).
+        key: where it sits in one episode's metrics
+            (:func:`hexapod_env.eval.evaluate.episode_metrics`), ``"/"``-joined; a segment with
+            ``*`` stands for names known at run time: a phase, a leg (``legs/*/switches``), a
+            reward term (``reward_*``).
         reduce: how the episodes combine, a key of :data:`REDUCTIONS`; None: the metric stays
             per episode (``per_episode`` in ``metrics.json``) and has no summary entry.
         unit: ``"mm"``, ``"s"``, ``"J"``, ...; ``"1"`` if dimensionless, ``"count"`` for a count.
@@ -389,6 +412,20 @@ _TRACKING = (
         summary="diverged_episodes",
     ),
     Metric("torque_rms_Nm", "mean", "N m", "RMS joint torque (tracking_metrics given torque)"),
+    # calibration (link-length) error drawn: the floor no controller can see, and the rest
+    Metric(
+        "calibration_floor_mm",
+        "mean",
+        "mm",
+        "mean |p_ref - FK_plant(q_ref)|: the error perfect joint tracking leaves under link-length "
+        "error (only where one is drawn)",
+    ),
+    Metric(
+        "error_above_floor_mm",
+        "mean",
+        "mm",
+        "error_3d_mean_mm - calibration_floor_mm: the error the controller adds to the floor",
+    ),
 )
 
 
@@ -445,13 +482,15 @@ _LEGS = (
             ("time_dynamic_fraction", "mean", "1", "share of the leg's ticks, dynamic law"),
             ("energy_J", "mean", "J", "the leg's motor energy"),
             ("contact_fraction", "mean", "1", "share of the samples with the foot down"),
+            ("calibration_floor_mm", "mean", "mm", "the leg's calibration floor (length error)"),
+            ("error_above_floor_mm", "mean", "mm", "the leg's error minus its floor"),
         ),
         skip_undefined=True,
     ),
 )
-# Contact quality from the true contact force (hexapod_env.eval.contact_metrics, where each is defined): the
-# leg's under contact/, a walking robot's per leg under legs/*/contact/; undefined (a foot that
-# never touched down, never supported) is left out.
+# Contact quality from the true contact force (hexapod_env.eval.contact_metrics, where each is
+# defined): the leg's under contact/, a walking robot's per leg under legs/*/contact/;
+# undefined (a foot that never touched down, never supported) is left out.
 _CONTACT_ROWS = (
     ("touchdowns", "mean", "count", "touchdowns (no contact -> contact)"),
     ("touchdown_peak_N", "mean", "N", "largest force in the 50 ms after a touchdown, worst one"),
@@ -549,8 +588,8 @@ def reduce_episodes(per_episode: Sequence[dict], metrics: Sequence[Metric] = MET
     if undeclared:
         raise MetricError(
             f"episode metrics without a declaration: {', '.join(undeclared)}; declare each "
-            "once in hexapod_env.eval.metrics.METRICS (key, reduce, unit, doc) so it reaches the summary "
-            "(reduce=None keeps it per episode only)"
+            "once in hexapod_env.eval.metrics.METRICS (key, reduce, unit, doc) so it reaches the "
+            "summary (reduce=None keeps it per episode only)"
         )
     out: dict = {}
     for metric, found in zip(metrics, declared, strict=True):

@@ -6,12 +6,14 @@ drift onto the same episodes:
 
 | seeds | used for | by |
 |---|---|---|
-| below ``HELD_OUT_SEED`` (training seeds, 0, 1, 2 ...) | training | :mod:`hexapod_env.train.train` |
-| ``HELD_OUT_SEED`` + k (10000 ...) | model selection of a training run | :mod:`hexapod_env.train.train` |
+| below ``HELD_OUT_SEED`` (0, 1, 2 ...) | training | ``train.train`` |
+| ``HELD_OUT_SEED`` + k (10000 ...) | a training run's model selection | ``train.train`` |
 | ``TEST_SEED`` + k (20000 ...) | the final test of every study and table | evaluation, studies |
-| ``TUNING_TRAIN_SEEDS`` (30000 ...) | scoring a gain search's trials | hexapod_env.train.tune_baselines |
-| ``TUNING_VALIDATION_SEEDS`` (31000 ...) | re-scoring the search's best | hexapod_env.train.tune_baselines |
+| ``TUNING_TRAIN_SEEDS`` (30000 ...) | a gain search's trials | ``train.tune_baselines`` |
+| ``TUNING_VALIDATION_SEEDS`` (31000 ...) | its best, re-scored | ``train.tune_baselines`` |
 | ``RESERVED_SEED`` and above (80000 ...) | independent checks only: nothing here uses them | -- |
+
+(``train.*``: ``hexapod_env.train.*``.)
 """
 
 from __future__ import annotations
@@ -29,12 +31,16 @@ __all__ = [
     "NOISE",
     "RESERVED_SEED",
     "SCENARIOS",
+    "STUDY_SCENARIOS",
     "TEST_SEED",
     "TUNED_DIR",
     "TUNING_GAIN_RANGE",
     "TUNING_TRAIN_SEEDS",
     "TUNING_VALIDATION_SEEDS",
+    "UNRANKED_SCENARIOS",
     "controller_env_kwargs",
+    "controller_feed_forward",
+    "gains_source",
     "scenario_env_kwargs",
     "tuned_path",
 ]
@@ -57,8 +63,27 @@ TUNED_DIR = Path(__file__).resolve().parent.parent / "baselines" / "tuned"
 # is for (on the fixed mount the foot carries nothing in support)
 BASE_SCENARIO = {"mount": "rail", "payload_kg": 10.0}
 NOISE = {"force_noise_std": 0.5, "proximity_noise_std": 0.001}
+# Model error comes in two kinds. Dynamics error (the paper's case: the model-based law's
+# model is wrong, the kinematic law needs none): the controller's link masses and bar moments
+# x (1 + U(-e, e)) per link and episode, and an unknown point mass U(lo, hi) kg at the foot (the
+# plant only). Calibration error: the controller's link lengths x (1 + U(-e, e)); every law then
+# computes its joint reference with wrong lengths, which leaves an error no controller can see
+# (the metrics' calibration_floor_mm, 1-14 mm at 2 %), so laws are not ranked on it
+# (UNRANKED_SCENARIOS). model_error_small / _large mix both and are dominated by their lengths
+# (a 5 / 26 mm floor on average); they stay defined for the tuned files that name them.
 SCENARIOS: dict[str, dict] = {
     "nominal": {},
+    "dynamics_error_small": {
+        "mass_error": 0.1,
+        "inertia_error": 0.1,
+        "payload_range": [0.0, 0.5],
+    },
+    "dynamics_error_large": {
+        "mass_error": 0.3,
+        "inertia_error": 0.3,
+        "payload_range": [0.0, 2.0],
+    },
+    "calibration_error": {"length_error": 0.02},
     "model_error_small": {"mass_error": 0.1, "inertia_error": 0.1, "length_error": 0.01},
     "model_error_large": {
         "mass_error": 0.3,
@@ -74,10 +99,18 @@ SCENARIOS: dict[str, dict] = {
     # the scenario the agents are trained on (README "Learning on top")
     "readme": {"terrain": "rough", **NOISE},
 }
+# the law study's default grid (the length-dominated model_error_* left out), and the scenarios
+# it reports without ranking the laws on them
+STUDY_SCENARIOS = tuple(s for s in SCENARIOS if not s.startswith("model_error_"))
+UNRANKED_SCENARIOS = ("calibration_error",)
 
 # the fixed controllers, all acting in ``gains`` mode with constant factors; a forced law runs
 # with the improved variant's integrator handling and feed-forwards, and only its own gains are
-# searched (the other law's factors stay 1: they have no effect)
+# searched (the other law's factors stay 1: they have no effect). The load feed-forward (the
+# leg's ``load_feed_forward``) is the variant's unless a controller names it in its env kwargs
+# (controller_feed_forward): ``dynamic-noff`` is the dynamic law without the measured-force
+# feed-forward, run with the dynamic law's tuned factors (``gains_from``) until it has its own
+# files, so the law is studied apart from its feed-forward
 KINEMATIC_GAINS = ("position_kp", "position_ki", "speed_kp", "speed_ki")
 DYNAMIC_GAINS = ("lambda1", "lambda2", "kv", "k_switch", "phi")
 CONTROLLERS: dict[str, dict] = {
@@ -86,6 +119,11 @@ CONTROLLERS: dict[str, dict] = {
         "gains": KINEMATIC_GAINS,
     },
     "dynamic": {"env_kwargs": {"variant": "improved", "law": "dynamic"}, "gains": DYNAMIC_GAINS},
+    "dynamic-noff": {
+        "env_kwargs": {"variant": "improved", "law": "dynamic", "load_feed_forward": "none"},
+        "gains": DYNAMIC_GAINS,
+        "gains_from": "dynamic",
+    },
     "paper": {"env_kwargs": {"variant": "paper"}, "gains": KINEMATIC_GAINS + DYNAMIC_GAINS},
     "improved": {"env_kwargs": {"variant": "improved"}, "gains": KINEMATIC_GAINS + DYNAMIC_GAINS},
     "threshold": {
@@ -113,6 +151,20 @@ def controller_env_kwargs(controller: str, scenario: str) -> dict:
         "control_mode": "gains",
         "gain_range": TUNING_GAIN_RANGE,
     }
+
+
+def controller_feed_forward(controller: str) -> str:
+    """The load feed-forward a fixed controller runs with: its env kwargs' ``load_feed_forward``,
+    else its variant's (``"measured"`` for ``improved``, ``"none"`` for ``paper``)."""
+    kwargs = CONTROLLERS[controller]["env_kwargs"]
+    default = "measured" if kwargs.get("variant", "paper") == "improved" else "none"
+    return kwargs.get("load_feed_forward") or default
+
+
+def gains_source(controller: str) -> str:
+    """The controller whose tuned files a controller without its own runs (itself, or its
+    ``gains_from``)."""
+    return CONTROLLERS[controller].get("gains_from", controller)
 
 
 def tuned_path(controller: str, scenario: str, folder: Path = TUNED_DIR) -> Path:

@@ -1,11 +1,14 @@
 """Scoring a fixed-gain controller on seeds, the same way for tuning and for evaluation.
 
 :func:`score_gain_factors` runs the built-in controller with constant gain factors (the
-``gains`` action held fixed, see :mod:`hexapod_env.baselines.tuned`) on the given seeds and returns the mean
-metrics flattened by the keys of :mod:`hexapod_env.eval.evaluate`'s ``metrics.json`` (``return``,
-``energy_J``, ``x/mean_mm``, ``phases/swing/z/max_mm``, ...). Black-box searches (the sweep
-engine's ``gains`` trainable, the tuning of the classical baselines) minimise or maximise one of
-these keys on training seeds and re-score the winner on validation seeds with the same function.
+``gains`` action held fixed, see :mod:`hexapod_env.baselines.tuned`) on the given seeds and
+returns the mean metrics flattened by the keys of :mod:`hexapod_env.eval.evaluate`'s
+``metrics.json`` (``return``, ``energy_J``, ``x/mean_mm``, ``phases/swing/z/max_mm``, ...).
+Black-box searches (the sweep engine's ``gains`` trainable, the tuning of the classical
+baselines) minimise or maximise one of these keys on training seeds and re-score the winner on
+validation seeds with the same function. Each episode runs whole in one compiled call
+(:mod:`hexapod_env.fixed_episode`, through :func:`hexapod_env.eval.episodes.run_episode`),
+bitwise the stepped episode, without the per-step rows nobody reads here.
 """
 
 from __future__ import annotations
@@ -53,7 +56,9 @@ def score_gain_factors(
     try:
         policy = ConstantActionPolicy(env, action)
         dt = env.unwrapped.model.opt.timestep
-        per_episode = [episode_metrics(run_episode(env, policy, s, max_steps), dt) for s in seeds]
+        per_episode = [
+            episode_metrics(run_episode(env, policy, s, max_steps, rows=False), dt) for s in seeds
+        ]
     finally:
         env.close()
     summary = aggregate_metrics(per_episode)

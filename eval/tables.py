@@ -1,5 +1,5 @@
-"""The comparison tables :func:`hexapod_env.eval.evaluate.evaluate` prints: tracking per phase, contact
-quality, a walking robot's body and legs."""
+"""The comparison tables :func:`hexapod_env.eval.evaluate.evaluate` prints: tracking per phase,
+contact quality, a walking robot's body and legs."""
 
 from __future__ import annotations
 
@@ -39,6 +39,9 @@ def format_table(result: dict) -> str:
         "predict() per agent step"
     )
     lines += ["", *_contact_table(result["policies"])]
+    floors = {k: m for k, m in result["policies"].items() if "calibration_floor_mm" in m}
+    if floors:
+        lines += ["", *_floor_table(floors)]
     walking = {k: m for k, m in result["policies"].items() if "body" in m}
     if walking:
         lines += ["", *_body_table(walking)]
@@ -90,6 +93,23 @@ def _contact_table(policies: dict) -> list[str]:
         "landed support (err: against the load the foot is meant to carry); breaks: the foot "
         "leaving the ground in landed support; airborne: planned support without contact; scuff: "
         "planned swing with contact (definitions: docs/metrics.md)"
+    )
+    return lines
+
+
+def _floor_table(policies: dict) -> list[str]:
+    """Under link-length error: the error beside its unobservable floor, and the rest."""
+    head = f"{'policy':<30}{'3-D mean':>11}{'floor':>11}{'above':>11}"
+    lines = ["calibration error (link lengths): mean 3-D error, its floor, the error above, mm"]
+    lines += [head, "-" * len(head)]
+    for label, m in policies.items():
+        lines.append(
+            f"{label:<30}{m['error_3d_mean_mm']:11.2f}{m['calibration_floor_mm']:11.2f}"
+            f"{m['error_above_floor_mm']:11.2f}"
+        )
+    lines.append(
+        "floor: |p_ref - FK_plant(q_ref)|, what perfect joint tracking leaves when the "
+        "controller's link lengths are wrong (definitions: docs/metrics.md)"
     )
     return lines
 

@@ -37,6 +37,7 @@ __all__ = [
     "ground_point_rates",
     "hip_positions",
     "leg_to_body",
+    "neutral_footholds",
     "nominal_body_height",
     "planar_flow",
 ]
@@ -64,6 +65,22 @@ def hip_positions(body: BodyParams = BodyParams()) -> np.ndarray:
         for s, sign in enumerate((1.0, -1.0)):
             hips[2 * m + s] = (x, sign * body.hip_lateral, -body.module_thickness / 2.0)
     return hips
+
+
+def neutral_footholds(
+    foot_depth: float = GROUND_Z,
+    foothold_offset: float = 0.0,
+    body: BodyParams = BodyParams(),
+    signs=(1.0, 1.0, -1.0, -1.0, -1.0, -1.0),
+) -> np.ndarray:
+    """Each foot's neutral point (the centre of its stroke) in the body frame, (6, 3), m:
+    ``foot_depth`` below its hip, moved ``foothold_offset`` along body x in the direction
+    ``signs`` (:data:`hexapod_env.gait.FOOTHOLD_SIGNS`: front feet forward, middle and rear
+    feet backward)."""
+    neutral = hip_positions(body) + np.array([0.0, 0.0, -foot_depth])
+    if foothold_offset != 0.0:
+        neutral[:, 0] += foothold_offset * np.asarray(signs, dtype=float)
+    return neutral
 
 
 def body_to_leg(p_body, hips: np.ndarray) -> np.ndarray:

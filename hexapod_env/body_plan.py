@@ -15,13 +15,43 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexapod_env.body_frames import N_LEGS, hip_positions, nominal_body_height
+from hexapod_env.body_frames import (
+    AXIS_FLIP,
+    N_LEGS,
+    ground_point_rates,
+    hip_positions,
+    neutral_footholds,
+    nominal_body_height,
+    planar_flow,
+)
 from hexapod_env.compiled.walk_plan import plan_into
-from hexapod_env.gait import WalkParams, gait_phase_offsets
+from hexapod_env.gait import FOOTHOLD_SIGNS, WalkParams, gait_phase_offsets
+from hexapod_env.gait_generator import _quintic, _quintic_eval
+from hexapod_env.kinematics import UnreachableTargetError, inverse_kinematics
 from hexapod_env.load_sharing import robot_weight
 from hexapod_env.robot import BodyParams, LegParams
 
-__all__ = ["BodyPlan", "plan_walk"]
+__all__ = [
+    "COXA_LIMIT",
+    "JOINT_MARGIN",
+    "JOINT_RANGES",
+    "SINGULAR_CLEARANCE",
+    "BodyPlan",
+    "command_workspace",
+    "plan_walk",
+    "stroke_paths",
+]
+
+JOINT_RANGES = ((-1.5708, 1.5708), (-2.0944, 2.0944), (-0.35, 2.8))
+"""(lo, hi) rad of the coxa, femur and tibia joints (``assets/leg/leg.xml``, tested)."""
+SINGULAR_CLEARANCE = 0.03
+"""m: the least distance a foot path keeps from its coxa's singular line (paper-frame x = 0, the
+points straight beside the hip), on the side of its neutral point."""
+COXA_LIMIT = 1.2
+"""rad: the largest coxa angle a foot path may need (the joint stops at pi/2; near it a small
+sideways step swings the coxa fast)."""
+JOINT_MARGIN = 0.1
+"""rad: the femur and tibia stay this far inside their ranges."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,10 +103,18 @@ def plan_walk(
     body: BodyParams = BodyParams(),
     leg: LegParams = LegParams(),
     payload_kg: float = 0.0,
+    com_xy=(0.0, 0.0),
+    commands=None,
 ) -> BodyPlan:
     """The body plan of ``n_ticks`` ticks of ``walk``: :class:`GaitGenerator` stepped by ``dt``
     from its reset (row k after k steps) and :func:`share_load` of ``robot_weight(body, leg,
-    payload_kg)`` over its load weights at every tick.
+    payload_kg)`` over its load weights at every tick, balanced about ``com_xy`` (the centre of
+    mass in the body frame, m: :func:`hexapod_env.load_sharing.model_com_xy`).
+
+    ``commands``: None walks ``walk``'s fixed command; a (n_ticks, 3) array is a command
+    schedule, row k the (vx, vy, yaw rate) in force during the step to row k (the generator's
+    ``set_command`` before its step k): the speed ramps to each new command from where it is
+    and the swings replan to it, so a change moves no foot reference by a jump.
 
     Compiled (numba): the same operations as :class:`GaitGenerator` and :func:`share_load`
     (tested against them), about 1000x faster than stepping the generator in Python, so an env
@@ -90,6 +128,19 @@ def plan_walk(
         raise ValueError(f"dt must be finite and > 0, got {dt!r}")
     weight = robot_weight(body, leg, payload_kg)
     n = int(n_ticks)
+    com = np.asarray(com_xy, dtype=float)
+    if com.shape != (2,) or not np.all(np.isfinite(com)):
+        raise ValueError(f"com_xy must be 2 finite numbers (m), got {com_xy!r}")
+    if commands is None:
+        schedule = np.empty((n, 3))
+        schedule[:] = walk.command
+    else:
+        schedule = np.ascontiguousarray(commands, dtype=float)
+        if schedule.shape != (n, 3) or not np.all(np.isfinite(schedule)):
+            raise ValueError(
+                f"commands must be a finite (n_ticks, 3) = ({n}, 3) array, got shape "
+                f"{schedule.shape}"
+            )
     position = np.empty((n, N_LEGS, 3))
     velocity = np.empty((n, N_LEGS, 3))
     acceleration = np.empty((n, N_LEGS, 3))
@@ -97,7 +148,6 @@ def plan_walk(
     cycle = np.empty((n, N_LEGS))
     load = np.empty((n, N_LEGS))
     command = np.empty((n, 3))
-    hips = hip_positions(body)
     plan_into(
         np.array(
             [
@@ -111,11 +161,15 @@ def plan_walk(
                 walk.load_ramp,
                 weight,
                 float(dt),
+                com[0],
+                com[1],
+                1.0 if walk.ramp == "line" else 0.0,
+                walk.touchdown_lead,
             ]
         ),
         gait_phase_offsets(walk.gait),
-        hips + np.array([0.0, 0.0, -walk.foot_depth]),
-        np.array([walk.forward_speed, walk.lateral_speed, walk.yaw_rate]),
+        neutral_footholds(walk.foot_depth, walk.foothold_offset, body, FOOTHOLD_SIGNS),
+        schedule,
         position,
         velocity,
         acceleration,
@@ -134,3 +188,92 @@ def plan_walk(
         weight=weight,
         walk=walk,
     )
+
+
+# --- the workspace of the commands ----------------------------------------------------------------
+def stroke_paths(
+    walk: WalkParams, command, body: BodyParams = BodyParams(), samples: int = 41
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where each foot goes over a cycle of the steady command (vx, vy, yaw rate): the support
+    arc from touchdown to lift-off and the swing back (the plan's own curves: a ground point's
+    flow, then the quintic or constant-speed return), ``samples`` points each.
+
+    Returns (support, swing), each (samples, 6, 3) in the body frame, m; the swing's z is the
+    lift ``lift_height x bump(s)`` above the support's.
+    """
+    neutral = neutral_footholds(walk.foot_depth, walk.foothold_offset, body, FOOTHOLD_SIGNS)
+    v = np.asarray(command[:2], dtype=float)
+    w = float(command[2])
+    half = walk.support_time / 2.0
+    s = np.linspace(-half, half, samples)[:, None]
+    support = planar_flow(np.broadcast_to(neutral, (samples, N_LEGS, 3)), v, w, s)
+    lift_off = planar_flow(neutral, v, w, half)
+    touchdown = planar_flow(neutral, v, w, -half)
+    u = np.linspace(0.0, 1.0, samples)
+    uz = np.minimum(u / (1.0 - walk.touchdown_lead), 1.0)  # the lift ends first
+    if walk.shape == "smooth":
+        v0, a0 = ground_point_rates(lift_off, v, w)
+        v1, a1 = ground_point_rates(touchdown, v, w)
+        coef = _quintic(lift_off, v0, a0, touchdown, v1, a1, walk.swing_time)
+        swing = _quintic_eval(coef, u[:, None, None], walk.swing_time)[0]
+        bump = 64.0 * uz**3 * (1.0 - uz) ** 3
+    else:
+        swing = lift_off + u[:, None, None] * (touchdown - lift_off)
+        bump = np.sin(np.pi * uz)
+    swing[..., 2] = neutral[:, 2] + walk.lift_height * bump[:, None]
+    return support, swing
+
+
+def command_workspace(
+    walk: WalkParams,
+    command,
+    body: BodyParams = BodyParams(),
+    leg: LegParams = LegParams(),
+    max_shift: float = 0.1,
+) -> str | None:
+    """Why the legs cannot walk the steady ``command`` (vx m/s, vy m/s, yaw rate rad/s) with
+    ``walk``'s gait and footholds, or None if they can.
+
+    Every point of every foot's cycle (:func:`stroke_paths`), shifted along the leg's z by up
+    to ``max_shift`` (the posture loop's), must (1) keep :data:`SINGULAR_CLEARANCE` from its
+    coxa's singular line on its neutral point's side (paper-frame x = 0 straight beside the hip,
+    where the coxa would need pi/2 and a step across it flips the leg; a foot under its hip,
+    ``foothold_offset`` 0, may only stroke in the leg's own x-z plane), (2) need a coxa angle of
+    at most :data:`COXA_LIMIT`, (3) be within the leg's reach with the femur and tibia
+    :data:`JOINT_MARGIN` inside :data:`JOINT_RANGES`.
+    """
+    hips = hip_positions(body)
+    support, swing = stroke_paths(walk, command, body)
+    path = np.concatenate([support, swing]) - hips
+    path = path * AXIS_FLIP  # paper frames (samples, 6, 3)
+    side = np.sign(walk.foothold_offset) * np.asarray(FOOTHOLD_SIGNS)
+    for i in range(N_LEGS):
+        x, y = path[:, i, 0], path[:, i, 1]
+        if side[i] == 0.0:
+            if np.any(np.abs(y) > 1e-9):
+                return (
+                    f"leg {i} strokes sideways under its hip (foothold_offset 0): its path "
+                    "crosses the coxa's singular line straight beside the hip (paper x = 0)"
+                )
+        elif np.min(side[i] * x) < SINGULAR_CLEARANCE:
+            return (
+                f"leg {i}'s stroke comes within {SINGULAR_CLEARANCE:g} m of its coxa's singular "
+                f"line (closest {np.min(side[i] * x):.3f} m, the stroke is too long for the "
+                f"foothold offset {walk.foothold_offset:g} m)"
+            )
+    shifted = np.concatenate([path + np.array([0.0, 0.0, dz]) for dz in (-max_shift, max_shift)])
+    try:
+        q = inverse_kinematics(shifted, leg)
+    except UnreachableTargetError as exc:
+        return f"a foot leaves the leg's reach ({exc})"
+    coxa = float(np.max(np.abs(q[..., 0])))
+    if coxa > COXA_LIMIT:
+        return f"the stroke needs a coxa angle of {coxa:.2f} rad (at most {COXA_LIMIT:g})"
+    for j, name in ((1, "femur"), (2, "tibia")):
+        lo, hi = JOINT_RANGES[j]
+        if np.min(q[..., j]) < lo + JOINT_MARGIN or np.max(q[..., j]) > hi - JOINT_MARGIN:
+            return (
+                f"the {name} leaves its range [{lo:g}, {hi:g}] rad less {JOINT_MARGIN:g} rad "
+                f"(needs {np.min(q[..., j]):.2f} to {np.max(q[..., j]):.2f})"
+            )
+    return None

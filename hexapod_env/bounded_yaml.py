@@ -30,7 +30,7 @@ class _BoundedLoader(yaml.SafeLoader):
     max_depth = MAX_DEPTH
     max_nodes = MAX_NODES
 
-    def __init__(self, stream):
+    def __init__(self, stream: str) -> None:
         super().__init__(stream)
         self._depth = 0
         self._sizes: dict[int, int] = {}  # id(node) -> its node count, aliases expanded

@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import importlib
 import importlib.abc
+import importlib.machinery
 import importlib.util
 import sys
+from collections.abc import Sequence
+from types import CodeType, ModuleType
 
 __all__ = ["NAMESPACE", "SHORT_NAMES", "alias_checkout_package"]
 
@@ -25,39 +28,44 @@ SHORT_NAMES = ("eval", "train", "baselines")
 class _AliasLoader(importlib.abc.Loader):
     """Loads ``<short>.x`` as the module ``hexapod_env.<short>.x`` (the same object)."""
 
-    def __init__(self, target: str, target_loader):
+    def __init__(self, target: str, target_loader: importlib.abc.InspectLoader) -> None:
         self.target = target
         self.target_loader = target_loader
 
-    def create_module(self, spec):
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
         return importlib.import_module(self.target)
 
-    def exec_module(self, module) -> None:
+    def exec_module(self, module: ModuleType) -> None:
         """Nothing to run: the target module ran when it was imported."""
 
-    def get_code(self, fullname: str):  # for ``python -m <short>.x`` (runpy runs the file)
+    def get_code(self, fullname: str) -> CodeType | None:  # for ``python -m <short>.x``
         return self.target_loader.get_code(self.target)
 
     def is_package(self, fullname: str) -> bool:
         return bool(self.target_loader.is_package(self.target))
 
-    def get_source(self, fullname: str):
+    def get_source(self, fullname: str) -> str | None:
         return self.target_loader.get_source(self.target)
 
 
 class _AliasFinder(importlib.abc.MetaPathFinder):
     """Finds ``<short>.x`` for the short names aliased so far."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.short_names: set[str] = set()
 
-    def find_spec(self, fullname, path=None, target=None):
+    def find_spec(
+        self,
+        fullname: str,
+        path: Sequence[str] | None = None,
+        target: ModuleType | None = None,
+    ) -> importlib.machinery.ModuleSpec | None:
         short = fullname.partition(".")[0]
         if short not in self.short_names or fullname == short:
             return None
         real = f"{NAMESPACE}.{fullname}"
         real_spec = importlib.util.find_spec(real)
-        if real_spec is None:
+        if real_spec is None or not isinstance(real_spec.loader, importlib.abc.InspectLoader):
             return None
         spec = importlib.util.spec_from_loader(
             fullname,

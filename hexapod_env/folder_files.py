@@ -37,6 +37,7 @@ import shutil
 import stat
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import IO, Any
 
 __all__ = [
     "MAX_JSON_BYTES",
@@ -400,7 +401,7 @@ def atomic_write(
             raise _write_error(shown, exc) from exc
         try:
             try:
-                fh = os.fdopen(os.dup(fd), "wb")
+                fh: IO[Any] = os.fdopen(os.dup(fd), "wb")
                 if text:
                     fh = io.TextIOWrapper(fh, encoding="utf-8", newline=newline)
                 with fh:

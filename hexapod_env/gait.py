@@ -44,8 +44,10 @@ import numpy as np
 from hexapod_env.robot import GROUND_Z
 
 __all__ = [  # and, for one release, the names that moved out (see _MOVED below)
+    "COMMAND_RAMPS",
     "DEFAULT_DUTY_FACTOR",
     "DEFAULT_PERIOD",
+    "FOOTHOLD_SIGNS",
     "GAITS",
     "GAIT_SHAPES",
     "MIN_DUTY_FACTOR",
@@ -56,6 +58,14 @@ __all__ = [  # and, for one release, the names that moved out (see _MOVED below)
 
 GAITS = ("tripod", "wave", "ripple")
 GAIT_SHAPES = ("paper", "smooth")
+COMMAND_RAMPS = ("axes", "line")
+"""How the planned body twist approaches a new command: ``"axes"`` each of (vx, vy, yaw rate)
+at its own acceleration limit (the components arrive at different times), ``"line"`` along the
+straight line to the command (they arrive together: the ramp between two feasible commands stays
+on the segment joining them, inside a convex feasible set)."""
+FOOTHOLD_SIGNS = (1.0, 1.0, -1.0, -1.0, -1.0, -1.0)
+"""Direction (body x) of each leg's foothold offset, :data:`LEG_NAMES` order: the front feet
+ahead of their hips, the middle and rear feet behind theirs (``WalkParams.foothold_offset``)."""
 MIN_DUTY_FACTOR = {"tripod": 0.5, "ripple": 2.0 / 3.0, "wave": 5.0 / 6.0}
 """Smallest duty factor at which the gait never has two legs of one support group in the air at
 once (tripod: three feet down; ripple: four; wave: five)."""
@@ -118,6 +128,13 @@ class WalkParams:
     (velocity jumps at lift-off and touchdown, as the paper's reference). ``load_ramp``:
     fraction of the support over which a leg's load weight ramps in after touchdown and out
     before lift-off. ``lateral_speed``: commanded body velocity along y (left), m/s.
+    ``foothold_offset``: each foot's neutral point (the centre of its stroke) this far from
+    straight below its hip along body x, in the direction :data:`FOOTHOLD_SIGNS` (front legs
+    forward, middle and rear legs backward), m; 0 puts every foot under its hip, where a
+    sideways or turning stroke passes the coxa's singular line (docs/hexapod_walking.md).
+    ``ramp``: :data:`COMMAND_RAMPS`. ``touchdown_lead``: fraction of the swing by which the
+    lift (z) ends before the horizontal return: the foot is planned back at ground level that
+    much before its touchdown, so a foot that lags its reference in z still lands on time.
     """
 
     gait: str = "tripod"
@@ -133,19 +150,30 @@ class WalkParams:
     shape: str = "smooth"
     load_ramp: float = 0.15
     lateral_speed: float = field(default=0.0)  # m/s, body y (left)
+    foothold_offset: float = 0.0  # m, along body x (FOOTHOLD_SIGNS)
+    ramp: str = "axes"
+    touchdown_lead: float = 0.0
 
     def __post_init__(self) -> None:
         if self.gait not in GAITS:
             raise ValueError(f"WalkParams.gait must be one of {GAITS}, got {self.gait!r}")
         if self.shape not in GAIT_SHAPES:
             raise ValueError(f"WalkParams.shape must be one of {GAIT_SHAPES}, got {self.shape!r}")
-        for name in ("forward_speed", "yaw_rate", "lateral_speed"):
+        if self.ramp not in COMMAND_RAMPS:
+            raise ValueError(f"WalkParams.ramp must be one of {COMMAND_RAMPS}, got {self.ramp!r}")
+        for name in ("forward_speed", "yaw_rate", "lateral_speed", "foothold_offset"):
             _check_finite(name, getattr(self, name))
         if self.period is not None:
             _check_finite("period", self.period, 0.0, strict=True)
         for name in ("lift_height", "foot_depth", "acceleration", "yaw_acceleration"):
             _check_finite(name, getattr(self, name), 0.0, strict=True)
         _check_finite("stand_time", self.stand_time, 0.0)
+        if not (
+            isinstance(self.touchdown_lead, (int, float)) and 0.0 <= self.touchdown_lead <= 0.5
+        ):
+            raise ValueError(
+                f"WalkParams.touchdown_lead must be in [0, 0.5], got {self.touchdown_lead!r}"
+            )
         if not (isinstance(self.load_ramp, (int, float)) and 0.0 <= self.load_ramp <= 0.5):
             raise ValueError(f"WalkParams.load_ramp must be in [0, 0.5], got {self.load_ramp!r}")
         duty = self.duty
@@ -175,6 +203,11 @@ class WalkParams:
     @property
     def support_time(self) -> float:
         return self.duty * self.cycle
+
+    @property
+    def command(self) -> tuple[float, float, float]:
+        """(forward_speed, lateral_speed, yaw_rate)."""
+        return (self.forward_speed, self.lateral_speed, self.yaw_rate)
 
     @property
     def stride(self) -> float:

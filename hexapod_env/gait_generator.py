@@ -19,9 +19,10 @@ from hexapod_env.body_frames import (
     body_to_leg,
     ground_point_rates,
     hip_positions,
+    neutral_footholds,
     planar_flow,
 )
-from hexapod_env.gait import SWING_FREEZE, WalkParams, gait_phase_offsets
+from hexapod_env.gait import FOOTHOLD_SIGNS, SWING_FREEZE, WalkParams, gait_phase_offsets
 from hexapod_env.robot import BodyParams, LegParams
 
 __all__ = ["FootTargets", "GaitGenerator"]
@@ -114,7 +115,9 @@ class GaitGenerator:
         self.leg = leg
         self.hips = hip_positions(body)
         self.offsets = gait_phase_offsets(params.gait)
-        self.neutral = self.hips + np.array([0.0, 0.0, -params.foot_depth])
+        self.neutral = neutral_footholds(
+            params.foot_depth, params.foothold_offset, body, FOOTHOLD_SIGNS
+        )
         self.reset()
 
     def reset(self, forward_speed: float | None = None, yaw_rate: float | None = None) -> None:
@@ -142,8 +145,18 @@ class GaitGenerator:
         self._z_level = self.foot[:, 2].copy()  # body z of the ground under each swing
         self._walking = False
 
-    def set_command(self, forward_speed: float | None = None, yaw_rate: float | None = None):
-        """New commanded velocity, approached at the acceleration limits from now on."""
+    def set_command(
+        self,
+        forward_speed: float | None = None,
+        yaw_rate: float | None = None,
+        lateral_speed: float | None = None,
+    ):
+        """New commanded velocity, approached at the acceleration limits from now on (the
+        swings replan to it: no foot reference jumps)."""
+        if lateral_speed is not None:
+            if not math.isfinite(lateral_speed):
+                raise ValueError(f"lateral_speed must be finite, got {lateral_speed!r}")
+            self.command[1] = lateral_speed
         if forward_speed is not None:
             if not math.isfinite(forward_speed):
                 raise ValueError(f"forward_speed must be finite, got {forward_speed!r}")
@@ -152,6 +165,20 @@ class GaitGenerator:
             if not math.isfinite(yaw_rate):
                 raise ValueError(f"yaw_rate must be finite, got {yaw_rate!r}")
             self.command[2] = yaw_rate
+
+    def _ramped(self, speed: np.ndarray, t: float) -> np.ndarray:
+        """The body twist ``t`` s from ``speed`` on the way to the command
+        (``WalkParams.ramp``: per axis at its limit, or along the line to the command)."""
+        p = self.params
+        limits = np.array([p.acceleration, p.acceleration, p.yaw_acceleration]) * t
+        gap = self.command - speed
+        if p.ramp == "axes":
+            return speed + np.clip(gap, -limits, limits)
+        scale = 1.0
+        for j in range(3):
+            if abs(gap[j]) > limits[j]:
+                scale = min(scale, limits[j] / abs(gap[j]))
+        return speed + gap * scale
 
     def _touchdown(self, speed):
         """Touchdown points, velocities and accelerations (6, 3) for the body twist ``speed``
@@ -171,8 +198,7 @@ class GaitGenerator:
         self.time += dt
         walking = self.time > p.stand_time + 1e-12
         if walking:
-            limits = np.array([p.acceleration, p.acceleration, p.yaw_acceleration]) * dt
-            self.speed += np.clip(self.command - self.speed, -limits, limits)
+            self.speed = self._ramped(self.speed, dt)
         v_b, w_b = self.speed[:2], self.speed[2]
         before = self.foot.copy()
         # support: every foot on the ground moves with the ground
@@ -237,11 +263,8 @@ class GaitGenerator:
         # the body speed at touchdown, as the acceleration limits will bring it there (exact for
         # a steady command, so the target does not move while the speed ramps); frozen over the
         # last FREEZE of the swing, where chasing a moved target would need large accelerations
-        t_left = ((1.0 - s0) * T)[:, None]
-        limits = np.array([p.acceleration, p.acceleration, p.yaw_acceleration])
-        at_touchdown = self.speed + np.clip(
-            self.command - self.speed, -limits * t_left, limits * t_left
-        )
+        t_left = (1.0 - s0) * T
+        at_touchdown = np.stack([self._ramped(self.speed, t) for t in t_left])
         replan = legs & (s0 <= 1.0 - SWING_FREEZE)
         if np.any(replan):
             self._target[:, replan] = np.stack(self._touchdown(at_touchdown))[:, replan]
@@ -256,7 +279,8 @@ class GaitGenerator:
             vel = (target - self.foot) / remaining
             pos = self.foot + vel * local * remaining
             acc = np.zeros_like(pos)
-        sz = s_new
+        sz = np.minimum(s_new / (1.0 - p.touchdown_lead), 1.0)  # the lift ends first
+        Tz = T * (1.0 - p.touchdown_lead)
         if p.shape == "smooth":
             bump = 64.0 * sz**3 * (1 - sz) ** 3
             dbump = 192.0 * sz**2 * (1 - sz) ** 2 * (1 - 2 * sz)
@@ -267,8 +291,8 @@ class GaitGenerator:
             ddbump = -(math.pi**2) * np.sin(math.pi * sz)
         H = p.lift_height
         pos[:, 2] = self._z_level + H * bump
-        vel[:, 2] = H * dbump / T
-        acc[:, 2] = H * ddbump / T**2
+        vel[:, 2] = H * dbump / Tz
+        acc[:, 2] = H * ddbump / Tz**2
         landed = s_new >= 1.0
         # touchdown exactly on the plan's end
         pos[landed], vel[landed], acc[landed] = target[landed], v1[landed], a1[landed]

@@ -34,6 +34,7 @@ cache was built for other layouts and drop it.
 
 from __future__ import annotations
 
+import builtins
 import math
 import zlib
 from dataclasses import dataclass
@@ -134,7 +135,8 @@ class Layout:
         """Columns of field ``name``."""
         return self[name].slice
 
-    def span(self, first: str, last: str) -> slice:
+    # builtins.slice: the method above shadows the name in the class body
+    def span(self, first: str, last: str) -> builtins.slice:
         """Columns from field ``first`` through field ``last`` (contiguous by construction)."""
         return slice(self[first].offset, self[last].offset + self[last].size)
 

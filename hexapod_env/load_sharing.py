@@ -15,7 +15,7 @@ import numpy as np
 from hexapod_env.body_frames import N_LEGS
 from hexapod_env.robot import GRAVITY, BodyParams, LegParams
 
-__all__ = ["robot_weight", "share_load"]
+__all__ = ["model_com_xy", "robot_weight", "share_load"]
 
 
 def robot_weight(
@@ -32,6 +32,22 @@ def robot_weight(
     if not (math.isfinite(payload_kg) and payload_kg >= 0.0):
         raise ValueError(f"payload_kg must be finite and >= 0, got {payload_kg!r}")
     return gravity * (body.total_mass + N_LEGS * leg.total_mass + payload_kg)
+
+
+def model_com_xy(model, qpos, body: str = "torso") -> tuple[float, float]:
+    """(x, y) of the robot's centre of mass in ``body``'s frame, m, from the MuJoCo ``model``
+    (every segment's mass and the payload's) at the pose ``qpos``: the subtree centre of mass
+    of ``body`` (the free torso carries the whole robot). The knees-back standing posture puts
+    it about 9.3 cm behind the torso origin (tested)."""
+    import mujoco  # only here: the rest of the module is numpy
+
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    i = model.body(body).id
+    local = data.xmat[i].reshape(3, 3).T @ (data.subtree_com[i] - data.xpos[i])
+    return (float(local[0]), float(local[1]))
 
 
 def share_load(weight: float, load_weight, feet_xy, com_xy=(0.0, 0.0)) -> np.ndarray:

@@ -319,7 +319,8 @@ class Realism:
         self._nominal_iquat = model.body_iquat[self._shanks].copy()
         self._base_mass = model.body_mass[self._shanks].copy()
         self._base_inertia = model.body_inertia[self._shanks].copy()
-        self._written = None  # (mass, inertia) written by the last apply with a payload
+        # (mass, inertia) written by the last apply with a payload
+        self._written: tuple[np.ndarray, np.ndarray] | None = None
         self._nominal_controller = simulation.controller.params
         self._nominal_plant = simulation.params
         ground = -self._nominal_solref[0]

@@ -38,8 +38,24 @@ HEXAPOD_ENTRY_POINT = "hexapod_env.envs.hexapod_v0:HexapodEnv"
 # value goes here (tests/test_versions.py: each is a real kwarg, its value differs from the
 # default, and the Version History names it)
 PREVIOUS_BEHAVIOUR: dict[str, dict] = {
-    "HexapodLeg-v1": {},
-    "Hexapod-v0": {},
+    "HexapodLeg-v1": {"contact_weight": 0.0, "shank_collision": False},
+    "Hexapod-v0": {
+        "contact_weight": 0.0,
+        # the body layer (issue 19): feet under the hips, the load balanced about the torso
+        # origin, per-axis command ramps, the stroke-length check only
+        "foothold_offset": 0.0,
+        "load_share_com": "origin",
+        "command_ramp": "axes",
+        "command_check": "stroke",
+        "touchdown_lead": 0.0,
+        # physics that cannot be cheated (issue 19 item 4): no shank collision, the torso's
+        # height in world z, no episode end on unphysical states
+        "shank_collision": False,
+        "height_reference": "world",
+        "joint_range_tolerance": None,
+        "max_impact_rate": None,
+        "max_glide": None,
+    },
 }
 
 # id -> (entry point, registered kwargs), current versions first

@@ -133,9 +133,12 @@ class ContactParams:
     MuJoCo's contact is a soft constraint. With ``solref = (-k, -c)`` (the "direct" form) the
     constraint's reference acceleration is ``a_ref = -k x - c xdot``: Eq. 12 written per unit of
     the contact's effective mass, so ``stiffness`` is in N/m per kg (1/s^2) and ``damping`` in
-    N s/m per kg (1/s). ``impedance`` is MuJoCo's ``solimp`` d (0 < d < 1, constant here); at rest
-    a load F compresses the contact by ``x = F (1 - d) / (d m_eff k)``. The defaults give a stiff,
-    critically damped foot pad (natural period 2 pi / sqrt(k) = 89 ms, far above the 1 ms step).
+    N s/m per kg (1/s). ``impedance`` is MuJoCo's ``solimp`` d (0 < d < 1, constant here): the
+    contact follows ``x'' = (1 - d) a0 - k x - c x'`` (a0: the acceleration the load alone would
+    give), so at rest a load F compresses it by ``x = (1 - d) F / (m_eff k)``, reached in about
+    ``c / k`` when overdamped (tests/test_physics_integrity.py: a ball of known mass). The
+    defaults give a stiff, critically damped foot pad (natural period 2 pi / sqrt(k) = 89 ms,
+    far above the 1 ms step). The envs accept k in [100, 1e6] (`hexapod_env.scenario`).
     """
 
     stiffness: float = 5000.0  # 1/s^2 (N/m per kg of effective mass)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import mujoco
 import numpy as np
@@ -39,6 +39,7 @@ from hexapod_env.robot import ContactParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 from hexapod_env.settings import (
     Choice,
+    Flag,
     Number,
     Setting,
     Settings,
@@ -50,6 +51,8 @@ from hexapod_env.settings import (
 from hexapod_env.terrain import TERRAINS, TerrainParams, randomize_terrain
 
 __all__ = [
+    "MAX_GROUND_STIFFNESS",
+    "MIN_GROUND_STIFFNESS",
     "REALISM_KWARGS",
     "SETTINGS",
     "RealismField",
@@ -63,6 +66,18 @@ __all__ = [
 
 
 # --- the declarations ----------------------------------------------------------------------------
+# ground_stiffness's accepted range (docs/physics_integrity.md, "Ground stiffness"): MuJoCo's
+# direct solref makes the contact x'' = (1 - d) a0 - k x - c x' per unit effective mass (d the
+# solimp impedance, a0 the acceleration the load alone would give): a load sinks the foot by
+# (1 - d) a0 / k, reached in about c / k when overdamped. Below 100 1/s^2 that is over a
+# centimetre under a hexapod stance foot and seconds to settle at the default damping (1e-9 is a
+# pure damper: the foot sinks at (1 - d) a0 / c for the whole episode); above 1e6 (sqrt(k) dt
+# > 1 at the 1 ms step) the integration breaks down (measured: a 2 kg ball on 1e7 is ejected,
+# the leg diverges at 1e12); 1e6 is also the realism draw's bound (`ground_stiffness_range`)
+MIN_GROUND_STIFFNESS = 100.0  # 1/s^2
+MAX_GROUND_STIFFNESS = 1e6  # 1/s^2
+
+
 @dataclass(frozen=True)
 class RealismField:
     """A setting that is a field of :class:`~hexapod_env.realism.RealismParams` (under the env
@@ -72,7 +87,8 @@ class RealismField:
 
     @property
     def annotation(self) -> str:
-        return {f.name: f.type for f in dataclasses.fields(RealismParams)}[self.field]
+        # the annotation's text (the module postpones annotations)
+        return str({f.name: f.type for f in dataclasses.fields(RealismParams)}[self.field])
 
     def __call__(self, name: str, value):
         try:
@@ -125,8 +141,11 @@ SETTINGS = Settings(
         Setting(
             "ground_stiffness",
             5000.0,
-            "foot-ground contact stiffness k of the spring-damper (Eq. 12, `ContactParams`)",
-            Number(0, True),
+            "foot-ground contact stiffness k of the spring-damper (Eq. 12, `ContactParams`) per "
+            "kg of effective mass: a load F sinks the foot (1 - d) F / (m_eff k), d = 0.95, in "
+            f"~c / k; below {MIN_GROUND_STIFFNESS:g} the ground gives way, above "
+            f"{MAX_GROUND_STIFFNESS:g} the 1 ms step cannot resolve it",
+            Number(MIN_GROUND_STIFFNESS, False, MAX_GROUND_STIFFNESS),
             "1/s^2",
             "contact",
         ),
@@ -143,6 +162,14 @@ SETTINGS = Settings(
             1.0,
             "foot-ground friction coefficient",
             Number(0, True),
+            group="contact",
+        ),
+        Setting(
+            "shank_collision",
+            True,
+            "the femur and tibia collide with the terrain (capsules: "
+            "`hexapod_env.assets.add_shank_collision`); False: only the feet touch the ground",
+            Flag(),
             group="contact",
         ),
         Setting(
@@ -280,6 +307,10 @@ class _ScenarioMethods:
 
     SETTINGS: ClassVar[Settings]
 
+    if TYPE_CHECKING:  # the fields scenario_class declares, which a type checker cannot see
+
+        def __getattr__(self, name: str) -> Any: ...
+
     def __post_init__(self) -> None:
         for setting in self.SETTINGS:  # in declaration order; the checked, normalised values
             object.__setattr__(self, setting.name, setting.check(getattr(self, setting.name)))
@@ -386,7 +417,7 @@ class ScenarioRuntime:
 
     def __init__(
         self,
-        scenario: Scenario,
+        scenario: _ScenarioMethods,  # a Scenario (a class made by scenario_class)
         simulation,
         *,
         segment_bodies,

@@ -377,7 +377,7 @@ class Settings:
         """Flat kwargs from a (partial) grouped config; a name outside its group raises
         ``TypeError`` naming the group's settings."""
         groups = self.grouped()
-        out = {}
+        out: dict[str, Any] = {}
         for group, values in config.items():
             if group not in groups:
                 raise TypeError(f"unknown settings group {group!r}; the groups are {list(groups)}")

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -269,7 +270,8 @@ class LegSimulation:
         self.accumulated = np.zeros((self.n_legs, layout.ACC_SIZE))
         self._zero_blend = np.zeros(self.n_legs)
         self._zero_command = np.zeros((self.n_legs, 3))
-        self._data_arrays = None  # _data_arrays(model, data), made by the first advance
+        # _data_arrays(model, data), made by the first advance
+        self._data_arrays: tuple[Any, ...] | None = None
         self.tick = 0
         self._setup_body(body)
         self.set_signal_chain()
@@ -406,7 +408,7 @@ class LegSimulation:
         self._torque_buffer[:] = 0.0
         self._actuator[:] = 0.0
         self.tick = 0
-        if self.body is not None:
+        if isinstance(references, BodyPlan):  # a body layer's (checked above)
             self._reset_body(references)
             return
         self.table = reference_table(references, self.controller.params, self.dt)
@@ -423,6 +425,7 @@ class LegSimulation:
             self.rail_schedule[:, layout.SCHED_XD] = body_speed
 
     def _reset_body(self, plan: BodyPlan) -> None:
+        assert self.body is not None  # reset() checked that a plan comes with a body layer
         if abs(plan.dt - self.dt) > 1e-12:
             raise ValueError(f"the plan ticks every {plan.dt} s but the simulation {self.dt} s")
         if plan.position.shape[1:] != (N_LEGS, 3):
@@ -511,6 +514,7 @@ class LegSimulation:
         or before the first reset.
         """
         height, shift, load = self.posture_readout()
+        assert self.plan is not None  # posture_readout raised before the first reset
         last = max(self.tick - 1, 0)
         state = self._body_state
         return {
@@ -564,7 +568,7 @@ class LegSimulation:
         latency of L ticks the reading taken L ticks before that tick (the first reading
         until one is that old). With the ideal chain: the true state now."""
         d = self.data
-        latency = self.signal_chain["sensor_latency_ticks"]
+        latency = int(self.signal_chain["sensor_latency_ticks"])
         source = max(self.tick - latency, 0)
         if source < self.tick:  # a reading the latency line already holds
             old = self._sensor_buffer[source % len(self._sensor_buffer)]
@@ -614,15 +618,35 @@ class LegSimulation:
             raise ValueError("give gain_scale or gains, not both")
         log = np.zeros((n_ticks, n, layout.LOG_SIZE))
         self.accumulated = np.zeros((n, layout.ACC_SIZE))
+        arguments = self.loop_arguments(
+            n_ticks, noise, mode, blend, command, gains, log, self.accumulated, observation
+        )
+        assert self._data_arrays is not None  # loop_arguments made them
+        model_ptr, data_ptr = self._data_arrays[1:3]
+        if self.backend == "numba":
+            ticks, status = world_loop.simulate(self._step_address, model_ptr, data_ptr, *arguments)
+        else:
+            ticks, status = self._python_loop()(self._python_step, 0, 0, *arguments)
+        self.tick += ticks
+        if ticks:
+            self.preview_next_row()
+        return ticks, _STATUS_TEXT[status], log[:ticks]
+
+    def loop_arguments(
+        self, n_ticks, noise, mode, blend, command, gains, log, accumulated, observation
+    ) -> tuple:
+        """The arguments of :func:`hexapod_env.compiled.world_loop.simulate` after its
+        (``step_fn``, ``model_ptr``, ``data_ptr``), for ``n_ticks`` ticks from :attr:`tick`
+        (what :meth:`advance` calls it with; the whole-episode loop of
+        :mod:`hexapod_env.fixed_episode` passes its per-step arrays in place of ``noise``,
+        ``log``, ``accumulated`` and the observation's ``out``)."""
         d = self.data
         arrays = self._data_arrays
         if arrays is None or arrays[0] is not d:
             arrays = self._data_arrays = _data_arrays(self.model, d)
-        _, model_ptr, data_ptr, qpos, qvel, sensordata, ctrl, site_xmat, site_xpos, warnings = (
-            arrays
-        )
+        _, _, _, qpos, qvel, sensordata, ctrl, site_xmat, site_xpos, warnings = arrays
         controller = self.controller
-        arguments = (
+        return (
             n_ticks,
             self.tick,
             controller.config,
@@ -650,7 +674,7 @@ class LegSimulation:
             self._rail_cfg,
             self.rail_schedule,
             log,
-            self.accumulated,
+            accumulated,
             self._chain,
             self._sensor_buffer,
             self._torque_buffer,
@@ -660,22 +684,19 @@ class LegSimulation:
             self._plan,
             *(_NO_OBSERVATION if observation is None else observation),
         )
+
+    def preview_next_row(self) -> None:
+        """With a body layer, the next tick's reference row (:attr:`tick`, before its tick
+        runs): the plan with the current posture shift (what :meth:`advance` leaves after its
+        ticks, for readers between steps such as :meth:`reference_row`)."""
+        if self.body is None or self.tick >= self.n_ticks:
+            return
+        shift = self.table[self.tick - 1, :, layout.R_SHIFT].copy()
+        plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
         if self.backend == "numba":
-            ticks, status = world_loop.simulate(self._step_address, model_ptr, data_ptr, *arguments)
+            body_row(self.controller.config, self._body_cfg, plan_row, shift, self.table[self.tick])
         else:
-            ticks, status = self._python_loop()(self._python_step, 0, 0, *arguments)
-        self.tick += ticks
-        if self.body is not None and ticks and self.tick < self.n_ticks:
-            # preview of the next tick's row: the plan with the current shift
-            shift = self.table[self.tick - 1, :, layout.R_SHIFT].copy()
-            plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
-            if self.backend == "numba":
-                body_row(
-                    self.controller.config, self._body_cfg, plan_row, shift, self.table[self.tick]
-                )
-            else:
-                self._body_row_numpy(plan_row, shift, self.table[self.tick])
-        return ticks, _STATUS_TEXT[status], log[:ticks]
+            self._body_row_numpy(plan_row, shift, self.table[self.tick])
 
     def _python_step(self, _model_ptr, _data_ptr) -> None:
         """The Python loop's ``step_fn``: ``mj_step`` through the bindings (the pointers, which

@@ -37,6 +37,7 @@ import argparse
 import re
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -65,6 +66,13 @@ PLANAR_GAIT_FLOORS = MappingProxyType(
 )
 
 _ENTRY = re.compile(r"^(?P<name>[A-Za-z_]\w*)(?:\[(?P<index>\d+)\])?$")
+
+
+def _shape(space: spaces.Space) -> tuple[int, ...]:
+    """The shape of a space that has one (a Box's)."""
+    if space.shape is None:
+        raise TypeError(f"{space} has no shape")
+    return space.shape
 
 
 def _layout(env: gym.Env) -> tuple[dict[str, int], int, int]:
@@ -105,7 +113,7 @@ def observation_names(env: gym.Env) -> tuple[str, ...]:
         ``"joint_angles[l,i]"`` for entry i of leg l (one block per leg).
     """
     sizes, _, n_legs = _layout(env)
-    names = []
+    names: list[str] = []
     for leg in range(n_legs):
         for name, size in sizes.items():
             prefix = f"{leg}," if n_legs > 1 else ""
@@ -131,7 +139,7 @@ def observation_indices(env: gym.Env, entries: Sequence[str]) -> np.ndarray:
         raise TypeError(f"entries must be a sequence of names, got the string {entries!r}")
     sizes, per_leg, n_legs = _layout(env)
     offsets = dict(zip(sizes, np.cumsum([0, *sizes.values()])[:-1].tolist(), strict=True))
-    selected = set()
+    selected: set[int] = set()
     for entry in entries:
         match = _ENTRY.match(str(entry))
         if match is None or match["name"] not in sizes:
@@ -140,6 +148,7 @@ def observation_indices(env: gym.Env, entries: Sequence[str]) -> np.ndarray:
                 f"{tuple(sizes)}"
             )
         name, size = match["name"], sizes[match["name"]]
+        within: Sequence[int]
         if match["index"] is None:
             within = range(size)
         elif int(match["index"]) < size:
@@ -185,8 +194,11 @@ class DropConstantObservations(gym.ObservationWrapper, gym.utils.RecordConstruct
         self.kept_names = tuple(names[i] for i in self._keep)
         self.dropped_names = tuple(names[i] for i in drop)
         box = env.observation_space
+        assert isinstance(box, spaces.Box)  # _layout checked the env's spaces
         self.observation_space = spaces.Box(
-            box.low[self._keep], box.high[self._keep], dtype=box.dtype
+            box.low[self._keep],
+            box.high[self._keep],
+            dtype=box.dtype,
         )
 
     def observation(self, observation: np.ndarray) -> np.ndarray:
@@ -216,7 +228,7 @@ class FloorConstantObservations(gym.ObservationWrapper, gym.utils.RecordConstruc
             )
         gym.utils.RecordConstructorArgs.__init__(self, floors=dict(floors))
         gym.ObservationWrapper.__init__(self, env)
-        floor = np.zeros(env.observation_space.shape, dtype=np.float64)
+        floor = np.zeros(_shape(env.observation_space), dtype=np.float64)
         for entry, value in floors.items():
             try:
                 value = float(value)
@@ -263,7 +275,7 @@ def observation_statistics(
     try:
         obs, _ = env.reset(seed=seed)
         rows = [obs]
-        zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        zero = np.zeros(_shape(env.action_space), dtype=env.action_space.dtype)
         terminated = truncated = False
         while not (terminated or truncated):
             obs, _, terminated, truncated, _ = env.step(zero)
@@ -293,7 +305,7 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
         "--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="env kwarg"
     )
     args = parser.parse_args(argv)
-    kwargs = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
+    kwargs: dict[str, Any] = dict(parse_env_kwarg(item, parser) for item in args.env_kwarg)
     check_seed(parser, "--seed", args.seed)
     try:  # a bad env id or kwarg is the user's: an argparse error, before the episode runs
         gym.make(args.env, **{"control_mode": "gains", **kwargs}).close()

@@ -62,6 +62,18 @@ def _tilt_deg(quat) -> float:
 
 
 # --- the plan ------------------------------------------------------------------------------------
+def _assert_row_is_the_generators(plan, k, gen, weight, com=(0.0, 0.0)):
+    """Row k of the compiled plan is the generator's state and its shared load."""
+    np.testing.assert_allclose(plan.position[k], gen.foot, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(plan.velocity[k], gen.foot_vel, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(plan.acceleration[k], gen.foot_acc, rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(plan.stance[k], ~gen.swinging)
+    np.testing.assert_allclose(plan.cycle_phase[k], gen.phase, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(plan.command[k], gen.speed, rtol=0, atol=1e-12)
+    shared = share_load(weight, gen.load_weight(), gen.foot[:, :2], com)
+    np.testing.assert_allclose(plan.load[k], shared, rtol=0, atol=1e-9)
+
+
 @pytest.mark.parametrize(
     "walk",
     [
@@ -80,14 +92,7 @@ def test_plan_walk_is_the_gait_generator_stepped_and_its_load_shared(walk):
     for k in range(n):
         if k:
             gen.step(DT)
-        np.testing.assert_allclose(plan.position[k], gen.foot, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(plan.velocity[k], gen.foot_vel, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(plan.acceleration[k], gen.foot_acc, rtol=0, atol=1e-10)
-        np.testing.assert_array_equal(plan.stance[k], ~gen.swinging)
-        np.testing.assert_allclose(plan.cycle_phase[k], gen.phase, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(plan.command[k], gen.speed, rtol=0, atol=1e-12)
-        shared = share_load(weight, gen.load_weight(), gen.foot[:, :2])
-        np.testing.assert_allclose(plan.load[k], shared, rtol=0, atol=1e-9)
+        _assert_row_is_the_generators(plan, k, gen, weight)
     assert np.any(~plan.stance) and np.any(plan.stance[-1])
     np.testing.assert_allclose(plan.load.sum(axis=1), weight, rtol=1e-12)
     assert plan.weight == weight and plan.n_ticks == n and plan.dt == DT
@@ -97,8 +102,67 @@ def test_plan_walk_is_the_gait_generator_stepped_and_its_load_shared(walk):
 
 
 @pytest.mark.parametrize(
+    "walk",
+    [
+        WalkParams(foothold_offset=0.25, ramp="line", stand_time=0.2, touchdown_lead=0.1),
+        WalkParams(shape="paper", foothold_offset=0.2, stand_time=0.2, touchdown_lead=0.2),
+        WalkParams("ripple", foothold_offset=0.25, ramp="line", stand_time=0.0),
+    ],
+)
+def test_a_command_schedule_plans_as_the_generator_told_the_changes(walk):
+    """A per-tick command schedule (with footholds off the hips, either ramp, a centre of mass
+    off the origin) equals GaitGenerator.set_command at each change + step + share_load."""
+    n = 3300
+    changes = {0: (0.1, 0.0, 0.0), 700: (0.0, 0.08, 0.1), 1500: (-0.15, -0.05, -0.15)}
+    schedule = np.empty((n, 3))
+    for start, command in changes.items():
+        schedule[start:] = command
+    com = (-0.09, 0.01)
+    plan = plan_walk(walk, n, DT, payload_kg=2.0, com_xy=com, commands=schedule)
+    gen = GaitGenerator(walk)
+    weight = robot_weight(payload_kg=2.0)
+    for k in range(n):
+        if k in changes:
+            vx, vy, w = changes[k]
+            gen.set_command(forward_speed=vx, yaw_rate=w, lateral_speed=vy)
+        if k:
+            gen.step(DT)
+        _assert_row_is_the_generators(plan, k, gen, weight, com)
+    # the planned twist reached the last command, and the load balances about the com
+    np.testing.assert_allclose(plan.command[-1], changes[1500], atol=1e-12)
+    moment = (plan.load[:, :, None] * plan.position[:, :, :2]).sum(axis=1)
+    walking = np.count_nonzero(plan.load > 0, axis=1) >= 3
+    np.testing.assert_allclose(
+        moment[walking], np.broadcast_to(weight * np.array(com), moment[walking].shape), atol=1e-6
+    )
+
+
+def test_the_line_ramp_moves_every_component_together_and_axes_each_at_its_limit():
+    """From standing to (0.2, 0.1, 0.2): "line" keeps the twist on the segment to the command
+    (its components in the command's proportions), "axes" brings vy first."""
+    n = 4000
+    for ramp in ("line", "axes"):
+        walk = WalkParams(forward_speed=0.2, lateral_speed=0.1, yaw_rate=0.2, ramp=ramp)
+        c = plan_walk(walk, n, DT).command
+        moving = np.abs(c[:, 0]) > 1e-6
+        ratio_y, ratio_w = c[moving, 1] / c[moving, 0], c[moving, 2] / c[moving, 0]
+        if ramp == "line":
+            np.testing.assert_allclose(ratio_y, 0.5, rtol=1e-9)
+            np.testing.assert_allclose(ratio_w, 1.0, rtol=1e-9)
+            # vx at 0.1 m/s^2 takes 2 s after the 1 s stand
+            assert abs(c[2999, 0] - 0.2) < 1e-3 and abs(c[2500, 0] - 0.15) < 1e-3
+        else:
+            assert ratio_y.max() > 0.99  # vy and vx both at 0.1 m/s^2 until vy arrives
+            assert c[2200, 1] == pytest.approx(0.1) and c[2200, 0] < 0.2
+        np.testing.assert_allclose(c[-1], (0.2, 0.1, 0.2), atol=1e-12)
+
+
+@pytest.mark.parametrize(
     ("kwargs", "match"),
     [
+        ({"commands": np.zeros((9, 3))}, "commands must be a finite"),
+        ({"commands": np.full((10, 3), np.nan)}, "commands must be a finite"),
+        ({"com_xy": (0.0, math.inf)}, "com_xy"),
         ({"n_ticks": 0}, "n_ticks"),
         ({"n_ticks": 1.5}, "n_ticks"),
         ({"dt": 0.0}, "dt"),
@@ -328,3 +392,25 @@ def test_compiled_walk_stays_up_at_the_commanded_speed(model, variant):
     assert 0.09 < speed < 0.11, speed
     assert np.max(np.abs(np.array(height)[walking] - 1.15)) < 0.02
     assert max(tilt) < 5.0
+
+
+@pytest.mark.parametrize("shape", ["smooth", "paper"])
+def test_the_touchdown_lead_puts_the_foot_down_before_the_swing_ends(shape):
+    """With ``touchdown_lead`` 0.1 the planned foot is back at ground level from 90 % of each
+    swing on (while x, y still return), and lifted before; 0 keeps the lift over the whole
+    swing."""
+    for lead in (0.0, 0.1):
+        walk = WalkParams(shape=shape, touchdown_lead=lead, stand_time=0.1)
+        plan = plan_walk(walk, 2600, DT)
+        leg = 0
+        swing = ~plan.stance[:, leg]
+        start = np.flatnonzero(swing[1:] & ~swing[:-1])[0] + 1
+        n = round(walk.swing_time / DT)
+        z = plan.position[start : start + n, leg, 2] - plan.position[start - 1, leg, 2]
+        tail = z[int(0.9 * n) + 1 :]
+        if lead:
+            np.testing.assert_allclose(tail, 0.0, atol=1e-12)
+        else:
+            assert tail[:-1].min() > 0.0  # down only at the swing's last tick
+        assert z[: int(0.9 * n) - 1][1:].min() > 0.0
+        assert z.max() == pytest.approx(walk.lift_height, rel=1e-3)

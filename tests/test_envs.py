@@ -15,13 +15,16 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 import hexapod_env
 from hexapod_env.envs import CONTROL_MODES
+from hexapod_env.registration import PREVIOUS_BEHAVIOUR
 
 ENVS = [(env_id, mode) for env_id in hexapod_env.ENV_IDS for mode in CONTROL_MODES]
 # per-env kwargs that keep these tests fast: a hexapod tick costs ~6x the leg's, so its
 # episodes are short (1 s standing, 1.5 s walking: 125 agent steps)
-FAST = {"Hexapod-v0": {"walk_time": 1.5}}
+FAST = {"Hexapod-v0": {"walk_time": 1.5}, "Hexapod-v1": {"walk_time": 1.5}}
 # the random-action fuzz: agent steps per env
-FUZZ_STEPS = {"Hexapod-v0": 5_000}
+FUZZ_STEPS = {"Hexapod-v0": 5_000, "Hexapod-v1": 5_000}
+# Gymnasium's one warning for a previous version (hexapod_env.registration.PREVIOUS_BEHAVIOUR)
+OUT_OF_DATE = "is out of date. You should consider upgrading"
 
 
 def _make(env_id, **kwargs):
@@ -51,7 +54,11 @@ def test_gymnasium_and_sb3_check_env_without_warnings(env_id, mode):
         check_env(env.unwrapped, skip_render_check=True)
         sb3_check_env(_make(env_id, control_mode=mode), warn=True)
         env.close()
-    assert [str(w.message) for w in caught] == []
+    messages = [str(w.message) for w in caught]
+    if env_id in PREVIOUS_BEHAVIOUR:  # gym.make warns that a newer version exists, nothing else
+        assert messages and all(OUT_OF_DATE in m for m in messages), messages
+        messages = []
+    assert messages == []
 
 
 @pytest.mark.parametrize(("env_id", "mode"), ENVS)
@@ -134,7 +141,8 @@ def test_ten_thousand_random_steps_stay_finite(env_id, mode):
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_observations_have_no_constant_entries_and_share_no_memory(env_id):
     # the hexapod: a command with every component, so no body entry is constant
-    extra = {"Hexapod-v0": dict(lateral_speed=0.02, yaw_rate=0.05, walk_time=4.0)}
+    every = dict(lateral_speed=0.02, yaw_rate=0.05, walk_time=4.0)
+    extra = {"Hexapod-v0": every, "Hexapod-v1": every}
     env = gym.make(env_id, control_mode="gains", reset_noise_scale=0.05, **extra.get(env_id, {}))
     out = _rollout(env, 0, 400 if env_id == "HexapodLeg-v1" else 200)  # homing, first step
     obs = np.array([o for o, _, _ in out])
@@ -354,7 +362,10 @@ def test_reward_terms_come_by_name_and_sum_to_the_reward(env_id):
         # the step's (reward, reward_info), recomputed from the same accumulators
         switches = np.atleast_1d(info["switches"]) * 0
         total, terms = env.task.reward(env._last_step_ticks, switches, terminated)
-        assert env.REWARD_TERMS == env.TASK.TERMS == env.task.TERMS
+        # the task's terms, without those of weight 0 (HexapodLeg-v1, Hexapod-v0: no contact)
+        assert env.REWARD_TERMS == env.task.TERMS
+        assert env.task.TERMS == tuple(t for t in env.TASK.TERMS if t in env.task.TERMS)
+        assert ("reward_contact" in env.REWARD_TERMS) == (env.task.contact_weight > 0)
         assert tuple(terms) == REWARD_TERMS
         assert {k: info[k] for k in REWARD_TERMS} == terms
         assert reward == total == sum(terms.values())
@@ -380,7 +391,7 @@ def test_physics_readouts_match_the_raw_state(env_id):
 @pytest.mark.parametrize("law", ["kinematic", "dynamic", "threshold"])
 def test_a_forced_law_runs_throughout_and_decided_law_reports_the_decision(env_id, law):
     # the leg on the rail, where the foot force shows the load; the hexapod carries its body
-    extra = {"HexapodLeg-v1": {"mount": "rail"}, **FAST}[env_id]
+    extra = {"HexapodLeg-v1": {"mount": "rail"}, "HexapodLeg-v2": {"mount": "rail"}, **FAST}[env_id]
     env = gym.make(env_id, control_mode="residual", law=law, **extra)
     assert env.unwrapped.controller.forced_law == law
     env.reset(seed=0)

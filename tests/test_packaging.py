@@ -1,9 +1,11 @@
-"""The project installs non-editable and runs from the installed copy, package data included.
+"""The project installs non-editable and runs from the installed copy, package data included,
+under its own namespace only (the repo's ``eval/``, ``train/``, ``baselines/`` as
+``hexapod_env.eval``, ``.train``, ``.baselines``; in a checkout their short names are the same
+modules).
 
-A copy of the checkout (its tracked and untracked-but-not-ignored files, what a user's clone
-holds) is installed with ``pip install --no-deps --no-build-isolation`` into a fresh venv that
-reuses the installed dependencies, so nothing is downloaded and the checkout gets no build
-files. A tiny evaluation then runs from a folder outside the checkout.
+tests/test_wheel.py builds the wheel from a copy of the checkout (what a user's clone holds),
+installs it without extras into a fresh venv and runs it from a folder outside the checkout;
+these tests check the declarations it builds from.
 """
 
 from __future__ import annotations
@@ -11,10 +13,9 @@ from __future__ import annotations
 import fnmatch
 import json
 import os
-import shutil
+import re
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 import pytest
@@ -25,11 +26,12 @@ except ModuleNotFoundError:  # Python 3.10: pip's copy of tomli
     from pip._vendor import tomli as tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
+# the repo's package folders; all but hexapod_env install under it (pyproject's package-dir)
 PACKAGES = ("hexapod_env", "baselines", "train", "eval")
-# the data files issue 13 names: rl-zoo3 configs, sweeps, tuned baselines
+# the data files the tools read: rl-zoo3 configs, sweeps, tuned baselines, kept models
 REQUIRED_PACKAGE_DATA = {
-    "train": ["configs/*.yaml", "sweeps/*.yaml"],
-    "baselines": ["tuned/*.yaml"],
+    "hexapod_env.train": ["configs/*.yaml", "sweeps/*.yaml"],
+    "hexapod_env.baselines": ["tuned/*.yaml", "trained/*/*.json", "trained/*/*.zip"],
 }
 # what .gitignore keeps out of a clone, for a tree that is not a git checkout
 IGNORED_DIRS = {".git", ".venv", "runs", "build", "dist", "__pycache__"}
@@ -37,6 +39,17 @@ IGNORED_DIRS = {".git", ".venv", "runs", "build", "dist", "__pycache__"}
 
 def _pyproject() -> dict:
     return tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
+def _folder(package: str) -> str:
+    """The repo folder of a dotted package (pyproject's package-dir, else its dotted path)."""
+    mapping = _pyproject()["tool"]["setuptools"].get("package-dir", {})
+    parts = package.split(".")
+    for n in range(len(parts), 0, -1):
+        head = ".".join(parts[:n])
+        if head in mapping:
+            return "/".join([mapping[head], *parts[n:]])
+    return "/".join(parts)
 
 
 def _checkout_files() -> list[str]:
@@ -76,7 +89,8 @@ def _package_data_files(files: list[str]) -> dict[str, list[str]]:
     data = _pyproject()["tool"]["setuptools"]["package-data"]
     selected = {}
     for package, patterns in data.items():
-        inside = [f[len(package) + 1 :] for f in files if f.startswith(package + "/")]
+        folder = _folder(package)
+        inside = [f[len(folder) + 1 :] for f in files if f.startswith(folder + "/")]
         selected[package] = [f for f in inside if any(_matches(f, p) for p in patterns)]
     return selected
 
@@ -96,87 +110,97 @@ def test_every_data_file_of_the_packages_is_package_data():
     # a non-Python file inside a package that no pattern selects would be missing once installed
     files = _checkout_files()
     selected = _package_data_files(files)
+    chosen = {f"{_folder(package)}/{f}" for package, fs in selected.items() for f in fs}
     missing = [
         f
         for f in files
-        if f.split("/")[0] in PACKAGES
-        and not f.endswith(".py")
-        and f[len(f.split("/")[0]) + 1 :] not in selected.get(f.split("/")[0], [])
+        if f.split("/")[0] in PACKAGES and not f.endswith(".py") and f not in chosen
     ]
     assert not missing, f"add these to [tool.setuptools.package-data] in pyproject.toml: {missing}"
-    assert selected["train"], "train/configs/*.yaml should exist"
+    assert selected["hexapod_env.train"], "train/configs/*.yaml should exist"
 
 
-@pytest.mark.slow
-def test_non_editable_install_runs_an_evaluation_outside_the_checkout(tmp_path):
-    files = _checkout_files()
-    src = tmp_path / "src"
-    for relative in files:
-        (src / relative).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(ROOT / relative, src / relative)
-    venv = tmp_path / "venv"
-    subprocess.run(
-        [sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", str(venv)],
-        check=True,
-        timeout=120,
+def test_every_package_folder_is_installed_under_the_namespace():
+    """pyproject's explicit package list names every folder with an ``__init__.py`` (a new
+    subpackage cannot be forgotten), each under ``hexapod_env``; the tool folders map there."""
+    setuptools = _pyproject()["tool"]["setuptools"]
+    listed = setuptools["packages"]
+    assert all(p == "hexapod_env" or p.startswith("hexapod_env.") for p in listed), listed
+    assert setuptools["package-dir"] == {
+        f"hexapod_env.{name}": name for name in PACKAGES if name != "hexapod_env"
+    }
+    folders = sorted(
+        str(init.parent.relative_to(ROOT))
+        for name in PACKAGES
+        for init in (ROOT / name).rglob("__init__.py")
+        if "__pycache__" not in init.parts
     )
-    python = venv / "bin" / "python"
-    site = Path(
-        subprocess.check_output(
-            [str(python), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
-            text=True,
-        ).strip()
-    )
-    if sys.prefix != sys.base_prefix:
-        # this interpreter is itself a venv, whose packages --system-site-packages does not
-        # reach: a .pth lists its site-packages (pip, setuptools, the dependencies). The .pth
-        # files there, the checkout's editable-install finder among them, are not processed.
-        parents = dict.fromkeys([sysconfig.get_path("purelib"), sysconfig.get_path("platlib")])
-        (site / "_dependencies.pth").write_text("\n".join(parents) + "\n")
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env.update(MUJOCO_GL="egl", PIP_DISABLE_PIP_VERSION_CHECK="1")
-    install = [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation"]
-    subprocess.run(
-        [*install, "--no-index", str(src)], check=True, cwd=tmp_path, env=env, timeout=600
+    assert sorted(_folder(p) for p in listed) == folders
+    assert len(set(listed)) == len(listed)
+
+
+def test_one_version_and_the_python_ci_runs():
+    project = _pyproject()["project"]
+    assert "version" not in project and project["dynamic"] == ["version"]
+    attr = _pyproject()["tool"]["setuptools"]["dynamic"]["version"]["attr"]
+    assert attr == "hexapod_env.__version__"
+    import hexapod_env
+
+    assert re.fullmatch(r"\d+\.\d+\.\d+", hexapod_env.__version__)
+    # CI (.ci/run) runs the interpreter that runs these tests: requires-python is its version
+    ci = f"{sys.version_info.major}.{sys.version_info.minor}"
+    assert project["requires-python"] == f">={ci}"
+    assert f"Programming Language :: Python :: {ci}" in project["classifiers"]
+    assert _pyproject()["tool"]["ruff"]["target-version"] == f"py{ci.replace('.', '')}"
+    assert project["urls"]["Paper"] == "https://doi.org/10.3390/s22103663"
+    changelog = (ROOT / "CHANGELOG.md").read_text()
+    assert "## [Unreleased]" in changelog
+    import yaml
+
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert {"cff-version", "message", "title", "authors"} <= set(citation)  # CFF's required keys
+    assert citation["type"] == "software" and citation["license"] == project["license"]
+    paper = citation["preferred-citation"]
+    assert paper["doi"] == "10.3390/s22103663" and citation["references"] == [paper]
+    assert [a["family-names"] for a in paper["authors"]] == ["Gal", "Ciocîrlan", "Vlădăreanu"]
+    assert "version" not in citation  # one source: hexapod_env.__version__
+
+
+_CHECKOUT_NAMES = """
+import importlib, json, sys
+import eval.metrics, train.callbacks, baselines.tuned, eval.studies.bench
+import hexapod_env.eval.metrics, hexapod_env.train.callbacks, hexapod_env.baselines.tuned
+pairs = [("eval.metrics", "hexapod_env.eval.metrics"), ("train.callbacks",
+         "hexapod_env.train.callbacks"), ("baselines.tuned", "hexapod_env.baselines.tuned"),
+         ("eval", "hexapod_env.eval"), ("eval.studies.bench", "hexapod_env.eval.studies.bench")]
+same = [sys.modules[a] is sys.modules[b] for a, b in pairs]
+from eval.metrics import METRICS
+from hexapod_env.eval.metrics import METRICS as M2
+print(json.dumps({"same": same, "registry": METRICS is M2}))
+"""
+
+
+def _python(argv: list, cwd: Path, env: dict | None = None, timeout: int = 300):
+    """``argv`` run (its output captured as text) with MUJOCO_GL=egl."""
+    env = {**(os.environ if env is None else env), "MUJOCO_GL": "egl"}
+    return subprocess.run(
+        [str(a) for a in argv], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout
     )
 
-    # the package data is installed
-    for package, relatives in _package_data_files(files).items():
-        for relative in relatives:
-            assert (site / package / relative).is_file(), f"{package}/{relative} not installed"
-    dist_info = site / "hexapod_env-0.1.0.dist-info"
-    assert (dist_info / "licenses" / "LICENSE").is_file()
-    assert "License-Expression: MIT" in (dist_info / "METADATA").read_text()
 
-    # a tiny evaluation, as `python -m hexapod_env.eval.evaluate`, from outside the checkout; then the files
-    # of the modules it imported
-    work = tmp_path / "work"
-    work.mkdir()
-    argv = ["hexapod_env.eval.evaluate", "--max-steps", "3", "--no-plots", "--out", str(work / "out")]
-    script = (
-        "import json, runpy, sys\n"
-        f"sys.argv = {argv!r}\n"
-        "runpy.run_module('hexapod_env.eval.evaluate', run_name='__main__', alter_sys=True)\n"
-        "import train  # the one package the evaluation does not need\n"
-        f"names = {[*PACKAGES, 'hexapod_env.envs.leg_v1', 'hexapod_env.assets']!r}\n"
-        "print(json.dumps({n: sys.modules[n].__file__ for n in names if n in sys.modules}))\n"
-    )
-    result = subprocess.run(
-        [str(python), "-c", script],
-        cwd=work,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
-    assert result.returncode == 0, result.stderr[-3000:]
-    imported = json.loads(result.stdout.strip().splitlines()[-1])
-    assert set(imported) == {*PACKAGES, "hexapod_env.envs.leg_v1", "hexapod_env.assets"}
-    for name, file in imported.items():
-        assert Path(file).is_relative_to(site), (name, file)
-        assert not Path(file).resolve().is_relative_to(ROOT), (name, file)
-    metrics = json.loads((work / "out" / "metrics.json").read_text())
-    assert list(metrics["policies"]) == ["paper"]
+def test_short_names_in_a_checkout_are_the_namespaced_modules():
+    out = _python([sys.executable, "-c", _CHECKOUT_NAMES], ROOT)
+    assert out.returncode == 0, out.stderr[-3000:]
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    assert result == {"same": [True] * 5, "registry": True}
+
+
+@pytest.mark.parametrize("module", ["eval.evaluate", "hexapod_env.eval.evaluate"])
+def test_python_m_runs_by_either_name_in_a_checkout(module):
+    result = _python([sys.executable, "-m", module, "--help"], ROOT)
+    assert result.returncode == 0, result.stderr[-2000:]
+    text = " ".join(result.stdout.split())  # argparse wraps the help
+    assert text.startswith("usage: ") and "model:<kept model>" in text
 
 
 # what a base-install code path runs: both envs (reset, steps, a render) and the main job

@@ -12,7 +12,7 @@ import hexapod_env
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_rgb_and_depth_arrays(env_id):
-    fast = {"Hexapod-v0": {"walk_time": 1.5}}.get(env_id, {})
+    fast = {"walk_time": 1.5} if env_id.startswith("Hexapod-") else {}
     env = gym.make(env_id, render_mode="rgb_array", width=320, height=240, **fast)
     env.reset(seed=0)
     first = env.render()

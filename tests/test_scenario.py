@@ -13,10 +13,13 @@ from hexapod_env.envs import HexapodEnv, HexapodLegEnv
 from hexapod_env.layout import OBSERVATION_SIZE
 from hexapod_env.scenario import REALISM_KWARGS, SETTINGS, Scenario
 
-ENTRY_CLASSES = {"HexapodLeg-v1": HexapodLegEnv, "Hexapod-v0": HexapodEnv}
+ENTRY_CLASSES = {
+    env_id: HexapodLegEnv if env_id.startswith("HexapodLeg") else HexapodEnv
+    for env_id in hexapod_env.ENV_IDS
+}
 # per-env kwargs that keep these tests fast (a hexapod tick costs ~6x the leg's) and the
 # leg-only ones (its rail mount)
-FAST = {"Hexapod-v0": {"walk_time": 1.5}}
+FAST = {"Hexapod-v0": {"walk_time": 1.5}, "Hexapod-v1": {"walk_time": 1.5}}
 
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
@@ -32,7 +35,9 @@ def test_every_scenario_setting_is_an_env_kwarg_with_the_declared_default(env_id
     for setting in SETTINGS:
         assert parameters[setting.name].default == own.get(setting.name, setting.default)
     env = gym.make(env_id).unwrapped
-    assert env.scenario == Scenario(**own)
+    # a previous version registers the scenario kwargs that restore it (PREVIOUS_BEHAVIOUR)
+    registered = {k: v for k, v in gym.spec(env_id).kwargs.items() if k in Scenario.names()}
+    assert env.scenario == Scenario(**{**own, **registered})
 
 
 def test_kwargs_round_trip_and_unknown_names_are_refused():
@@ -192,7 +197,7 @@ def test_every_kwarg_round_trips_through_pickle(env_id):
         for p in inspect.signature(ENTRY_CLASSES[env_id]).parameters.values()
         if p.kind != p.VAR_KEYWORD
     ]
-    own = {"HexapodLeg-v1": {"mount": "rail"}, **FAST}[env_id]
+    own = {"HexapodLeg-v1": {"mount": "rail"}, "HexapodLeg-v2": {"mount": "rail"}, **FAST}[env_id]
     kwargs = dict(ON, **own, law="threshold", terrain="step", push_force=5.0)
     env = gym.make(env_id, **kwargs).unwrapped
     assert set(env._ezpickle_kwargs) >= {p.name for p in parameters}

@@ -29,8 +29,14 @@ from hexapod_env.settings import (
     arguments_table,
 )
 
-ENTRY_CLASSES = {"HexapodLeg-v1": HexapodLegEnv, "Hexapod-v0": HexapodEnv}
-FAST = {"Hexapod-v0": {"walk_time": 1.5}}
+# every registered version: the class, and the kwargs its registration adds (a previous version's
+# behaviour, hexapod_env.registration.PREVIOUS_BEHAVIOUR)
+ENTRY_CLASSES = {
+    env_id: HexapodLegEnv if env_id.startswith("HexapodLeg") else HexapodEnv
+    for env_id in hexapod_env.ENV_IDS
+}
+REGISTERED = {env_id: dict(gym.spec(env_id).kwargs) for env_id in hexapod_env.ENV_IDS}
+FAST = {env_id: {"walk_time": 1.5} for env_id in ENTRY_CLASSES if ENTRY_CLASSES[env_id] is HexapodEnv}
 
 
 def _bad_values(rule) -> list:
@@ -106,7 +112,7 @@ def test_the_docstring_table_is_the_declarations(env_id):
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)
 def test_gym_make_takes_every_declared_setting_at_its_default(env_id):
     cls = ENTRY_CLASSES[env_id]
-    kwargs = {**cls.ARGUMENTS.defaults(), **FAST.get(env_id, {})}
+    kwargs = {**cls.ARGUMENTS.defaults(), **REGISTERED[env_id], **FAST.get(env_id, {})}
     env = gym.make(env_id, **kwargs).unwrapped
     assert env._ezpickle_kwargs == kwargs
     plain = gym.make(env_id, **FAST.get(env_id, {})).unwrapped

@@ -13,14 +13,18 @@ import hexapod_env
 from hexapod_env.envs import HexapodEnv, HexapodLegEnv
 from hexapod_env.envs.tasks import Task, TrackingTask, WalkingTask
 
-ENTRY_CLASSES = {"HexapodLeg-v1": HexapodLegEnv, "Hexapod-v0": HexapodEnv}
-FAST = {"Hexapod-v0": {"walk_time": 1.5}}
+ENTRY_CLASSES = {
+    env_id: HexapodLegEnv if env_id.startswith("HexapodLeg") else HexapodEnv
+    for env_id in hexapod_env.ENV_IDS
+}
+FAST = {"Hexapod-v0": {"walk_time": 1.5}, "Hexapod-v1": {"walk_time": 1.5}}
 
 
 def test_each_env_composes_its_task():
     assert HexapodLegEnv.TASK is TrackingTask and HexapodEnv.TASK is WalkingTask
     assert issubclass(WalkingTask, TrackingTask) and issubclass(TrackingTask, Task)
-    assert WalkingTask.TERMS[-4:] == TrackingTask.TERMS  # the legs' terms after the body's
+    n = len(TrackingTask.TERMS)
+    assert WalkingTask.TERMS[-n:] == TrackingTask.TERMS  # the legs' terms after the body's
 
 
 @pytest.mark.parametrize("env_id", hexapod_env.ENV_IDS)

@@ -1,25 +1,40 @@
-"""Convert a model of an older ``hexapod_env.train.train`` run (pickled statistics) into the pickle-free form.
+"""Convert a model of an older ``hexapod_env.train.train`` run (pickled statistics) into the
+pickle-free form.
 
-    python -m hexapod_env.train.convert_run runs/old/best --trust-pickle --out docs/models/ppo_gains_s1
+    python -m hexapod_env.train.convert_run runs/old/best --trust-pickle --out runs/converted
 
 Runs made before the pickle-free formats keep their VecNormalize statistics as
 ``vecnormalize.pkl`` and a ``run.json`` without the rl-zoo3 hyperparameter entry, so
-:func:`hexapod_env.baselines.models.load_trained_policy` refuses them. This command, run *once, where you
-trust the file* (a pickle runs code when opened: ``--trust-pickle`` says you made it), writes a
-folder that it loads: ``model.zip`` (copied), ``vecnormalize.json`` and a ``run.json`` whose
-``hyperparams`` are the shipped file's entry for the run's algorithm and mode, after checking
-that they equal the hyperparameters the run was trained with (a mismatch is an error), plus a
-``converted_from`` record (source folder, its run record, the model file's SHA-256). Files are
-read from the source without following a link (regular files only, bounded sizes) and written
-atomically (:mod:`hexapod_env.folder_files`).
+:func:`hexapod_env.baselines.models.load_trained_policy` refuses them. This command, run *once,
+where you trust the file* (a pickle runs code when opened: ``--trust-pickle`` says you made it),
+writes a folder that it loads: ``model.zip`` (copied), ``vecnormalize.json`` and a ``run.json``
+whose ``hyperparams`` are the shipped file's entry for the run's algorithm and mode, after
+checking that they equal the hyperparameters the run was trained with (a mismatch is an error),
+plus a ``converted_from`` record (source folder, its run record, the model file's SHA-256).
+Files are read from the source without following a link (regular files only, bounded sizes) and
+written atomically (:mod:`hexapod_env.folder_files`). Paths are stored relative: the source
+folder to the working directory, the model's TensorBoard folder (SB3 keeps it in the zip's
+``data`` entry) to its run folder (``tb``), so no file names a folder of the machine it was made
+on.
+
+    python -m hexapod_env.train.convert_run --update baselines/trained/ppo_gains_s1
+
+``--update`` brings a current run folder's stored names up to date in place (no pickle is read):
+a ``callback`` in ``hyperparams`` under a module's old name (``train.callbacks.X``, before the
+tools moved under ``hexapod_env``) gets its current one, an absolute TensorBoard folder in the
+model's ``data`` entry becomes relative, and ``converted_from.model_sha256`` is recomputed from
+the model file the folder then holds (:func:`update_run`). Old folders load without it.
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
+import io
 import json
+import os
 import pickle
+import zipfile
 from pathlib import Path
 
 from hexapod_env.cli import check_output_folder
@@ -31,9 +46,20 @@ from hexapod_env.folder_files import (
     kind_inside,
     read_bytes_inside,
     read_json_inside,
+    read_text_inside,
 )
 
-__all__ = ["ConversionError", "convert_run", "main"]
+__all__ = [
+    "OLD_MODULE_NAMES",
+    "ConversionError",
+    "convert_run",
+    "main",
+    "relative_tensorboard_log",
+    "update_run",
+]
+
+# module names stored in older files -> their names now (the tools moved under hexapod_env)
+OLD_MODULE_NAMES = {"train.callbacks": "hexapod_env.train.callbacks"}
 
 
 class ConversionError(ValueError):
@@ -92,8 +118,8 @@ def _check_old_record(old: dict, where: Path) -> None:
         bad.append("env_kwargs.control_mode (str)")
     if bad:
         raise ConversionError(
-            f"{where} is not a complete run record of an older hexapod_env.train.train: missing or wrong "
-            f"{', '.join(bad)}; nothing converted"
+            f"{where} is not a complete run record of an older hexapod_env.train.train: missing "
+            f"or wrong {', '.join(bad)}; nothing converted"
         )
 
 
@@ -147,6 +173,8 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
         )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    source_sha256 = hashlib.sha256(model_bytes).hexdigest()
+    model_bytes = relative_tensorboard_log(model_bytes, record_dir)
     atomic_write_bytes(out, "model.zip", model_bytes)
     if stats is not None:
         import gymnasium as gym
@@ -171,21 +199,96 @@ def convert_run(model_dir: Path, out: Path, trust_pickle: bool) -> Path:
         "hyperparams": config["hyperparams"],
         "config_file": Path(config["path"]).name,
         "converted_from": {
-            "folder": str(model_dir),
+            "folder": Path(os.path.relpath(model_dir)).as_posix(),
             "run": old,
             "model_sha256": hashlib.sha256(model_bytes).hexdigest(),
         },
     }
+    if record["converted_from"]["model_sha256"] != source_sha256:
+        record["converted_from"]["source_model_sha256"] = source_sha256
     atomic_write_text(out, "run.json", json.dumps(record, indent=2))
     return out
 
 
+def relative_tensorboard_log(model_bytes: bytes, run_folder: Path) -> bytes:
+    """An SB3 model file whose ``data`` entry's ``tensorboard_log``, when absolute, is made
+    relative to ``run_folder`` (the bytes unchanged when it is relative or unset); every other
+    entry is copied as it was."""
+    with zipfile.ZipFile(io.BytesIO(model_bytes)) as source:
+        data = json.loads(source.read("data"))
+        log = data.get("tensorboard_log")
+        if not isinstance(log, str) or not os.path.isabs(log):
+            return model_bytes
+        data["tensorboard_log"] = Path(os.path.relpath(log, os.path.abspath(run_folder))).as_posix()
+        buffer = io.BytesIO()
+        with zipfile.ZipFile(buffer, "w") as target:
+            for info in source.infolist():
+                body = json.dumps(data, indent=4) if info.filename == "data" else source.read(info)
+                target.writestr(info, body)
+    return buffer.getvalue()
+
+
+def update_run(folder: Path) -> list[str]:
+    """Bring the stored names of the current run folder ``folder`` (``run.json`` and
+    ``model.zip``) up to date in place; returns what changed (empty: nothing to do). See the
+    module docstring."""
+    folder = Path(folder)
+    try:
+        text = read_text_inside(folder, "run.json")
+        record = json.loads(text)
+        model_bytes = read_bytes_inside(folder, "model.zip", MAX_LARGE_BYTES)
+    except (FolderFileError, ValueError) as exc:
+        raise ConversionError(f"{exc}; nothing updated") from None
+    lines = text.splitlines()  # written back with the indent it has (1: train's, 2: this one's)
+    indent = (len(lines[1]) - len(lines[1].lstrip())) if len(lines) > 1 else 2
+    if not isinstance(record, dict) or not isinstance(record.get("hyperparams"), dict):
+        raise ConversionError(f"{folder}/run.json is not a current run record; nothing updated")
+    changed = []
+    callback = record["hyperparams"].get("callback")
+    if isinstance(callback, str):
+        module, _, name = callback.rpartition(".")
+        if module in OLD_MODULE_NAMES:
+            record["hyperparams"]["callback"] = f"{OLD_MODULE_NAMES[module]}.{name}"
+            changed.append(
+                f"hyperparams.callback: {callback} -> {record['hyperparams']['callback']}"
+            )
+    new_bytes = relative_tensorboard_log(model_bytes, folder)
+    if new_bytes != model_bytes:
+        atomic_write_bytes(folder, "model.zip", new_bytes)
+        changed.append("model.zip: tensorboard_log relative to the run folder")
+    converted = record.get("converted_from")
+    if isinstance(converted, dict):
+        sha256 = hashlib.sha256(new_bytes).hexdigest()
+        if converted.get("model_sha256") != sha256:
+            converted["model_sha256"] = sha256
+            changed.append("converted_from.model_sha256 recomputed")
+    if changed:
+        atomic_write_text(folder, "run.json", json.dumps(record, indent=indent or 2))
+    return changed
+
+
 def main(argv: list[str] | None = None) -> Path:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("model_dir", type=Path, help="folder with model.zip + vecnormalize.pkl")
-    parser.add_argument("--out", type=Path, required=True, help="folder to write")
+    parser.add_argument(
+        "model_dir",
+        type=Path,
+        help="folder with model.zip + vecnormalize.pkl (with --update: a current run folder)",
+    )
+    parser.add_argument("--out", type=Path, help="folder to write (required unless --update)")
     parser.add_argument("--trust-pickle", action="store_true", help="you made the pickle")
+    parser.add_argument(
+        "--update", action="store_true", help="update a current run folder's stored names"
+    )
     args = parser.parse_args(argv)
+    if args.update:
+        try:
+            changed = update_run(args.model_dir)
+        except ConversionError as exc:
+            parser.exit(2, f"error: {exc}\n")
+        print("\n".join(changed) if changed else f"{args.model_dir}: up to date")
+        return args.model_dir
+    if args.out is None:
+        parser.error("--out is required (unless --update)")
     check_output_folder(parser, "--out", args.out)
     try:
         return convert_run(args.model_dir, args.out, args.trust_pickle)

@@ -77,6 +77,7 @@ __all__ = [
     "restore_run",
     "resumable_steps",
     "rng_state",
+    "run_folder_relative_log",
     "save_model",
     "set_rng_state",
     "write_json",
@@ -294,13 +295,30 @@ def load_buffer(buffer, folder: Path, name: str) -> None:
     buffer.pos, buffer.full = pos, bool(full)
 
 
+@contextlib.contextmanager
+def run_folder_relative_log(model, folder: Path):
+    """While saving: the model's TensorBoard folder (``tensorboard_log``, which SB3 stores in the
+    zip's ``data`` entry) relative to the run folder (``tb``), so that a model file names no
+    folder of the machine it was trained on; restored afterwards (training logs where it did)."""
+    log = getattr(model, "tensorboard_log", None)
+    if log is not None:
+        model.tensorboard_log = Path(os.path.relpath(log, folder)).as_posix()
+    try:
+        yield
+    finally:
+        if log is not None:
+            model.tensorboard_log = log
+
+
 def save_model(model, folder: Path, name: str, with_buffer: bool = False) -> dict:
     """Model (+ VecNormalize statistics as JSON, + the replay buffer as npz if asked) into the
-    folder ``name`` of run folder ``folder``; returns the file names (those :mod:`hexapod_env.eval.evaluate`
-    looks for)."""
+    folder ``name`` of run folder ``folder``; returns the file names (those
+    :mod:`hexapod_env.eval.evaluate` looks for). The model names its TensorBoard folder relative
+    to the run folder (:func:`run_folder_relative_log`)."""
     make_dirs_inside(folder, name)
     files = {"model": "model.zip"}
-    atomic_write(folder, _sub(name, files["model"]), model.save)  # SB3 saves into a file object
+    with run_folder_relative_log(model, folder):
+        atomic_write(folder, _sub(name, files["model"]), model.save)  # SB3 saves into a file
     venv = model.get_env()
     if isinstance(venv, VecNormalize):
         files["vecnormalize"] = NORMALIZATION_FILE

@@ -357,7 +357,9 @@ def _commit() -> str:
 
 def main(argv: list[str] | None = None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--config", help="sweep file (train/sweeps/<name>.yaml)")
+    parser.add_argument(
+        "--config", help="sweep file, or a shipped one by name (smoke, gains_tpe, ppo_seeds)"
+    )
     parser.add_argument("--out", type=Path, required=True, help="sweep folder (storage_path)")
     parser.add_argument(
         "--address",

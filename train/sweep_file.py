@@ -132,17 +132,25 @@ class Sweep:
         return out
 
 
+# the shipped sweep files (package data), which --config also takes by name
+SWEEPS_DIR = Path(__file__).resolve().parent / "sweeps"
+
+
 # --- loading and checking a sweep file ------------------------------------------------------------
 def load_sweep(path: str | Path) -> Sweep:
-    """Read and check a sweep file (everything that can be checked without Ray).
+    """Read and check a sweep file (everything that can be checked without Ray): a path, or
+    a shipped file's name (``smoke``, ``gains_tpe``, ...: :data:`SWEEPS_DIR`).
 
     Raises :class:`SweepError` for a missing or malformed file, unknown keys, an empty search
     space, an unknown trainable, search algorithm, scheduler, algorithm, control mode,
     hyperparameter or env kwarg, or env kwargs the env rejects.
     """
     path = Path(path)
+    named = SWEEPS_DIR / f"{path.name.removesuffix('.yaml')}.yaml"
+    if not path.exists() and len(path.parts) == 1 and named.is_file():
+        path = named  # a shipped sweep file by name (``smoke``), from any folder
     if not path.is_file():
-        shipped = sorted(p.name for p in (Path(__file__).parent / "sweeps").glob("*.yaml"))
+        shipped = sorted(p.name for p in SWEEPS_DIR.glob("*.yaml"))
         raise SweepError(f"no sweep file {path}; the shipped ones are {shipped} in train/sweeps")
     real = path.resolve()  # the user's file: a link to it is followed, as any path they name
     data = read_sweep_yaml(real.parent, real.name)

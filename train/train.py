@@ -1,12 +1,15 @@
 """Train Stable-Baselines3 agents on top of the built-in controller, judged against it.
 
-    python -m hexapod_env.train.train --control-mode gains --algo ppo --timesteps 500000 --out runs/ppo_gains
+    python -m hexapod_env.train.train --control-mode gains --algo ppo --timesteps 500000 \
+        --out runs/ppo_gains
+
+(``hexapod-train`` is the same command.)
 
 Hyperparameters come from ``train/configs/<env>_<mode>_<algo>.yaml``, rl-zoo3 hyperparameter
 files (``--config`` picks another): the entry under the env id is what rl-zoo3 reads
 (``n_timesteps``, ``env_kwargs`` with the control mode, ``policy_kwargs``, ``normalize``,
-``callback: hexapod_env.train.callbacks.ZeroInitCallback`` for the zero start, SB3 arguments); the top-level
-``hexapod_train`` entry, which rl-zoo3 never reads, holds this script's ``eval_freq``,
+``callback: hexapod_env.train.callbacks.ZeroInitCallback`` for the zero start, SB3 arguments);
+the top-level ``hexapod_train`` entry, which rl-zoo3 never reads, holds this script's ``eval_freq``,
 ``eval_episodes`` and ``checkpoint_freq``. In ``gains`` and ``residual`` modes the zero start
 makes the untrained (deterministic) agent *be* the built-in controller, so training can only be
 judged by what it adds.
@@ -18,7 +21,8 @@ and ``best/`` as of that step) with ``checkpoints/latest.json`` naming the newes
 ``evaluations.json``, ``best/`` (the best model on the validation seeds), ``final/``,
 ``learning_curve.png`` and ``final_eval/metrics.json`` (the best model and the built-in
 controller on the *test* seeds, never used for selection). The project's files are JSON / npz:
-nothing this script reads back is unpickled; :mod:`hexapod_env.train.run_folder` writes and reads them.
+nothing this script reads back is unpickled; :mod:`hexapod_env.train.run_folder` writes and
+reads them. A saved model names its TensorBoard folder relative to the run folder (``tb``).
 
 Seeds: training envs use ``--seed`` + rank; model selection the validation seeds
 ``HELD_OUT_SEED`` (10000) + k; ``final_eval`` the test seeds ``--test-seed`` (``TEST_SEED``,
@@ -62,8 +66,6 @@ from hexapod_env.baselines.models import (
     make_vecnormalize,
     normalize_kwargs,
 )
-from hexapod_env.eval.metrics import flatten_metrics
-from hexapod_env.eval.protocol import HELD_OUT_SEED, TEST_SEED
 from hexapod_env.bounded_yaml import load_yaml
 from hexapod_env.cli import (
     check_output_folder,
@@ -73,6 +75,8 @@ from hexapod_env.cli import (
     seed_problem,
 )
 from hexapod_env.envs import CONTROL_MODES
+from hexapod_env.eval.metrics import flatten_metrics
+from hexapod_env.eval.protocol import HELD_OUT_SEED, TEST_SEED
 from hexapod_env.folder_files import (
     FolderFileError,
     atomic_write,
@@ -107,7 +111,8 @@ from hexapod_env.train.run_folder import (
     write_json,
 )
 
-# the names these had when they lived here (tests/test_trust.py reads them from hexapod_env.train.train)
+# the names these had when they lived here (tests/test_trust.py reads them from
+# hexapod_env.train.train)
 from hexapod_env.train.run_folder import rng_state as _rng_state  # noqa: F401
 from hexapod_env.train.run_folder import set_rng_state as _set_rng_state  # noqa: F401
 
@@ -205,9 +210,10 @@ def _callbacks(hyper: dict) -> list[BaseCallback]:
         module, _, cls = str(entry).rpartition(".")
         # "train.callbacks": the name before the tools moved under hexapod_env (older files)
         if module not in CALLBACK_MODULES or cls not in project_callbacks.__all__:
+            classes = [n for n in project_callbacks.__all__ if n[0].isupper()]
             raise TrainingError(
-                f"callback {entry!r}: hexapod_env.train.train runs only hexapod_env.train.callbacks."
-                f"{{{', '.join(n for n in project_callbacks.__all__ if n[0].isupper())}}}"
+                f"callback {entry!r}: hexapod_env.train.train runs only "
+                f"hexapod_env.train.callbacks.{{{', '.join(classes)}}}"
             )
         out.append(getattr(project_callbacks, cls)(**(kwargs or {})))
     return out
@@ -396,8 +402,9 @@ def train(args, report: Callable | None = None) -> dict:
     Args:
         args: the validated arguments of :func:`parse_args`.
         report: if given, called as ``report(metrics, checkpoint_dir)`` right after each
-            held-out evaluation: ``metrics`` is :func:`hexapod_env.eval.metrics.flatten_metrics` of the
-            agent's summary, ``timesteps``, and the built-in controller's under ``baseline/``;
+            held-out evaluation: ``metrics`` is
+            :func:`hexapod_env.eval.metrics.flatten_metrics` of the agent's summary,
+            ``timesteps``, and the built-in controller's under ``baseline/``;
             ``checkpoint_dir`` (a ``Path``) holds a complete checkpoint of that timestep, for
             :func:`restore_run` and ``--resume``.
     """

@@ -1,18 +1,22 @@
 """Tune the classical baselines: every fixed controller's gain factors, per scenario, same budget.
 
-    python -m hexapod_env.train.tune_baselines --out runs/tune            # every controller x scenario
-    python -m hexapod_env.train.tune_baselines --controller dynamic --scenario readme --trials 100 --out runs/t
+    python -m hexapod_env.train.tune_baselines --out runs/tune  # every controller x scenario
+    python -m hexapod_env.train.tune_baselines --controller dynamic --scenario readme \
+        --trials 100 --out runs/t
 
-For each controller of :data:`hexapod_env.eval.protocol.CONTROLLERS` (kinematic only, dynamic only, the
-paper's hybrid, the improved hybrid, the force-threshold switch; all in ``gains`` mode with
-constant factors) and each scenario of :data:`hexapod_env.eval.protocol.SCENARIOS`, a sweep of the
-``gains`` trainable of :mod:`hexapod_env.train.sweep` (Optuna TPE through Ray Tune) searches that
-controller's own gain factors log-uniformly over [1/8, 8] (wider than the ``gains`` action's
-x4; the other law's factors stay 1), maximising the return on 3 training seeds; the best is
-re-scored on 10 validation seeds and kept as ``baselines/tuned/<controller>-<scenario>.yaml``
-(``hexapod_env.eval.evaluate --policy tuned:<file>`` runs it). Every controller gets the same budget in a
-scenario (``--trials``, default 100 for ``readme``, ``--grid-trials`` elsewhere). A pair whose
-file exists is skipped, so the command resumes where it stopped.
+For each controller of :data:`hexapod_env.eval.protocol.CONTROLLERS` (kinematic only, dynamic
+only, the paper's hybrid, the improved hybrid, the force-threshold switch; all in ``gains`` mode
+with constant factors) and each scenario of :data:`hexapod_env.eval.protocol.SCENARIOS`, a sweep
+of the ``gains`` trainable of :mod:`hexapod_env.train.sweep` (Optuna TPE through Ray Tune)
+searches that controller's own gain factors log-uniformly over [1/8, 8] (wider than the
+``gains`` action's x4; the other law's factors stay 1), maximising the return on 3 training
+seeds; the best is re-scored on 10 validation seeds and kept as
+``baselines/tuned/<controller>-<scenario>.yaml`` (``hexapod_env.eval.evaluate --policy
+tuned:<file>`` runs it). Every controller gets the same budget in a scenario (``--trials``,
+default 100 for ``readme``, ``--grid-trials`` elsewhere). A pair whose file exists is skipped,
+so the command resumes where it stopped. Every trial's episodes run whole in one compiled
+call (:func:`hexapod_env.eval.scoring.score_gain_factors` through
+:mod:`hexapod_env.fixed_episode`: bitwise the stepped episodes; docs/fixed_episodes.md).
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from pathlib import Path
 
 import yaml
 
+from hexapod_env.cli import check_output_folder, require_extra
 from hexapod_env.eval.protocol import (
     CONTROLLERS,
     SCENARIOS,
@@ -33,7 +38,6 @@ from hexapod_env.eval.protocol import (
     controller_env_kwargs,
     tuned_path,
 )
-from hexapod_env.cli import check_output_folder, require_extra
 from hexapod_env.folder_files import atomic_write_text, copy_file_inside, remove_inside
 
 __all__ = ["TRAIN_SEEDS", "VALIDATION_SEEDS", "main", "sweep_file", "tune"]

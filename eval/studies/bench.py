@@ -24,6 +24,12 @@ Sections:
   simulation alone (``LegSimulation.advance`` with the body layer: gait plan rows, posture, IK
   and six controllers in the compiled loop, no env step around it) against the same replay;
   ``plan_walk`` for one default episode; ``SubprocVecEnv`` with 2 workers against 1;
+* ``fixed_episodes``: whole fixed-controller episodes in one compiled call
+  (:mod:`hexapod_env.fixed_episode`), every registered env with the built-in controller:
+  ``<env id>_fixed_episode_steps_per_s`` and ``<env id>_fixed_episode_tick_over_bare_mj_step``
+  (the call's cost per tick, without its reset, over a bare ``mj_step`` loop on the same model
+  from the same state with the episode's last ctrl held, alternated, best of 5, of 1 with
+  ``--quick``), and ``..._loop_tick_over_bare_mj_step`` (its compiled loop alone);
 * ``sweep`` (only with ``--sweep``, not part of the default run): the Ray Tune sweep's total
   training env steps/s with 1 and with 2 concurrent ``train`` trials, and the ratio.
 """
@@ -32,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import time
@@ -41,12 +48,13 @@ import mujoco
 import numba
 import numpy as np
 
-from hexapod_env.eval.timing import controller_inputs, controller_tick_us
 from hexapod_env.controllers import HybridController, JointReference
+from hexapod_env.eval.timing import controller_inputs, controller_tick_us
 
 __all__ = [
     "bench_controller",
     "bench_envs",
+    "bench_fixed_episodes",
     "bench_hexapod",
     "bench_physics",
     "bench_sweep",
@@ -253,15 +261,21 @@ def _held_ctrl_comparison(env, steps: int, repeats: int = 5) -> tuple[float, flo
                 break
         env_s = time.perf_counter() - start
         ticks = max(u.sim.tick - tick0, 1)
-        mujoco.mj_resetData(u.model, data)
-        data.qpos[:], data.qvel[:], data.ctrl[:] = qpos0, qvel0, u.data.ctrl
-        mujoco.mj_forward(u.model, data)
-        start = time.perf_counter()
-        for _ in range(ticks):
-            mujoco.mj_step(u.model, data)
-        bare_s = time.perf_counter() - start
+        bare_s = _bare_held_s(u, data, qpos0, qvel0, ticks)
         env_best, bare_best = min(env_best, env_s / ticks), min(bare_best, bare_s / ticks)
     return env_best, bare_best
+
+
+def _bare_held_s(u, data, qpos0, qvel0, ticks: int) -> float:
+    """Seconds of ``ticks`` bare ``mujoco.mj_step`` calls on ``u.model`` in ``data`` from
+    (``qpos0``, ``qvel0``), ctrl held at the env's last ctrl."""
+    mujoco.mj_resetData(u.model, data)
+    data.qpos[:], data.qvel[:], data.ctrl[:] = qpos0, qvel0, u.data.ctrl
+    mujoco.mj_forward(u.model, data)
+    start = time.perf_counter()
+    for _ in range(ticks):
+        mujoco.mj_step(u.model, data)
+    return time.perf_counter() - start
 
 
 def _held_ctrl_rates(env, env_id: str, mode: str, steps: int, repeats: int) -> dict[str, float]:
@@ -387,17 +401,78 @@ def bench_hexapod(quick: bool = False) -> dict[str, float]:
     return out
 
 
+def _fixed_episode_comparison(env, repeats: int = 5) -> dict[str, float]:
+    """(seconds per tick of the whole fixed-episode call without its reset, of its compiled
+    loop alone, of a bare loop; steps; ticks), best of ``repeats`` alternations.
+
+    Each alternation runs :func:`hexapod_env.fixed_episode.run_fixed_episode` with the zero
+    action (the built-in controller) from a seeded reset, then a bare ``mujoco.mj_step`` loop
+    of as many ticks on the same model from the reset's (qpos, qvel), its ctrl held at the
+    last ctrl the episode applied (as :func:`_held_ctrl_comparison`)."""
+    from hexapod_env.fixed_episode import run_fixed_episode
+
+    u = env.unwrapped
+    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    data = mujoco.MjData(u.model)
+    best = {"call": math.inf, "loop": math.inf, "bare": math.inf}
+    steps = ticks = 0
+    for _ in range(repeats):
+        env.reset(seed=0)
+        qpos0, qvel0 = u.data.qpos.copy(), u.data.qvel.copy()
+        episode = run_fixed_episode(env, zero, 0)
+        if not episode.compiled:
+            raise RuntimeError("the fixed-episode bench needs the compiled path")
+        steps, ticks = episode.steps, max(u.sim.tick, 1)
+        seconds = episode.seconds
+        bare = _bare_held_s(u, data, qpos0, qvel0, ticks) / ticks
+        call = (seconds["loop"] + seconds["replay"]) / ticks
+        for key, value in (("call", call), ("loop", seconds["loop"] / ticks), ("bare", bare)):
+            best[key] = min(best[key], value)
+    return best | {"steps": steps, "ticks": ticks}
+
+
+def bench_fixed_episodes(quick: bool = False) -> dict[str, float]:
+    """Whole fixed-controller episodes in one compiled call (:mod:`hexapod_env.fixed_episode`),
+    every registered env, the built-in controller (``gains``, zero action), against a bare
+    ``mj_step`` loop (see :func:`_fixed_episode_comparison`): ``<env id>_fixed_episode_*``.
+    ``tick_over_bare_mj_step``: the whole call (compiled loop and the env's replay of its
+    records; not the reset); ``loop_tick_over_bare_mj_step``: the compiled loop alone."""
+    import gymnasium as gym
+
+    import hexapod_env
+
+    out: dict[str, float] = {}
+    for env_id in hexapod_env.ENV_IDS:
+        walking = env_id.startswith("Hexapod-")
+        kwargs = {"walk_time": 2.0} if walking and quick else {}
+        if quick and not walking:
+            kwargs = {"n_steps": 1}
+        env = gym.make(env_id, control_mode="gains", **kwargs)
+        _fixed_episode_comparison(env, 1)  # compile / plan outside the timing
+        best = _fixed_episode_comparison(env, 1 if quick else 5)
+        env.close()
+        key = f"{env_id}_fixed_episode"
+        out[f"{key}_steps_per_s"] = best["steps"] / (best["call"] * best["ticks"])
+        out[f"{key}_us_per_tick"] = best["call"] * 1e6
+        out[f"{key}_loop_us_per_tick"] = best["loop"] * 1e6
+        out[f"{key}_bare_mj_step_us"] = best["bare"] * 1e6
+        out[f"{key}_tick_over_bare_mj_step"] = best["call"] / best["bare"]
+        out[f"{key}_loop_tick_over_bare_mj_step"] = best["loop"] / best["bare"]
+    return out
+
+
 SECTIONS = {
     "controller": bench_controller,
     "physics": bench_physics,
     "envs": bench_envs,
     "hexapod": bench_hexapod,
+    "fixed_episodes": bench_fixed_episodes,
 }
 
 
 def bench_sweep(quick: bool = False) -> dict[str, float]:
-    """Training throughput of :mod:`hexapod_env.train.sweep` on this machine: total PPO env steps per
-    second with 1 and with 2 concurrent trials of the ``train`` trainable (``gains`` mode, one
+    """Training throughput of :mod:`hexapod_env.train.sweep` on this machine: total PPO env steps
+    per second with 1 and with 2 concurrent trials of the ``train`` trainable (``gains`` mode, one
     env per trial, 1 CPU each), in one local Ray runtime, and their ratio.
 
     Each trial reports at 4 evenly spaced evaluations; its rate is the timesteps between its

@@ -1,27 +1,38 @@
 """The law study: tuned fixed controllers and learned policies on a grid of scenarios.
 
     python -m hexapod_env.eval.studies.law_study --out docs/results/law_study
-    python -m hexapod_env.eval.studies.law_study --scenario readme --scenario friction --episodes 20 \
-        --out runs/study
-    python -m hexapod_env.eval.studies.law_study --out docs/results/law_study --tables   # tables from the JSON
+    python -m hexapod_env.eval.studies.law_study --scenario readme --scenario friction \
+        --episodes 20 --out runs/study
+    # the tables from the JSON
+    python -m hexapod_env.eval.studies.law_study --out docs/results/law_study --tables
 
 Does switching between the paper's two laws buy anything, and where? Every controller of
-:data:`CONTROLLERS` (kinematic only, dynamic only, the paper's hybrid, the improved hybrid, the
-force-threshold switch) runs with its gain factors tuned for that scenario (the files
-``baselines/tuned/<controller>-<scenario>.yaml`` written by :mod:`hexapod_env.train.tune_baselines`), beside
+:data:`CONTROLLERS` (kinematic only, dynamic only, the dynamic law without its measured-force
+feed-forward, the paper's hybrid, the improved hybrid, the force-threshold switch) runs with its
+gain factors tuned for that scenario (the files
+``baselines/tuned/<controller>-<scenario>.yaml`` written by
+:mod:`hexapod_env.train.tune_baselines`), beside
 the untuned built-in controller and any trained models (``--model``, repeatable; trained on the
 ``readme`` scenario only, so the other columns measure how they transfer), on the same
-``--episodes`` test seeds of every scenario of :data:`SCENARIOS` (seeds from ``--seed``, 20000:
-neither tuning, nor training, nor model selection used them).
+``--episodes`` test seeds of every scenario of :data:`STUDY_SCENARIOS` (default; any of
+:data:`SCENARIOS` with ``--scenario``; seeds from ``--seed``, 20000: neither tuning, nor
+training, nor model selection used them). Model error is studied as dynamics error
+(``dynamics_error_small`` / ``_large``: the controller's masses and inertias wrong, an unknown
+foot mass); calibration error (``calibration_error``, the link lengths) is reported with its
+floor (``calibration_floor_mm``, ``error_above_floor_mm``) and not ranked
+(:data:`UNRANKED_SCENARIOS`: no best marked in the heat map), as the floor, not the law,
+decides its error. Every controller here is fixed: its episodes run whole in one compiled
+call (:mod:`hexapod_env.fixed_episode`, through ``evaluate``), bitwise the stepped ones.
 
 Per controller and scenario it reports, for each metric (the flattened keys of
-:mod:`hexapod_env.eval.evaluate`'s ``metrics.json``: per-axis and per-phase errors, energy, switches,
-return), the interquartile mean over the score matrix (runs x test episodes: a trained
-configuration's runs are its training seeds; a fixed controller is one run) with its 95 %
-stratified bootstrap interval (:func:`hexapod_env.eval.aggregate.interval_estimates`, episodes resampled
-too). It writes ``law_study.json`` (estimates and per-episode scores), ``law_study.csv`` and a
-heat map of the mean 3-D foot error (controllers x scenarios) ``law_study_error.png`` and
-the README's tables ``law_study.md``.
+:mod:`hexapod_env.eval.evaluate`'s ``metrics.json``: per-axis and per-phase errors, energy,
+switches, return, contact quality), the interquartile mean over the score matrix (runs x test
+episodes: a trained configuration's runs are its training seeds; a fixed controller is one run)
+with its 95 % stratified bootstrap interval
+(:func:`hexapod_env.eval.aggregate.interval_estimates`, episodes resampled too). It writes
+``law_study.json`` (estimates and per-episode scores), ``law_study.csv``, a heat map of the mean
+3-D foot error (controllers x scenarios) ``law_study_error.png`` and the README's tables
+``law_study.md``.
 """
 
 from __future__ import annotations
@@ -36,24 +47,29 @@ from pathlib import Path
 
 import numpy as np
 
+from hexapod_env.cli import check_output_folder, check_seed, require_extra
 from hexapod_env.eval.metrics import jsonable
 from hexapod_env.eval.protocol import (
     BASE_SCENARIO,
     CONTROLLERS,
     LEG_ENV_ID,
     SCENARIOS,
+    STUDY_SCENARIOS,
     TEST_SEED,
     TUNED_DIR,
+    UNRANKED_SCENARIOS,
     controller_env_kwargs,
+    controller_feed_forward,
+    gains_source,
     scenario_env_kwargs,
     tuned_path,
 )
-from hexapod_env.cli import check_output_folder, check_seed, require_extra
 
 __all__ = [
     "BASE_SCENARIO",
     "CONTROLLERS",
     "SCENARIOS",
+    "STUDY_SCENARIOS",
     "TEST_SEED",
     "TUNED_DIR",
     "controller_env_kwargs",
@@ -65,20 +81,39 @@ __all__ = [
 ]
 
 HEADLINE = ("error_3d_mean_mm", "x/mean_mm", "z/mean_mm", "x/max_mm", "z/max_mm", "energy_J")
+# contact quality beside the tracking error (hexapod_env.eval.contact_metrics), and the
+# calibration floor where a length error is drawn
+CONTACT_KEYS = (
+    "contact/touchdown_peak_N",
+    "contact/support_force_std_N",
+    "contact/support_load_error_N",
+    "contact/contact_breaks",
+    "contact/airborne_fraction",
+)
+FLOOR_KEYS = ("calibration_floor_mm", "error_above_floor_mm")
 
 
 def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
     """The tuned baseline of a controller for a scenario: its own file, else the factors tuned on
-    the ``readme`` scenario (where the agents are trained) run in this scenario; with the
-    scenario it was tuned on (None if neither file exists)."""
+    the ``readme`` scenario (where the agents are trained) run in this scenario; a controller
+    with ``gains_from`` (``dynamic-noff``) and no file of its own runs that controller's factors
+    with its own env kwargs. Returns it with where its factors come from (``"readme"``, or
+    ``"dynamic@readme"`` for another controller's; None if no file exists)."""
     from hexapod_env.baselines.tuned import TunedBaseline, load_tuned
 
     own = tuned_path(controller, scenario, tuned_dir)
     if own.exists():
         return load_tuned(own), scenario
-    source = tuned_path(controller, "readme", tuned_dir)
-    if not source.exists():
+    donors = [(controller, "readme")]
+    if gains_source(controller) != controller:
+        donors = [(gains_source(controller), scenario), (gains_source(controller), "readme")]
+    found = [(c, sc) for c, sc in donors if tuned_path(c, sc, tuned_dir).exists()]
+    if not found:
         return None, None
+    donor, origin = found[0]
+    source = tuned_path(donor, origin, tuned_dir)
+    if donor != controller:
+        origin = f"{donor}@{origin}"
     tuned = load_tuned(source)
     moved = TunedBaseline(
         name=f"{tuned.name}@{scenario}",
@@ -89,11 +124,11 @@ def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
         validation={},
         provenance={**tuned.provenance, "transferred_from": str(source)},
     )
-    return moved, "readme"
+    return moved, origin
 
 
 def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]:
-    """Flattened metrics of each episode of one policy (``hexapod_env.eval.evaluate`` conventions)."""
+    """Flattened metrics of each episode of one policy (``hexapod_env.eval.evaluate``'s)."""
     from hexapod_env.eval.evaluate import evaluate
     from hexapod_env.eval.metrics import flatten_metrics
 
@@ -189,7 +224,12 @@ def _study_scenario(scenario, groups, seeds, tuned_dir, reps, keys) -> dict:
         path = save_tuned(tuned, scratch / f"{controller}-{scenario}.yaml")
         runs_of[f"{controller} (tuned)"] = (
             [_episode_scores({}, f"tuned:{path}", seeds)],
-            {"kind": "tuned fixed gains", "tuned_on": origin, "factors": tuned.gain_factors},
+            {
+                "kind": "tuned fixed gains",
+                "tuned_on": origin,
+                "factors": tuned.gain_factors,
+                "load_feed_forward": controller_feed_forward(controller),
+            },
         )
     for label, paths in groups.items():
         runs = [_episode_scores(dict(base), p, seeds) for p in paths]
@@ -211,7 +251,15 @@ def _study_scenario(scenario, groups, seeds, tuned_dir, reps, keys) -> dict:
 def _write(out: Path, report: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "law_study.json").write_text(json.dumps(jsonable(report), indent=1, allow_nan=False))
-    keys = [*HEADLINE, "return", "switches", "phases/swing/x/mean_mm", "phases/support/z/mean_mm"]
+    keys = [
+        *HEADLINE,
+        "return",
+        "switches",
+        "phases/swing/x/mean_mm",
+        "phases/support/z/mean_mm",
+        *CONTACT_KEYS,
+        *FLOOR_KEYS,
+    ]
     with open(out / "law_study.csv", "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["scenario", "controller", "metric", "iqm", "ci_low", "ci_high"])
@@ -233,6 +281,9 @@ TABLE_METRICS = (
     ("z/max_mm", "OZ max (episode)", 1),
     ("switches", "switches", 1),
     ("energy_J", "energy J", 1),
+    ("contact/support_force_std_N", "support force std N", 1),
+    ("contact/contact_breaks", "contact breaks", 1),
+    ("contact/touchdown_peak_N", "touchdown peak N", 0),
     ("return", "return", 0),
 )
 
@@ -245,8 +296,9 @@ def _cell(estimate: dict | None, digits: int) -> str:
 
 
 def markdown_tables(report: dict, detail: str = "readme") -> str:
-    """The README's tables: every entry of one scenario (IQM [95 % CI] of each metric), and the
-    mean 3-D error of every entry in every scenario."""
+    """The README's tables: every entry of one scenario (IQM [95 % CI] of each metric), the
+    mean 3-D error and the contact breaks of every entry in every scenario, and each unranked
+    scenario's error beside its calibration floor."""
     lines = []
     if detail in report["entries"]:
         lines += [
@@ -264,8 +316,25 @@ def markdown_tables(report: dict, detail: str = "readme") -> str:
     labels: list[str] = []
     for entries in report["entries"].values():
         labels += [label for label in entries if label not in labels]
-    lines += [
-        "Mean 3-D foot error, mm, IQM [95 % CI] per scenario:",
+    unranked = [s for s in scenarios if s in UNRANKED_SCENARIOS]
+    note = f" ({', '.join(unranked)}: not ranked, see below)" if unranked else ""
+    lines += _scenario_table(report, labels, "error_3d_mean_mm", "Mean 3-D foot error, mm" + note)
+    lines += ["", *_scenario_table(report, labels, "contact/contact_breaks", BREAKS_TITLE, 1)]
+    for scenario in unranked:
+        lines += ["", *_floor_table(report, scenario, labels)]
+    return "\n".join(lines) + "\n"
+
+
+BREAKS_TITLE = (
+    "Contact breaks per episode (the foot leaving the ground in landed support, docs/metrics.md)"
+)
+
+
+def _scenario_table(report: dict, labels: list[str], key: str, title: str, digits: int = 2):
+    """One metric of every entry in every scenario, IQM [95 % CI]."""
+    scenarios = report["scenarios"]
+    lines = [
+        f"{title}, IQM [95 % CI] per scenario:",
         "",
         "| controller | " + " | ".join(scenarios) + " |",
         "| --- |" + " ---: |" * len(scenarios),
@@ -274,9 +343,31 @@ def markdown_tables(report: dict, detail: str = "readme") -> str:
         cells = []
         for scenario in scenarios:
             entry = report["entries"][scenario].get(label)
-            cells.append(_cell(entry["estimates"].get("error_3d_mean_mm") if entry else None, 2))
+            cells.append(_cell(entry["estimates"].get(key) if entry else None, digits))
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+def _floor_table(report: dict, scenario: str, labels: list[str]) -> list[str]:
+    """A calibration scenario's error beside its floor (what no controller can see) and the
+    error above it, IQM [95 % CI]: reported, not ranked."""
+    titles = ("3-D error mean mm", "calibration floor mm", "error above floor mm")
+    lines = [
+        f"Scenario `{scenario}` (link-length error): the error, its unobservable floor "
+        "|p_ref - FK_plant(q_ref)| and the error above it, IQM [95 % CI]. Not ranked: the floor, "
+        "drawn per episode, decides the error, whatever the law.",
+        "",
+        "| controller | " + " | ".join(titles) + " |",
+        "| --- |" + " ---: |" * len(titles),
+    ]
+    for label in labels:
+        entry = report["entries"][scenario].get(label)
+        if entry is None:
+            continue
+        keys = ("error_3d_mean_mm", *FLOOR_KEYS)
+        cells = [_cell(entry["estimates"].get(k), 2) for k in keys]
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
@@ -300,7 +391,8 @@ def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
     for i in range(len(labels)):
         for j in range(len(scenarios)):
             if np.isfinite(grid[i, j]):
-                best = grid[i, j] <= np.nanmin(grid[:, j]) * (1 + 1e-9)
+                ranked = scenarios[j] not in UNRANKED_SCENARIOS
+                best = ranked and grid[i, j] <= np.nanmin(grid[:, j]) * (1 + 1e-9)
                 ax.text(
                     j,
                     i,
@@ -315,7 +407,8 @@ def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
     ax.set_yticks(range(len(labels)), labels)
     fig.colorbar(image, ax=ax, label=f"log10 {key} (IQM)")
     ax.set_title(
-        f"mean 3-D foot error, mm (IQM over {len(report['seeds'])} test seeds; bold: best)"
+        f"mean 3-D foot error, mm (IQM over {len(report['seeds'])} test seeds; bold: best; "
+        "calibration_error not ranked)"
     )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -325,7 +418,10 @@ def _heat_map(path: Path, report: dict, key: str = "error_3d_mean_mm") -> None:
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument(
-        "--scenario", action="append", choices=list(SCENARIOS), help="default: all (repeatable)"
+        "--scenario",
+        action="append",
+        choices=list(SCENARIOS),
+        help=f"repeatable; default: {', '.join(STUDY_SCENARIOS)}",
     )
     parser.add_argument("--model", action="append", default=[], help="trained model (repeatable)")
     parser.add_argument("--episodes", type=int, default=20)
@@ -361,8 +457,11 @@ def main(argv: list[str] | None = None) -> dict:
             parser.error(f"--model {model}: no such file")
     if not args.tuned_dir.is_dir():
         parser.error(f"--tuned-dir {args.tuned_dir}: no such folder (the tuned baselines)")
-    missing = [
-        f"{c}-readme" for c in CONTROLLERS if not tuned_path(c, "readme", args.tuned_dir).is_file()
+    missing = [  # a controller with gains_from runs that controller's files
+        f"{gains_source(c)}-readme"
+        for c in CONTROLLERS
+        if not tuned_path(c, "readme", args.tuned_dir).is_file()
+        and not tuned_path(gains_source(c), "readme", args.tuned_dir).is_file()
     ]
     if missing:  # without its readme file a controller could run in no scenario
         parser.error(
@@ -370,7 +469,7 @@ def main(argv: list[str] | None = None) -> dict:
             "at least its <controller>-readme.yaml; hexapod_env.train.tune_baselines writes them)"
         )
     report = run_study(
-        args.scenario or list(SCENARIOS),
+        args.scenario or list(STUDY_SCENARIOS),
         args.model,
         args.episodes,
         args.seed,

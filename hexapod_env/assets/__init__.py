@@ -7,6 +7,10 @@ through ``mujoco.MjSpec``, so the geometry, masses and contact can follow a
 :class:`~hexapod_env.robot.LegParams`, :class:`~hexapod_env.robot.BodyParams` and
 :class:`~hexapod_env.robot.ContactParams`, and the leg can ride a vertical rail with a payload.
 With default arguments the loaders return exactly the XML files' models.
+
+``shank_collision=True`` (the envs' default since HexapodLeg-v2 / Hexapod-v1) adds collision
+geometry to the femur and the tibia against the terrain (:func:`add_shank_collision`): in the
+XML files every segment is visual only and just the foot sphere touches the ground.
 """
 
 from __future__ import annotations
@@ -24,6 +28,9 @@ __all__ = [
     "HEXAPOD_SCENE_XML",
     "LEG_SCENE_XML",
     "MOUNTS",
+    "SHANK_COLLISION_BIT",
+    "SHANK_SEGMENTS",
+    "add_shank_collision",
     "check_mount_payload",
     "hexapod_spec",
     "leg_spec",
@@ -82,6 +89,63 @@ def _apply_contact(spec: mujoco.MjSpec, contact: ContactParams, prefix: str = ""
     foot.friction = [contact.friction, 0.005, 0.0001]
 
 
+SHANK_SEGMENTS = ("femur", "tibia")
+"""The segments that get collision geometry (``<prefix><segment>_collision``); the coxa hangs
+0.1 m below the hip, 1 m above the ground, and never reaches it."""
+
+SHANK_COLLISION_BIT = 2
+"""The contact bit of the segments' collision geoms: their ``conaffinity`` is this bit alone and
+their ``contype`` 0, so they collide only with geoms whose ``contype`` has it (the terrain:
+the floor, the step, the heightfield), never with each other, a foot or the body."""
+
+
+def add_shank_collision(
+    spec: mujoco.MjSpec, params: LegParams, contact: ContactParams, prefix: str = ""
+) -> None:
+    """Give the femur and the tibia of the leg ``prefix`` a collision capsule against the
+    terrain (in place), and let the scene's ``floor`` collide with them.
+
+    Each capsule runs along its segment's axis with the bar's half width as radius (a capsule
+    of 1.5 cm around the 3 x 3 cm bar: it covers the bar's faces, the corners lie 6 mm
+    outside it). The femur's runs from joint 2 to joint 3; the tibia's from joint 3 to where
+    the foot sphere is as wide as the bar (``l3 - sqrt(r_foot^2 - (w/2)^2)``), so the capsule
+    meets the sphere there and, below any knee, never reaches deeper than the foot: standing,
+    only the foot touches the ground, as before. The contact is the foot's (``solref``,
+    ``solimp``, ``friction`` of ``contact``, priority 1). The capsules are massless (the
+    segments' inertials are explicit) and in geom group 3 with the foot.
+    """
+    radius = params.width / 2.0
+    if params.foot_radius <= radius:
+        raise ValueError("the foot sphere must be wider than the bar to hold the shank's end")
+    tibia_end = params.l3 - math.sqrt(params.foot_radius**2 - radius**2)
+    for segment, end in (("femur", params.l2), ("tibia", tibia_end)):
+        body = spec.body(prefix + segment)
+        geom = body.add_geom()
+        geom.name = f"{prefix}{segment}_collision"
+        geom.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+        geom.fromto = [0.0, 0.0, 0.0, 0.0, 0.0, end]
+        geom.size = [radius, 0.0, 0.0]
+        geom.contype = 0
+        geom.conaffinity = SHANK_COLLISION_BIT
+        geom.condim = 3
+        geom.priority = 1
+        geom.group = 3
+        geom.density = 0.0
+        geom.mass = 0.0
+        geom.solref = list(contact.solref)
+        geom.solimp = list(contact.solimp)
+        geom.friction = [contact.friction, 0.005, 0.0001]
+        geom.rgba = [0.9, 0.5, 0.2, 0.25]
+    floor = spec.geom("floor")
+    floor.contype = int(floor.contype) | SHANK_COLLISION_BIT
+    # a tibia now has two collision geoms, so MuJoCo's mid-phase would test it against the
+    # world's geoms through the world body's bounding-volume tree, built at compile time: the
+    # step that randomize_terrain moves at every reset would be culled where it was compiled
+    # (measured: no foot or shank contact with a moved step); without the mid-phase every
+    # pair of the two bodies is tested (a handful of geoms)
+    spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+
+
 def _add_force_motor(spec: mujoco.MjSpec, name: str, joint: str, limit: float) -> None:
     """A motor (force in N, ctrl limited to +-limit) on a slide joint."""
     motor = spec.add_actuator()
@@ -112,6 +176,7 @@ def leg_spec(
     contact: ContactParams = ContactParams(),
     mount: str = "fixed",
     payload_kg: float = 0.0,
+    shank_collision: bool = False,
 ) -> mujoco.MjSpec:
     """The single-leg scene as an editable ``MjSpec``; see :func:`load_leg`."""
     if mount not in MOUNTS:
@@ -122,6 +187,8 @@ def leg_spec(
     spec = mujoco.MjSpec.from_file(str(LEG_SCENE_XML))
     _apply_leg_params(spec, params)
     _apply_contact(spec, contact)
+    if shank_collision:
+        add_shank_collision(spec, params, contact)
     mount_body = spec.body("mount")
     mount_body.pos = [0.0, 0.0, GROUND_Z + params.foot_radius]
     home = _home_qpos(params)
@@ -159,6 +226,7 @@ def load_leg(
     contact: ContactParams = ContactParams(),
     mount: str = "fixed",
     payload_kg: float = 0.0,
+    shank_collision: bool = False,
 ) -> mujoco.MjModel:
     """Compile the single-leg scene.
 
@@ -167,19 +235,22 @@ def load_leg(
         contact: foot-ground spring-damper (Eq. 12).
         mount: ``"fixed"`` or ``"rail"``, see :data:`MOUNTS`.
         payload_kg: mass of the platform on the rail (``mount="rail"`` only), kg.
+        shank_collision: give the femur and tibia collision capsules against the terrain
+            (:func:`add_shank_collision`).
 
     The platform is placed so that the foot point is on the ground at z_paper = 1.1 m
     (:data:`~hexapod_env.robot.GROUND_Z`) when the foot sphere touches it. Joint order:
     ``[carriage, rail], coxa, femur, tibia``; actuator order
     ``coxa, femur, tibia, [rail_support, carriage_drive]``.
     """
-    return leg_spec(params, contact, mount, payload_kg).compile()
+    return leg_spec(params, contact, mount, payload_kg, shank_collision).compile()
 
 
 def hexapod_spec(
     leg: LegParams = LegParams(),
     body: BodyParams = BodyParams(),
     contact: ContactParams = ContactParams(),
+    shank_collision: bool = False,
 ) -> mujoco.MjSpec:
     """The hexapod scene as an editable ``MjSpec``; see :func:`load_hexapod`."""
     if body.modules != ("front", "middle", "rear"):
@@ -201,6 +272,8 @@ def hexapod_spec(
             prefix = f"{module}_{side}_"
             _apply_leg_params(spec, leg, prefix)
             _apply_contact(spec, contact, prefix)
+            if shank_collision:
+                add_shank_collision(spec, leg, contact, prefix)
             frame = spec.body(prefix + "coxa").frame
             frame.pos = [0.0, sign * body.hip_lateral, -half[2]]
     torso_z = GROUND_Z + leg.foot_radius + half[2]
@@ -214,8 +287,10 @@ def load_hexapod(
     leg: LegParams = LegParams(),
     body: BodyParams = BodyParams(),
     contact: ContactParams = ContactParams(),
+    shank_collision: bool = False,
 ) -> mujoco.MjModel:
     """Compile the hexapod scene: free-floating torso (joint ``root``), three modules, six legs
     (prefixes :data:`HEXAPOD_LEG_PREFIXES`), 18 torque motors, body IMU (``imu_acc``,
-    ``imu_gyro``, ``imu_quat``) and per-foot ``foot_force`` / ``foot_proximity`` sensors."""
-    return hexapod_spec(leg, body, contact).compile()
+    ``imu_gyro``, ``imu_quat``) and per-foot ``foot_force`` / ``foot_proximity`` sensors;
+    ``shank_collision``: femur and tibia collision capsules (:func:`add_shank_collision`)."""
+    return hexapod_spec(leg, body, contact, shank_collision).compile()

@@ -12,6 +12,11 @@ package, and tested against it (module: job; oracle):
 * ``world_loop``: the whole 1 kHz loop around MuJoCo's ``mj_step``; its Python run is the
   simulation's ``"python"`` backend (:class:`hexapod_env.simulation.LegSimulation`).
 * ``observation``: the envs' per-leg observation (:data:`hexapod_env.layout.OBSERVATION`).
+* ``contact_term``: the reward's contact term over one agent step;
+  :meth:`hexapod_env.envs.tasks.TrackingTask.contact_term`.
+* ``episode_loop``: a whole fixed-controller episode, step after step of ``world_loop``'s
+  loop, recording what the envs' Python reads (:mod:`hexapod_env.fixed_episode` replays it
+  through the env's code; its oracle is stepping the env, bitwise).
 * ``walk_plan``: the episode's body plan (gait, load weights, load sharing);
   :mod:`hexapod_env.gait_generator`, :mod:`hexapod_env.load_sharing`.
 * ``cache_guard``: the layer's ``jit`` decorator, and the guard that drops a numba cache built

@@ -68,8 +68,29 @@ def _quintic_xy(p0, v0, a0, p1, v1, a1, duration, s):
 
 
 @jit
-def _share_load_into(weight, w, foot, out):
-    """share_load(weight, w, foot[:, :2]) into ``out`` (com at the origin)."""
+def _ramp(speed, target, limits, t, line, out):
+    """The body twist ``t`` s from ``speed`` towards ``target`` under the acceleration
+    ``limits`` (3,): per axis clipped (``line`` False, each component at its own limit) or
+    along the straight line to the target (``line`` True: the components arrive together, so
+    the ramp between two commands stays on the segment that joins them)."""
+    if line:
+        scale = 1.0
+        for j in range(3):
+            gap = abs(target[j] - speed[j])
+            lim = limits[j] * t
+            if gap > lim:
+                scale = min(scale, lim / gap)
+        for j in range(3):
+            out[j] = speed[j] + (target[j] - speed[j]) * scale
+    else:
+        for j in range(3):
+            lim = limits[j] * t
+            out[j] = speed[j] + min(max(target[j] - speed[j], -lim), lim)
+
+
+@jit
+def _share_load_into(weight, w, foot, out, com_x=0.0, com_y=0.0):
+    """share_load(weight, w, foot[:, :2], (com_x, com_y)) into ``out``."""
     n = w.shape[0]
     total = 0.0
     nonzero = 0
@@ -89,7 +110,7 @@ def _share_load_into(weight, w, foot, out):
             a[0, i], a[1, i], a[2, i] = 1.0, foot[i, 0], foot[i, 1]
         adat = (a * w) @ a.T
         if np.linalg.cond(adat) < 1e8:
-            lam = np.linalg.solve(adat, np.array([weight, 0.0, 0.0]))
+            lam = np.linalg.solve(adat, np.array([weight, weight * com_x, weight * com_y]))
             for i in range(n):
                 out[i] = w[i] * (a[0, i] * lam[0] + a[1, i] * lam[1] + a[2, i] * lam[2])
     negative = False
@@ -123,10 +144,14 @@ def plan_into(
     """GaitGenerator reset + step per row, its load weights and share_load; see plan_walk.
 
     ``p``: stand_time, period, duty, acceleration, yaw_acceleration, lift_height, smooth (1/0),
-    load_ramp, weight, dt."""
+    load_ramp, weight, dt, com_x, com_y, line ramp (1/0), touchdown_lead. ``command`` (T, 3):
+    the commanded (vx, vy, yaw rate) in force during the step to row k
+    (``GaitGenerator.set_command`` before its step k)."""
     stand, period, duty = p[0], p[1], p[2]
     lim_xy, lim_w, lift, smooth, load_ramp, weight, dt = p[3], p[4], p[5], p[6], p[7], p[8], p[9]
+    com_x, com_y, line, lead = p[10], p[11], p[12] > 0.5, p[13]
     swing_time = (1.0 - duty) * period
+    lift_time = swing_time * (1.0 - lead)  # the lift ends this long after lift-off
     support_time = duty * period
     swing_end = 1.0 - duty
     n_legs = offsets.shape[0]
@@ -149,14 +174,17 @@ def plan_into(
     time = 0.0
     walking = False
     ramp_time = load_ramp * support_time
+    ramped = np.empty(3)
+    at = np.empty(3)
     for k in range(position.shape[0]):
+        target_k = command[k]
         if k > 0:  # GaitGenerator.step(dt)
             time += dt
             walk_now = time > stand + 1e-12
             if walk_now:
+                _ramp(speed, target_k, limits, dt, line, ramped)
                 for j in range(3):
-                    lim = limits[j] * dt
-                    speed[j] += min(max(command[j] - speed[j], -lim), lim)
+                    speed[j] = ramped[j]
             vx, vy, w = speed[0], speed[1], speed[2]
             before[:] = foot
             for leg in range(n_legs):
@@ -192,10 +220,7 @@ def plan_into(
                         s0 = s_prog[leg]
                         t_left = (1.0 - s0) * swing_time
                         if s0 <= 1.0 - SWING_FREEZE:
-                            at = np.empty(3)
-                            for j in range(3):
-                                lim = limits[j] * t_left
-                                at[j] = speed[j] + min(max(command[j] - speed[j], -lim), lim)
+                            _ramp(speed, target_k, limits, t_left, line, at)
                             x, y = _flow_xy(
                                 neutral[leg, 0],
                                 neutral[leg, 1],
@@ -226,7 +251,7 @@ def plan_into(
                                 pos = foot[leg, j] + vel * local * remaining
                                 acc = 0.0
                             foot[leg, j], fvel[leg, j], facc[leg, j] = pos, vel, acc
-                        sz = s_new
+                        sz = min(s_new / (1.0 - lead), 1.0)
                         if smooth > 0.5:
                             bump = 64.0 * sz**3.0 * (1 - sz) ** 3.0
                             dbump = 192.0 * sz**2.0 * (1 - sz) ** 2.0 * (1 - 2 * sz)
@@ -236,8 +261,8 @@ def plan_into(
                             dbump = math.pi * math.cos(math.pi * sz)
                             ddbump = -(math.pi**2) * math.sin(math.pi * sz)
                         foot[leg, 2] = z_level[leg] + lift * bump
-                        fvel[leg, 2] = lift * dbump / swing_time
-                        facc[leg, 2] = lift * ddbump / swing_time**2
+                        fvel[leg, 2] = lift * dbump / lift_time
+                        facc[leg, 2] = lift * ddbump / lift_time**2
                         if s_new >= 1.0:  # touchdown exactly on the plan's end
                             for j in range(3):
                                 foot[leg, j] = target[leg, j]
@@ -275,7 +300,7 @@ def plan_into(
                     wts[leg] = (ramp_in if has_swung[leg] else 1.0) * ramp_out
                 else:
                     wts[leg] = 1.0
-        _share_load_into(weight, wts, foot, load[k])
+        _share_load_into(weight, wts, foot, load[k], com_x, com_y)
         for leg in range(n_legs):
             for j in range(3):
                 position[k, leg, j] = foot[leg, j]

@@ -120,7 +120,10 @@ def mj_step_address(step_fn) -> int:
     """The address of a ctypes ``mj_step`` (:func:`mj_step_function`): what :func:`simulate`
     takes as ``step_fn`` to call it (unboxing a ctypes function costs the compiled call about a
     microsecond, an integer nothing)."""
-    return ctypes.cast(step_fn, ctypes.c_void_p).value
+    address = ctypes.cast(step_fn, ctypes.c_void_p).value
+    if address is None:
+        raise ValueError("mj_step_address needs a ctypes function, got a null pointer")
+    return address
 
 
 def mj_step_call(step_fn, model_ptr, data_ptr):

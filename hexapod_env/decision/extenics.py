@@ -488,12 +488,14 @@ def characteristic_degrees(
     K_i is :func:`dependent_function` with the classical domain, joint domain and optimal point
     of characteristic i in ``requirement``.
     """
+    optimal = requirement.optimal_points
+    assert optimal is not None  # PhaseRequirement.__post_init__ fills it in
     return {
         name: dependent_function(
             element.values[name],
             requirement.domains[name],
             requirement.joint_domain,
-            requirement.optimal_points[name],
+            optimal[name],
         )
         for name in CHARACTERISTICS
     }

@@ -93,14 +93,16 @@ ENV_SETTINGS = Settings(
             "camera_name",
             "side",
             'the camera rendered: one of the model\'s (`"side"`, `"perspective"`), or None '
-            "(the free camera)",
+            "(the free camera); as in Gymnasium's `MujocoEnv`, a `camera_id` or a "
+            "`default_camera_config` given without it selects that camera or the free one",
             Unchecked("str | None", "a camera of the model, or None"),
             group="render",
         ),
         Setting(
             "default_camera_config",
             None,
-            "the free camera's `MujocoEnv` configuration",
+            "the free camera's `MujocoEnv` configuration (`distance`, `azimuth`, `elevation`, "
+            "`lookat`, `trackbodyid`, ...)",
             Unchecked("dict | None", "None or a dict"),
             group="render",
         ),

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import copy
 import functools
+import inspect
 import math
 import os
 import types
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
@@ -33,6 +34,7 @@ from hexapod_env.envs.arguments import CONTROL_MODES, ENV_SETTINGS
 from hexapod_env.envs.tasks import REWARD_TERMS, Task, TrackingTask
 from hexapod_env.physics import LegsPhysics
 from hexapod_env.reference import FootReference
+from hexapod_env.robot import LegParams
 from hexapod_env.scenario import (
     Scenario,
     ScenarioRuntime,
@@ -40,7 +42,7 @@ from hexapod_env.scenario import (
     check_int,
     upload_heightfield,
 )
-from hexapod_env.settings import Settings, arguments_table
+from hexapod_env.settings import Setting, Settings, arguments_table
 from hexapod_env.simulation import LegSimulation
 
 __all__ = [
@@ -77,6 +79,27 @@ def check_law(law: str, control_mode: str) -> None:
 MAX_RENDER_SIZE = 8192
 
 
+def _gymnasium_camera(values: dict, passed_on: dict, explicit: set) -> None:
+    """Gymnasium's ``MujocoEnv`` camera conventions on the bound arguments (in place): a
+    ``camera_id``, or a ``default_camera_config`` (which sets the free camera), given without
+    a ``camera_name`` selects that camera instead of the default ``camera_name`` (``"side"``);
+    both ``camera_id`` and ``camera_name`` given is Gymnasium's error. Without either the
+    default camera renders, as before. ``xml_file`` is refused with the reason: the model is
+    built from the robot's parameters, which the built-in controller also uses."""
+    if "xml_file" in passed_on:
+        raise TypeError(
+            "xml_file is not accepted: the MuJoCo model is built from the robot's parameters "
+            "(hexapod_env.robot: lengths, masses, inertias), which the built-in controller "
+            "uses too, so another model file would leave the controller with a robot it does "
+            "not model; change the robot through the env's kwargs (the model error and "
+            "scenario settings), or subclass and override _build_model"
+        )
+    if "camera_name" not in values or "camera_name" in explicit:
+        return
+    if passed_on.get("camera_id") is not None or values.get("default_camera_config") is not None:
+        values["camera_name"] = None
+
+
 class HybridControlEnv(MujocoEnv, utils.EzPickle):
     """Base class; see :class:`hexapod_env.envs.leg_v1.HexapodLegEnv` for the documented env.
 
@@ -98,7 +121,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     and :meth:`_per_leg_action` (an action that is not one block per leg).
     """
 
-    metadata: ClassVar[dict] = {"render_modes": ["human", "rgb_array", "depth_array"]}
+    # an instance variable of gymnasium.Env (set again per env in _build)
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
     # push_target name -> body the pushes act on
     PUSH_TARGETS: ClassVar[dict[str, str]] = {}
     # joint whose position is the platform height in info (None: no platform)
@@ -108,9 +132,10 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     # the reward and episode end (hexapod_env.envs.tasks), and its terms by name, in the order
     # they are summed (each one is an info key; set from TASK)
     TASK: ClassVar[type[Task]] = TrackingTask
-    REWARD_TERMS: ClassVar[tuple[str, ...]] = REWARD_TERMS
-    # the scenario class whose settings the env takes (hexapod_env.scenario.Scenario)
-    SCENARIO: ClassVar[type] = Scenario
+    REWARD_TERMS: tuple[str, ...] = REWARD_TERMS
+    # the scenario class whose settings the env takes (hexapod_env.scenario.Scenario, a class
+    # made by scenario_class, whose fields a type checker cannot see)
+    SCENARIO: ClassVar[Any] = Scenario
     # the env's kwargs in signature order: Settings, and names of the scenario's groups (where
     # those go; a scenario group not named goes after the last one named)
     ARGUMENT_LAYOUT: ClassVar[tuple] = ()
@@ -118,6 +143,12 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     SCENARIO_OVERRIDES: ClassVar[dict[str, dict]] = {}
     # the env's settings in signature order (generated from the two above at class creation)
     ARGUMENTS: ClassVar[Settings] = Settings(())
+    # generated for each subclass by __init_subclass__ (what inspect.signature reads)
+    __signature__: ClassVar[inspect.Signature]
+    # set by the subclass before :meth:`_build` (see above)
+    task: TrackingTask
+    leg_params: LegParams
+    _prefixes: tuple[str, ...]
 
     def __init_subclass__(cls, **kwargs):
         """Generate the env's settings (:attr:`ARGUMENTS`), its signature (on the class and its
@@ -165,9 +196,11 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         own checked in signature order; returns (the env's own checked values, the kwargs
         passed on to Gymnasium's ``MujocoEnv``)."""
         bound = type(self).__signature__.bind(*args, **kwargs)
+        explicit = set(bound.arguments)  # given by the caller, before the defaults
         bound.apply_defaults()
         values = dict(bound.arguments)
         passed_on = values.pop("kwargs")
+        _gymnasium_camera(values, passed_on, explicit)
         # every argument, by name, so pickling rebuilds the same env whatever the kwargs
         utils.EzPickle.__init__(self, **values, **passed_on)
         # the robot-agnostic scenario, checked by Scenario
@@ -223,6 +256,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         self.switching_rule = switching_rule
         if not isinstance(self.task, Task):
             raise TypeError(f"task must be a Task, got {type(self.task).__name__}")
+        self.REWARD_TERMS = self.task.TERMS  # without the terms of weight 0 (Task.leave_out)
         self.gain_range = a.gain_range
         self._residual_fraction = a.residual_fraction
         self.n_legs = len(self._prefixes)
@@ -338,6 +372,15 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         """Duration of the episode's reference, s."""
         raise NotImplementedError  # pragma: no cover - abstract
 
+    def _episode_loads(self) -> None:
+        """After the simulation's reset: the load each foot is meant to carry, into the
+        reference table's ``R_LOAD`` where no body layer writes it (on a rail mount: the
+        platform's weight as the rail hands it to the leg, ``LegSimulation.rail_load``), read by
+        the contact term, ``last_step_ticks`` and the ``"plan"`` load feed-forward."""
+        sim = self.sim
+        if sim.body is None:
+            sim.table[:, 0, layout.R_LOAD] = sim.rail_load(np.arange(sim.n_ticks))
+
     def _before_step(self) -> None:
         """Called before the physics of each agent step (pushes, etc.)."""
 
@@ -446,6 +489,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         qpos, qvel, references = self._episode_setup()
         self.scenario_runtime.apply_realism(rng)
         self.sim.reset(qpos, qvel, references)
+        self._episode_loads()
         self._episode_ticks = 0
         self._last_step_ticks = 0
         self._switches[:] = 0
@@ -473,7 +517,9 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     def _get_reset_info(self) -> dict:
         info = self._info(dict.fromkeys(self.task.TERMS, 0.0))
         if not self.scenario.realism.is_ideal:  # what this episode drew (JSON-friendly)
-            info["realism"] = self.scenario_runtime.episode_realism.as_dict()
+            drawn = self.scenario_runtime.episode_realism
+            assert drawn is not None  # the reset drew it
+            info["realism"] = drawn.as_dict()
         return info
 
     @property
@@ -485,17 +531,11 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         if self._needs_reset:
             raise ResetNeeded(f"call reset() before step() on {type(self).__name__}")
         mode, blend, command, gains = self._step_command(action)
-        rng = self.np_random
-        self.scenario_runtime.before_step(rng, self.dt)
-        self._before_step()
-        if self._noise.shape[0] != self.frame_skip:
-            self._noise = np.empty((self.frame_skip, self.n_legs, layout.NOISE_SIZE))
-        noise = rng.standard_normal(out=self._noise)  # the step's own draw, into its buffer
-        sim = self.sim
+        noise = self._start_step()
         state = self.controller.state
         switches_before = state[:, layout.S_SWITCHES].copy()
         obs, legs_obs = self._new_observation()
-        ticks, status, log = sim.advance(
+        ticks, status, log = self.sim.advance(
             self.frame_skip,
             noise,
             mode,
@@ -504,13 +544,31 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
             gains=gains,
             observation=(_LEG_LOW, _LEG_HIGH, legs_obs),  # packed by the loop after its last tick
         )
+        new_switches = state[:, layout.S_SWITCHES] - switches_before
+        return self._finish_step(obs, legs_obs, ticks, status, log, new_switches)
+
+    def _start_step(self) -> np.ndarray:
+        """What a step does before its physics: the scenario's pushes, :meth:`_before_step`,
+        then the step's standard-normal sensor noise (frame_skip, n_legs, NOISE_SIZE), drawn
+        into its buffer (:mod:`hexapod_env.fixed_episode` replays these too)."""
+        rng = self.np_random
+        self.scenario_runtime.before_step(rng, self.dt)
+        self._before_step()
+        if self._noise.shape[0] != self.frame_skip:
+            self._noise = np.empty((self.frame_skip, self.n_legs, layout.NOISE_SIZE))
+        return rng.standard_normal(out=self._noise)  # the step's own draw, into its buffer
+
+    def _finish_step(self, obs, legs_obs, ticks, status, log, new_switches):
+        """What a step does after its physics (``ticks`` run, ``status`` text, the ticks' log,
+        the law switches per leg; ``legs_obs`` filled by the loop): the bookkeeping, the
+        observation, the task's episode end and reward, the info; returns step()'s tuple.
+        :mod:`hexapod_env.fixed_episode` calls it on each recorded step of a whole episode."""
         self._episode_ticks += ticks
         self._elapsed_steps += 1
         self._diverged = status != "ok"
         self._last_step_ticks = ticks
         if ticks:
             self._last_log = log
-        new_switches = state[:, layout.S_SWITCHES] - switches_before
         # whole counts: adding them as floats and casting is astype(int) then adding
         np.add(self._switches, new_switches, out=self._switches, casting="unsafe")
         if not ticks:
@@ -618,8 +676,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         log = self._last_log[len(self._last_log) - n :]
         ticks = np.arange(self.sim.tick - n, self.sim.tick)
         rows = self.sim.table[np.minimum(ticks, self.sim.n_ticks - 1)]
-        intended = rows[:, :, layout.R_LOAD].copy()
-        intended[:, 0] += self.sim.rail_load(ticks)
+        intended = rows[:, :, layout.R_LOAD].copy()  # on a rail: its weight (_episode_loads)
         return {
             "time": ticks * self.sim.dt,
             "reference": rows[:, :, layout.R_POS : layout.R_POS + 3],
@@ -665,7 +722,7 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         err = ref - foot
         mean_x, mean_y, mean_z = (np.add.reduce(err, axis=0) / self.n_legs).tolist()
         blend = last[:, layout.L_BLEND]
-        info = dict(reward_info)
+        info: dict[str, Any] = dict(reward_info)
         info["foot_error"] = err
         info["foot_error_x"] = mean_x
         info["foot_error_y"] = mean_y
@@ -730,7 +787,7 @@ def _expand_layout(layout: tuple, scenario: Settings) -> Settings:
         raise ValueError(f"ARGUMENT_LAYOUT names no scenario group {sorted(unknown)}")
     last = max(i for i, item in enumerate(layout) if isinstance(item, str))
     rest = [s for s in scenario if s.group not in named]
-    out = []
+    out: list[Setting] = []
     for i, item in enumerate(layout):
         out.extend(scenario.group(item) if isinstance(item, str) else (item,))
         if i == last:

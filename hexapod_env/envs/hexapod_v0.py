@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import math
 from typing import ClassVar
 
@@ -14,24 +15,30 @@ from gymnasium import spaces
 
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, HEXAPOD_SCENE_XML, hexapod_spec
-from hexapod_env.body_frames import nominal_body_height
-from hexapod_env.body_plan import plan_walk
+from hexapod_env.body_frames import (
+    body_to_leg,
+    hip_positions,
+    neutral_footholds,
+    nominal_body_height,
+)
+from hexapod_env.body_plan import command_workspace, plan_walk
 from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.controllers.gains import ControllerGains
 from hexapod_env.decision.neutrosophic import FORCE_PROFILE
 from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import LEG_OBSERVATION_SIZE, HybridControlEnv, check_law
 from hexapod_env.envs.tasks import HEXAPOD_REWARD_TERMS, Task, WalkingTask
-from hexapod_env.gait import GAIT_SHAPES, GAITS, WalkParams
-from hexapod_env.kinematics import forward_kinematics
+from hexapod_env.gait import COMMAND_RAMPS, FOOTHOLD_SIGNS, GAIT_SHAPES, GAITS, WalkParams
+from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
 from hexapod_env.layout import Layout
+from hexapod_env.load_sharing import model_com_xy
 from hexapod_env.physics import HexapodPhysics
 from hexapod_env.posture import PostureParams
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.scenario import check_number
 from hexapod_env.settings import Choice, Flag, Number, Optional, Setting, Settings, Span
 from hexapod_env.simulation import BodyLayer
-from hexapod_env.terrain import TerrainParams, add_terrain
+from hexapod_env.terrain import TerrainParams, add_terrain, terrain_height
 
 __all__ = [
     "BODY_OBSERVATION",
@@ -45,6 +52,9 @@ __all__ = [
 
 N_LEGS = len(HEXAPOD_LEG_PREFIXES)
 LOAD_FEED_FORWARDS = ("plan", "measured", "none")
+COMMAND_CHECKS = ("workspace", "stroke")
+LOAD_SHARE_COMS = ("model", "origin")
+FOOTHOLD_OFFSET = 0.25  # m: clears the singular line up to 0.3 m/s forward (docs/hexapod_walking.md)
 # what each built-in variant needs to walk (docs/hexapod_walking.md, section 3): the paper's
 # hard switch restarts the dynamic law's integrators at every touchdown, so its support legs
 # only carry their ~100 N share with every gain x2 and the planned load fed forward; the
@@ -58,7 +68,7 @@ VARIANT_DEFAULTS = {
 BODY_OBSERVATION = Layout(
     "body_observation",
     (
-        ("body_height", 1, "m, torso height above the nominal floor (free joint)", 0.0, 3.0),
+        ("body_height", 1, "m, torso height above the ground under the hips (free joint)", 0.0, 3.0),
         ("gravity", 3, "gravity direction in the body frame (IMU quaternion)", -1.0, 1.0),
         ("body_linear_velocity", 3, "m/s, body frame (free joint)", -10.0, 10.0),
         ("body_angular_velocity", 3, "rad/s, body frame (IMU gyro)", -50.0, 50.0),
@@ -87,7 +97,8 @@ MAX_STRIDE = 0.4  # m, the longest support stroke of any foot (modules are 0.55 
 MAX_PAYLOAD_KG = 30.0  # kg, 2.5 x the body's 12 kg (tested: 12 kg)
 MAX_RESET_NOISE = 0.05  # rad (and rad/s, m/s)
 HIP_RADIUS = 0.6  # m, hypot(0.55, 0.25) rounded: the farthest hip from the body's centre
-# the step terrain's near edge, world x: ahead of the front feet (x = 0.55 m at home)
+# the step terrain's near edge, world x: ahead of the front feet (x = 0.55 m at home), moved
+# forward with them by a positive foothold_offset (the feet must not start inside the box)
 STEP_X_RANGE = (0.7, 0.9)
 _HFIELD_CELLS = 400_000  # the rough terrain's resolution coarsens beyond this many cells
 MAX_TERRAIN_HEIGHT = 0.05  # m, roughness and step height (the swing lifts 0.08 m)
@@ -153,6 +164,86 @@ HEXAPOD_SETTINGS = Settings(
                 ("lateral_speed", "m/s"),
                 ("yaw_rate", "rad/s"),
             )
+        ),
+        Setting(
+            "command_resample_s",
+            None,
+            "a changing command: a new (vx, vy, yaw rate) every this many seconds of the walk, "
+            "drawn from the `command_range_*` (a standing segment with probability "
+            "`command_standing_probability`); None or 0: the fixed command (`forward_speed`, "
+            "`lateral_speed`, `yaw_rate`, or their `*_range` draws)",
+            Optional(Number(0.0, False, MAX_WALK_TIME)),
+            "s",
+            "walk",
+        ),
+        *(
+            Setting(
+                f"command_range_{axis}",
+                default,
+                f"the changing command's {what}: U(lo, hi), redrawn while the command is "
+                "outside the legs' workspace (`hexapod_env.body_plan.command_workspace`)",
+                Span(-MAX_COMMAND, MAX_COMMAND, required=True),
+                unit,
+                "walk",
+            )
+            for axis, default, what, unit in (
+                ("vx", (-0.2, 0.3), "forward speed", "m/s"),
+                ("vy", (-0.1, 0.1), "lateral speed (left)", "m/s"),
+                ("yaw", (-0.2, 0.2), "yaw rate", "rad/s"),
+            )
+        ),
+        Setting(
+            "command_standing_probability",
+            0.1,
+            "the changing command's chance that a segment is (0, 0, 0): the robot steps in place",
+            Number(0.0, False, 1.0),
+            group="walk",
+        ),
+        Setting(
+            "command_ramp",
+            "line",
+            'how the body\'s velocity approaches a new command: `"line"` along the straight line '
+            '(the components arrive together, the ramp stays inside the workspace), `"axes"` each '
+            "component at its own acceleration limit",
+            Choice(COMMAND_RAMPS),
+            group="walk",
+        ),
+        Setting(
+            "command_check",
+            "workspace",
+            'what a command must pass at construction: `"workspace"` every foot\'s cycle inside '
+            "the legs' workspace, clear of the coxa's singular line "
+            '(`hexapod_env.body_plan.command_workspace`), `"stroke"` only (|vx| + |vy| + 0.6 m x '
+            "|yaw rate|) x support time <= 0.4 m",
+            Choice(COMMAND_CHECKS),
+            group="walk",
+        ),
+        Setting(
+            "foothold_offset",
+            FOOTHOLD_OFFSET,
+            "each foot's neutral point this far from below its hip along x: front feet forward, "
+            "middle and rear feet backward, so sideways and turning strokes stay clear of the "
+            "coxa's singular line (0: under the hips)",
+            Number(0.0, False, 0.3),
+            "m",
+            "walk",
+        ),
+        Setting(
+            "touchdown_lead",
+            0.1,
+            "fraction of each swing by which the lift ends before the foot's horizontal return, "
+            "so a foot lagging its reference in z still lands on time (0: the lift spans the "
+            "swing)",
+            Number(0.0, False, 0.5),
+            group="walk",
+        ),
+        Setting(
+            "load_share_com",
+            "model",
+            'the centre of mass the planned load shares balance: `"model"` the MuJoCo model\'s '
+            '(robot and payload, at the standing pose), `"origin"` the torso origin',
+            Choice(LOAD_SHARE_COMS),
+            group="walk",
         ),
         Setting(
             "walk_time",
@@ -223,10 +314,10 @@ HEXAPOD_SETTINGS = Settings(
 
 
 @functools.lru_cache(maxsize=4)
-def _plan(walk, n_ticks, dt, body, leg, payload_kg):
+def _plan(walk, n_ticks, dt, body, leg, payload_kg, com_xy=(0.0, 0.0)):
     """The episode's plan (read-only arrays), shared by the envs and resets that walk the same
     command: a fixed command plans once per process."""
-    return plan_walk(walk, n_ticks, dt, body=body, leg=leg, payload_kg=payload_kg)
+    return plan_walk(walk, n_ticks, dt, body=body, leg=leg, payload_kg=payload_kg, com_xy=com_xy)
 
 
 class HexapodEnv(HybridControlEnv):
@@ -281,11 +372,11 @@ class HexapodEnv(HybridControlEnv):
 
     | Num | Observation | Min | Max | Unit |
     |---|---|---|---|---|
-    | 126 | `body_height`: torso height (world z of its origin; 1.15 at home on flat ground) | 0 | 3 | m |
+    | 126 | `body_height`: torso height, its origin's world z above the ground under its six hips (mean terrain height there, `height_reference="terrain"`; z = 0 with `"world"`); 1.15 at home | 0 | 3 | m |
     | 127-129 | `gravity`: unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1) upright) | -1 | 1 | - |
     | 130-132 | `body_linear_velocity`: torso velocity in the body frame (x forward, y left, z up), from the free joint (an ideal state estimate: no IMU measures it) | -10 | 10 | m/s |
     | 133-135 | `body_angular_velocity`: the IMU gyro, body frame | -50 | 50 | rad/s |
-    | 136-138 | `command`: the body layer's commanded (vx, vy, yaw rate) at the last tick (0 while standing, then ramped to the episode's command) | -1 | 1 | m/s, rad/s |
+    | 136-138 | `command`: the body layer's commanded (vx, vy, yaw rate) at the last tick (0 while standing, then ramped to the episode's command, or to each new draw of the changing command; the time to the next change is not observed) | -1 | 1 | m/s, rad/s |
     | 139-144 | `foot_contact` per leg: 1 while the foot's touch sensor reads a force | 0 | 1 | - |
 
     Sensor readings are those of the last tick (MuJoCo computes sensors inside the step: one
@@ -293,20 +384,28 @@ class HexapodEnv(HybridControlEnv):
 
     ## Rewards
     ``reward = reward_velocity + reward_height + reward_attitude + reward_tracking +
-    reward_energy + reward_switch + reward_termination``, each in ``info`` (``env.unwrapped.
-    REWARD_TERMS``) and each <= 0:
+    reward_contact + reward_energy + reward_switch + reward_termination``, each in ``info``
+    (``env.unwrapped.REWARD_TERMS``) and each <= 0 (a term of weight 0 is left out of both:
+    `contact_weight=0` is Hexapod-v0's reward):
 
     - *reward_velocity* = -`velocity_weight` x min(|v - v_cmd|, 0.5) / 0.01: v = the torso's
       mean (vx, vy, yaw rate) over the step (its displacement in the heading frame and its yaw
       change, divided by the step's time), v_cmd the mean command over the step's ticks, the
       norm over the three (m/s and rad/s), per 0.01 m/s, saturating at 0.5 (-5 at the defaults;
       standing still under the default 0.1 m/s command costs -1 per step);
-    - *reward_height* = -`height_weight` x |torso height - 1.15 m| / 1 cm, at the step's end;
+    - *reward_height* = -`height_weight` x |torso height - 1.15 m| / 1 cm, at the step's end
+      (the height of the observation: above the ground under the hips, `height_reference`);
     - *reward_attitude* = -`attitude_weight` x tilt / 1 degree (angle between the torso's z and
       the vertical), at the step's end;
     - *reward_tracking* = -`tracking_weight` x mean over the step's ticks and the six legs of
       |reference - foot| / 1 cm, saturating at `max_tracking_error` (-6 per step at the
       defaults);
+    - *reward_contact* = -`contact_weight` x (mean over the step's ticks and the six legs of
+      |F - L| / 100 N + 0.1 x contact breaks in the step, summed over the legs), HexapodLeg-v2's
+      term: F a foot's true contact force, L its planned share of the weight (the body layer's
+      load sharing, ``R_LOAD``; 0 in swing); each tick's |F - L| clipped at 1000 N. At the
+      default 0.25 it is ~6 % of the built-in `paper` walk's return and ~13 % of `improved`'s
+      (docs/metrics.md);
     - *reward_energy* = -`energy_weight` x the 18 motors' work |tau . q'| dt over the step (J),
       clipped at its worst case (every joint at its torque limit and 100 rad/s;
       ``env.unwrapped.step_energy_bound()``);
@@ -332,17 +431,21 @@ class HexapodEnv(HybridControlEnv):
     ``body_height`` m, ``tilt`` degrees, ``roll``, ``pitch``, ``yaw`` rad (Z-Y-X),
     ``body_velocity`` and ``command`` (3,) the step's mean (vx, vy, yaw rate) of the torso and
     of the command (Rewards), ``velocity_error``, ``fell`` (the body is outside the fall
-    limits), and the body layer's ``height_estimate`` (m, from the stance feet),
-    ``posture_shift`` (6,) m and ``planned_load`` (6,) N.
+    limits), ``joint_out_of_range``, ``contact_chatter`` and ``glide`` (bool: the rules of
+    Episode End that are on, True on the step a rule ends the episode), and the body layer's
+    ``height_estimate`` (m, from the stance feet), ``posture_shift`` (6,) m and
+    ``planned_load`` (6,) N. ``body_height`` is measured as in the observation.
 
     ## Starting State
-    The ``home`` keyframe (every foot on the ground under its hip, torso level at 1.15 m) plus
+    The ``home`` keyframe (torso level at 1.15 m; every foot on the ground under its hip, or,
+    with `foothold_offset`, the legs' IK of their offset footholds) plus
     U(-`reset_noise_scale`, `reset_noise_scale`) on every joint angle and on every velocity
     (joints in rad/s, the torso in m/s and rad/s), the torso raised so that no foot starts
     below the ground (on rough terrain: above its highest point). The body layer stands on all
     six feet for `stand_time`, then walks at the commanded velocity (reached at 0.1 m/s^2 and
     0.2 rad/s^2). With ranges (`forward_speed_range`, ...), the episode's command is drawn at
-    reset. Draw order: the scenario (masses, friction, terrain), the command, the start, then
+    reset; with `command_resample_s`, a new command every that many seconds of the walk
+    (drawn at reset, inside the legs' workspace, docs/hexapod_walking.md section 6.2). Draw order: the scenario (masses, friction, terrain), the command, the start, then
     model error and realism (:mod:`hexapod_env.realism`); effects that are off draw nothing.
 
     ## Episode End
@@ -353,17 +456,29 @@ class HexapodEnv(HybridControlEnv):
         (``info["fell"]``);
       - with `terminate_on_foot_error`: a foot farther than `max_tracking_error` from its
         reference (off by default: a walking robot's swing feet may lag);
-      - the simulation diverges (``info["diverged"]``; the observation stays finite).
+      - the simulation diverges (``info["diverged"]``; the observation stays finite);
+      - a state no real robot reaches (:mod:`hexapod_env.physics_integrity`,
+        docs/physics_integrity.md), each rule over the last second (none fires in an
+        episode's first second), each with its flag: a joint more than
+        `joint_range_tolerance` (0.02 rad) past its range (``info["joint_out_of_range"]``);
+        a foot striking the ground (a touchdown over 200 N on its first 1 ms tick) more than
+        `max_impact_rate` (40) times a second (``info["contact_chatter"]``); the torso
+        travelling more than `max_glide` (5 cm) in a second while its feet touch the ground
+        less than 18 % of the time or the feet in contact slide at more than 0.1 m/s
+        (``info["glide"]``). A rule set to None is off (Hexapod-v0) and has no info key.
 
     ## Arguments
     {arguments}
     | `render_mode`, `width`, `height`, `camera_id`, ... | | | | | as HexapodLeg-v1, passed to Gymnasium's `MujocoEnv`; the cameras follow the body |
 
     Bad arguments raise ``ValueError`` (unknown ones ``TypeError``) naming what is allowed;
-    numbers are ints or floats, never bools or strings. The commanded velocity must fit the
-    legs' stroke: (|vx| + |vy| + 0.6 m x |yaw rate|) x support time <= 0.4 m for every command
-    a range can draw (0.33 m/s forward for the default tripod; only 0.1 m/s is measured to walk,
-    docs/hexapod_walking.md). ``reset(options=...)`` takes no options.
+    numbers are ints or floats, never bools or strings. Every command a setting can give must
+    be inside the legs' workspace (`command_check="workspace"`:
+    ``hexapod_env.body_plan.command_workspace``, the message names the reason and the feasible
+    range; the default tripod walks e.g. vx in [-0.2, 0.3] m/s, vy in [-0.1, 0.1] m/s, yaw
+    rate in [-0.2, 0.2] rad/s with |vx| + |vy| + 0.6 m x |yaw rate| <= 0.36 m/s,
+    docs/hexapod_walking.md section 6); with `command_check="stroke"` (v0) it must fit the
+    legs' stroke: (|vx| + |vy| + 0.6 m x |yaw rate|) x support time <= 0.4 m. ``reset(options=...)`` takes no options.
 
     ## Usage notes
     As HexapodLeg-v1: stepping before ``reset()`` raises ``ResetNeeded``; ``copy.deepcopy``
@@ -376,17 +491,69 @@ class HexapodEnv(HybridControlEnv):
       whose default is the new behaviour; `"Hexapod-v0"` is this class with the previous values
       (``hexapod_env.registration.PREVIOUS_BEHAVIOUR``), bit for bit the v0 env, kept while the
       tuned files and kept models that name it are redone.
+      * `contact_weight` (v0: 0, no term): the reward scores each leg's support force against
+        its planned share, and its contact breaks (``reward_contact``, Rewards), as well as
+        the position: under the built-in `paper` controller the front feet touch down four
+        times per gait cycle, which no v0 term saw.
+      * `foothold_offset` (v0: 0, every foot under its hip): the front feet stand 0.25 m ahead
+        of their hips, the middle and rear feet 0.25 m behind (the start pose is their IK), so
+        sideways and turning strokes stay clear of the coxa's singular line straight beside
+        the hip (v0: `lateral_speed` 0.1 alone crashed at 1 s; with some yaw the feet skated
+        at coxa angles of +-1.5 rad), up to 0.33 m/s forward.
+      * `command_check` (v0: `"stroke"`): a command is refused at construction unless every
+        foot's cycle is inside the legs' workspace (`hexapod_env.body_plan.command_workspace`:
+        clear of the singular line, coxa within 1.2 rad, femur and tibia inside their ranges,
+        within reach with the posture's shift), the message giving the feasible range.
+      * `load_share_com` (v0: `"origin"`): the planned load shares balance about the MuJoCo
+        model's centre of mass (robot and payload, at the standing pose: 10.7 cm behind the
+        torso origin), not the origin (measured, `paper`, v0: front 46, rear 88 N against 68
+        and 67 planned; v1: within 2 %).
+      * `command_ramp` (v0: `"axes"`): the body's velocity approaches a new command along the
+        straight line, its components arriving together, so the ramp between two walkable
+        commands stays inside the (convex part of the) workspace.
+      * `touchdown_lead` (v0: 0): the swing's lift ends 10 % of the swing before its
+        horizontal return, so a foot that lags its reference in z (the `paper` legs by 26-39
+        mm in mid-swing) is down by the planned touchdown (measured, `paper`, 0.2 m/s, seed
+        20000: the front feet's touchdowns per cycle 9.8 -> 1.8, the rear's 6.5 -> 3.4).
+      * new, off by default: the changing command (`command_resample_s`, `command_range_vx`,
+        `command_range_vy`, `command_range_yaw`, `command_standing_probability`).
+      * `shank_collision` (v0: False): the femur and tibia collide with the terrain
+        (capsules, `hexapod_env.assets.add_shank_collision`); in v0 only the feet did, and
+        the tibia passed up to 7 mm into the step box (measured with ``mj_geomDistance``);
+        now the capsules stop at its surface (under 1 mm of contact, the bars' corners under
+        2 mm), and standing or walking on flat ground only the feet touch.
+        The step's near edge moves forward with the front feet's `foothold_offset` (x =
+        0.95-1.15 m at the default 0.25 m): at 0.7-0.9 m the front feet started inside it.
+      * `height_reference` (v0: `"world"`): the torso height of the reward,
+        `healthy_height_range`, the observation and ``info`` is measured above the mean
+        terrain height under the six hips (`hexapod_env.terrain.terrain_height`), so standing
+        correctly on the step or rough ground is not penalised (v0: world z, -0.4 per step
+        standing on a 4 cm step); on flat ground bit for bit the same.
+      * `joint_range_tolerance`, `max_impact_rate`, `max_glide` (v0: None, never): the
+        episode ends, with the termination penalty and a flag, on states no real robot
+        reaches (Episode End): v0 let gains +1 glide 2.9 m in 6 s while commanded to stand
+        (feet in contact 12 % of the time), 8.1 m in 21 s at the default command, undamped
+        ground (`ground_damping_range=(1e-9, 1e-9)`) 6.8 m in 4 s, and the lateral command
+        skate; each now ends flagged within 1-2.5 s, and the built-in walks (both variants,
+        the three gaits, flat, rough and step ground, 12 kg, pushes) trip none.
+      * `ground_stiffness` outside [100, 1e6] 1/s^2 is refused (both versions; trajectories
+        at every accepted value unchanged): below, the ground gives way (a pure damper at
+        1e-9: the feet sink for the whole episode), above, the 1 ms step cannot resolve it;
+        inside, a load sinks the foot (1 - d) F / (m_eff k) as documented.
     * v0: first version.
     """
 
     PUSH_TARGETS: ClassVar[dict[str, str]] = {"torso": "torso"}
     PUSH_AXES: ClassVar[tuple[int, int]] = (0, 1)  # horizontal pushes
     TASK: ClassVar[type[Task]] = WalkingTask
+    task: WalkingTask
+    physics: HexapodPhysics
 
     SCENARIO_OVERRIDES: ClassVar[dict[str, dict]] = {
         "terrain": {
             "note": "the heightfield covers the whole walk; the step is a 0.5 m box "
-            "across the walkway, its near edge drawn in x = 0.7-0.9 m"
+            "across the walkway, its near edge drawn in x = 0.7-0.9 m (plus a positive "
+            "`foothold_offset`: 0.15-0.35 m ahead of the front feet)"
         },
         "roughness": {"note": f"at most {MAX_TERRAIN_HEIGHT:g} m (the swing lifts 0.08 m)"},
         "step_height": {"note": f"at most {MAX_TERRAIN_HEIGHT:g} m"},
@@ -416,6 +583,7 @@ class HexapodEnv(HybridControlEnv):
         ),
         *(WalkingTask.SETTINGS[f"{term}_weight"] for term in ("velocity", "height", "attitude")),
         SETTINGS["tracking_weight"].but(default=0.2),
+        SETTINGS["contact_weight"],
         SETTINGS["energy_weight"],
         SETTINGS["switch_weight"],
         SETTINGS["gain_range"],
@@ -458,12 +626,22 @@ class HexapodEnv(HybridControlEnv):
             lift_height=a.lift_height,
             stand_time=a.stand_time,
             shape=a.reference_shape or ("paper" if variant == "paper" else "smooth"),
+            foothold_offset=a.foothold_offset,
+            ramp=a.command_ramp,
+            touchdown_lead=a.touchdown_lead,
         )
         self._command_ranges = {
             name: getattr(a, f"{name}_range")
             for name in ("forward_speed", "lateral_speed", "yaw_rate")
         }
+        self.command_check = a.command_check
+        self.load_share_com = a.load_share_com
+        # the changing command (None: fixed); its box (3, 2) and standing probability
+        self.command_resample_s = a.command_resample_s or None
+        self.command_box = np.array([a.command_range_vx, a.command_range_vy, a.command_range_yaw])
+        self.command_standing_probability = a.command_standing_probability
         self._check_command()
+        self._check_schedule()
         if self.scenario.terrain != "flat":
             name = "roughness" if self.scenario.terrain == "rough" else "step_height"
             check_number(name, getattr(self.scenario, name), 0.0, True, MAX_TERRAIN_HEIGHT)
@@ -476,6 +654,7 @@ class HexapodEnv(HybridControlEnv):
             posture=PostureParams(), body=self.body_params, load_feed_forward=load_feed_forward
         )
         self._plan = None
+        self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
         self._step_start = None
         # (height m, tilt deg, (roll, pitch, yaw) rad) of the torso, read once per step
         self._torso = None
@@ -497,6 +676,11 @@ class HexapodEnv(HybridControlEnv):
             **kwargs,
         )
         self.physics = HexapodPhysics(self.model, self.data, self._prefixes)
+        # the torso height above the ground under the hips (height_reference="terrain")
+        self._hip_bodies = [self.model.body(p + "coxa").id for p in self._prefixes]
+        self._terrain_reference = (
+            self.task.height_reference == "terrain" and self.scenario.terrain != "flat"
+        )
 
     def __deepcopy__(self, memo):
         # the episode's plan is read-only: the copy shares it
@@ -513,13 +697,79 @@ class HexapodEnv(HybridControlEnv):
             raise ValueError(str(exc).removeprefix("WalkParams.")) from None
 
     def _command_bounds(self) -> dict[str, float]:
-        """The largest |value| each command can take (its fixed value or its range)."""
+        """The largest |value| each command can take (its fixed value or its range, or the
+        changing command's range)."""
         out = {}
         for name, span in self._command_ranges.items():
             out[name] = abs(getattr(self.walk, name)) if span is None else max(map(abs, span))
+        if getattr(self, "command_resample_s", None) is not None:
+            for name, span in zip(out, self.command_box, strict=True):
+                out[name] = float(np.max(np.abs(span)))
         return out
 
+    def _workspace_error(self, command) -> str | None:
+        """Why the legs cannot walk ``command`` (and the line ramp to it from standing)."""
+        walk = self.walk
+        for scale in (0.5, 1.0):  # the ramp from standing passes the half-way command
+            reason = command_workspace(walk, np.asarray(command, dtype=float) * scale)
+            if reason is not None:
+                return reason
+        return None
+
+    def _feasible_extent(self, axis: int, sign: float) -> float:
+        """The largest |value| along one command axis (others 0) the workspace admits, to 1 mm/s
+        (or 1 mrad/s), for the error messages."""
+        lo, hi = 0.0, MAX_COMMAND
+        unit = np.zeros(3)
+        unit[axis] = sign
+        if self._workspace_error(unit * lo) is not None:
+            return 0.0
+        while hi - lo > 1e-3:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if self._workspace_error(unit * mid) is None else (lo, mid)
+        return lo
+
+    def _feasible_ranges(self) -> str:
+        names = ("forward_speed", "lateral_speed", "yaw_rate")
+        parts = []
+        for axis, name in enumerate(names):
+            lo, hi = (self._feasible_extent(axis, sign) for sign in (-1.0, 1.0))
+            parts.append(f"{name} in [{-lo:.3f}, {hi:.3f}]")
+        return (
+            f"with this {self.walk.gait} gait (support {self.walk.support_time:g} s) and "
+            f"foothold_offset {self.walk.foothold_offset:g} m, each alone: " + ", ".join(parts)
+        )
+
     def _check_command(self) -> None:
+        if self.command_check == "workspace":
+            commands = [self.walk.command]
+            spans = [
+                span if span is not None else (getattr(self.walk, name),) * 2
+                for name, span in self._command_ranges.items()
+            ]
+            if any(span[0] != span[1] for span in spans):  # every corner a range can draw
+                commands = [tuple(c) for c in itertools.product(*spans)]
+            for command in commands:
+                reason = self._workspace_error(command)
+                if reason is not None:
+                    raise ValueError(
+                        f"the legs cannot walk the command (vx, vy, yaw rate) = "
+                        f"{tuple(round(float(c), 4) for c in command)}: {reason}; feasible "
+                        f"{self._feasible_ranges()} (docs/hexapod_walking.md, the workspace)"
+                    )
+            return
+        if (
+            self.walk.foothold_offset == 0.0
+            and self.walk.forward_speed == 0.0
+            and self.walk.yaw_rate == 0.0
+            and self.walk.lateral_speed != 0.0
+            and all(span is None for span in self._command_ranges.values())
+        ):
+            raise ValueError(
+                "a lateral_speed without forward_speed or yaw_rate moves every foot straight "
+                "beside its hip, where the coxa is singular (it needs |q1| = pi/2): use "
+                "foothold_offset > 0 with command_check='workspace'"
+            )
         bounds = self._command_bounds()
         hip_radius = HIP_RADIUS
         support = self.walk.support_time
@@ -534,6 +784,69 @@ class HexapodEnv(HybridControlEnv):
                 f"(e.g. forward_speed up to {MAX_STRIDE / support:.3f} m/s alone)"
             )
 
+    def _check_schedule(self) -> None:
+        """The changing command's ranges: each axis's ends walkable alone."""
+        if self.command_resample_s is None:
+            return
+        given = [name for name, span in self._command_ranges.items() if span is not None]
+        if given:
+            raise ValueError(
+                f"command_resample_s draws the command from command_range_vx/vy/yaw: "
+                f"{', '.join(n + '_range' for n in given)} must be None with it"
+            )
+        names = ("command_range_vx", "command_range_vy", "command_range_yaw")
+        for axis, name in enumerate(names):
+            for end in self.command_box[axis]:
+                command = np.zeros(3)
+                command[axis] = end
+                reason = self._workspace_error(command)
+                if reason is not None:
+                    raise ValueError(
+                        f"{name} = {tuple(self.command_box[axis])}: the legs cannot walk "
+                        f"{end:g} alone: {reason}; feasible {self._feasible_ranges()}"
+                    )
+
+    def _draw_command(self, previous: np.ndarray) -> np.ndarray:
+        """One segment's command: standing with ``command_standing_probability``, else
+        U(box), redrawn (at most 100 times, then halved towards 0 until it fits) until the
+        command and the ramp to it from ``previous`` are inside the workspace."""
+        rng = self.np_random
+        if rng.uniform() < self.command_standing_probability:
+            return np.zeros(3)
+        box = self.command_box
+        command = np.zeros(3)
+        for _ in range(100):
+            command = rng.uniform(box[:, 0], box[:, 1])
+            if self._walkable_change(previous, command):
+                return command
+        while not self._walkable_change(previous, command):
+            command = 0.5 * command
+        return command
+
+    def _walkable_change(self, previous: np.ndarray, command: np.ndarray) -> bool:
+        walk = self.walk
+        return all(
+            command_workspace(walk, c) is None for c in (command, 0.5 * (previous + command))
+        )
+
+    def _draw_schedule(self, n_ticks: int, dt: float) -> np.ndarray | None:
+        """The episode's command per tick (n_ticks, 3), or None for the fixed command: a new
+        draw every ``command_resample_s`` from the walk's start (standing before it)."""
+        if self.command_resample_s is None:
+            return None
+        walk = self.walk
+        schedule = np.zeros((n_ticks, 3))
+        start = walk.stand_time
+        n_segments = math.ceil(self.walk_time / self.command_resample_s - 1e-9)
+        previous = np.zeros(3)
+        times = np.arange(n_ticks) * dt
+        for i in range(n_segments):
+            command = self._draw_command(previous)
+            t0 = start + i * self.command_resample_s
+            schedule[times > t0 - 1e-12] = command
+            previous = command
+        return schedule
+
     # --- model -----------------------------------------------------------------------------------
     def _walk_extent(self) -> tuple[float, float, float]:
         """(x_min, x_max, y_half) of the ground the walk can cover, world, m."""
@@ -546,6 +859,8 @@ class HexapodEnv(HybridControlEnv):
         x_min = -body_x - 0.4 - (reach if turning or self.walk.forward_speed < 0 else 0.0)
         if self._command_ranges["forward_speed"] is not None:
             x_min -= reach if self._command_ranges["forward_speed"][0] < 0 else 0.0
+        if self.command_resample_s is not None and self.command_box[0, 0] < 0:
+            x_min -= reach
         x_max = body_x + 0.4 + reach
         y_half = body_y + (reach if turning else 0.0)
         return x_min, x_max, y_half
@@ -561,12 +876,12 @@ class HexapodEnv(HybridControlEnv):
             cell=cell,
             extent=extent,
             x_offset=0.5 * (x_min + x_max),
-            step_x_range=STEP_X_RANGE,
+            step_x_range=tuple(x + max(self.walk.foothold_offset, 0.0) for x in STEP_X_RANGE),
         )
 
     def _build_model(self) -> mujoco.MjModel:
         s = self.scenario
-        spec = hexapod_spec(self.leg_params, self.body_params, s.contact)
+        spec = hexapod_spec(self.leg_params, self.body_params, s.contact, s.shank_collision)
         if self.payload_kg > 0:
             # a 1.0 x 0.5 x 0.1 m slab on the torso (docs/hexapod_walking.md, section 5)
             m = self.payload_kg
@@ -606,6 +921,7 @@ class HexapodEnv(HybridControlEnv):
         if self.control_mode == "gains" and not self.per_leg_gains:
             self.action_space = spaces.Box(-1.0, 1.0, (len(GAIN_NAMES),), np.float32)
         legs = self.observation_space
+        assert isinstance(legs, spaces.Box)  # the legs' Box of HybridControlEnv._set_spaces
         self.observation_space = spaces.Box(
             np.concatenate([legs.low, _BODY_LOW]).astype(np.float32),
             np.concatenate([legs.high, _BODY_HIGH]).astype(np.float32),
@@ -643,15 +959,40 @@ class HexapodEnv(HybridControlEnv):
 
     def _episode_plan(self, walk: WalkParams):
         n_ticks = round(self._episode_duration() / self.model.opt.timestep) + 1
-        self._plan = _plan(
-            walk,
-            n_ticks,
-            self.model.opt.timestep,
-            self.body_params,
-            self.leg_params,
-            self.payload_kg,
-        )
+        dt = self.model.opt.timestep
+        args = (walk, n_ticks, dt, self.body_params, self.leg_params, self.payload_kg)
+        com = self._load_com_xy()
+        schedule = self._draw_schedule(n_ticks, dt)
+        if schedule is not None:  # a plan of its own: the draws differ every episode
+            self._plan = plan_walk(*args, com_xy=com, commands=schedule)
+        elif com == (0.0, 0.0):
+            self._plan = _plan(*args)
+        else:
+            self._plan = _plan(*args, com)
         return self._plan
+
+    def _load_com_xy(self) -> tuple[float, float]:
+        """The centre of mass the planned load shares balance (body frame x, y, m)."""
+        if self.load_share_com == "origin":
+            return (0.0, 0.0)
+        if self._com_xy is None:
+            self._com_xy = model_com_xy(self.model, self._stance_qpos())
+        return self._com_xy
+
+    def _stance_qpos(self) -> np.ndarray:
+        """The ``home`` keyframe with the legs at the walk's neutral footholds (the keyframe
+        itself when they are under the hips)."""
+        model = self.model
+        qpos = model.key_qpos[model.key("home").id].copy()
+        if self.walk.foothold_offset != 0.0:
+            neutral = neutral_footholds(
+                self.walk.foot_depth, self.walk.foothold_offset, self.body_params, FOOTHOLD_SIGNS
+            )
+            q = inverse_kinematics(
+                body_to_leg(neutral, hip_positions(self.body_params)), self.leg_params
+            )
+            qpos[self.sim.qpos_adr.reshape(-1)] = q.reshape(-1)
+        return qpos
 
     def _episode_setup(self):
         """The start (after the scenario's draws): the command, then the joint and velocity
@@ -659,7 +1000,7 @@ class HexapodEnv(HybridControlEnv):
         walk = self._draw_walk()
         plan = self._episode_plan(walk)
         model = self.model
-        qpos = model.key_qpos[model.key("home").id].copy()
+        qpos = self._stance_qpos()
         qvel = np.zeros(model.nv)
         noise = self._reset_noise_scale
         joints = self.sim.qpos_adr.reshape(-1)
@@ -696,7 +1037,18 @@ class HexapodEnv(HybridControlEnv):
         root = p.root_qpos
         # the quaternion's bytes: its attitude is reused while it stays the same (_before_step)
         self._torso_quaternion = self.data.qpos[root + 3 : root + 7].tobytes()
-        self._torso = (p.torso_height(), p.tilt(), p.torso_attitude())
+        height = p.torso_height()
+        if self._terrain_reference:
+            height -= self.ground_height()
+        self._torso = (height, p.tilt(), p.torso_attitude())
+
+    def ground_height(self) -> float:
+        """World z of the ground under the torso, m: the mean terrain height
+        (:func:`~hexapod_env.terrain.terrain_height`) under the six hips, where the feet stand
+        (0 on flat ground). The torso height is measured above it with
+        ``height_reference="terrain"``."""
+        hips = self.data.xpos[self._hip_bodies]
+        return float(terrain_height(self.model, hips[:, 0], hips[:, 1]).mean())
 
     def _new_observation(self) -> tuple[np.ndarray, np.ndarray]:
         obs = np.empty(OBSERVATION_SIZE, dtype=np.float32)
@@ -739,6 +1091,7 @@ class HexapodEnv(HybridControlEnv):
             "command": motion["command"].copy(),
             "velocity_error": motion["velocity_error"],
             "fell": not self._diverged and self.task.fallen(),
+            **self.task.integrity.flags,  # joint_out_of_range, contact_chatter, glide
             "height_estimate": height_estimate,
             "posture_shift": shift,  # float64 copies of the table
             "planned_load": load,

@@ -11,6 +11,7 @@ import mujoco
 import numpy as np
 
 from hexapod_env.assets import LEG_SCENE_XML, MOUNTS, check_mount_payload, leg_spec
+from hexapod_env.controllers.hybrid import FEED_FORWARDS
 from hexapod_env.decision.neutrosophic import FIXED_MOUNT_FORCE_PROFILE, FORCE_PROFILE
 from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import HybridControlEnv, check_law
@@ -71,6 +72,17 @@ LEG_SETTINGS = Settings(
             Optional(Number(0, False, MAX_RAIL_PAYLOAD_KG)),
             "kg",
             "robot",
+        ),
+        Setting(
+            "load_feed_forward",
+            None,
+            'what the dynamic law feeds forward as J^T (0, 0, F): `"plan"` (the load the foot is '
+            "meant to carry: on the rail its planned share of the platform's weight, 0 on "
+            '`"fixed"`; added to either law\'s output), `"measured"` (the measured foot force) '
+            'or `"none"`; None: the variant\'s (`paper` `"none"`, `improved` `"measured"`), as '
+            "Hexapod's `load_feed_forward`",
+            Optional(Choice(FEED_FORWARDS)),
+            group="controller",
         ),
         Setting(
             "reset_noise_scale",
@@ -158,10 +170,23 @@ class HexapodLegEnv(HybridControlEnv):
     agent never sees more than the controller's encoders do (the log's ``L_Q``, one tick on).
 
     ## Rewards
-    ``reward = reward_tracking + reward_energy + reward_switch + reward_termination``, each in
-    ``info`` and each <= 0:
+    ``reward = reward_tracking + reward_contact + reward_energy + reward_switch +
+    reward_termination``, each in ``info`` and each <= 0 (a term of weight 0 is left out of
+    both: `contact_weight=0` is HexapodLeg-v1's reward):
 
     - *reward_tracking* = -`tracking_weight` x mean over the step's ticks of |reference - foot| / 1 cm;
+    - *reward_contact* = -`contact_weight` x (mean over the step's ticks of |F - L| / 100 N +
+      0.1 x contact breaks in the step): F the true contact force on the foot (MuJoCo's touch
+      sensor before the sensor model), L the load the foot is meant to carry (on the rail its
+      share of the platform's weight, 130 N in support at the default 10 kg, ramped at
+      touchdown and lift-off; 0 in swing; 0 on the fixed mount), homing ticks 0, each tick's
+      |F - L| clipped at 1000 N. Impact peaks count as their force above L, a foot in the air in
+      support as L, a foot on the ground in swing as F; a break is a tick where the foot, meant
+      to carry (L > 1 N), leaves the ground after landing (lands above 1 N, leaves at 0 N, as
+      ``hexapod_env.eval.contact_metrics``). Scale beside the tracking term: at the default
+      0.25, a foot that never lands on the rail costs 0.33 per support step, what 3.3 mm of
+      mean error costs; the shipped tuned kinematic law loses ~18 per episode to it (~1/5 of
+      its return), the chattering stiff dynamic law ~145 (docs/metrics.md);
     - *reward_energy* = -`energy_weight` x sum over ticks of |tau . q'| dt (J of motor work),
       clipped at its worst case: every joint at its torque limit and at 100 rad/s (the
       observation's speed range), i.e. -`energy_weight` x 360 N m x 100 rad/s x 1 ms per tick
@@ -171,12 +196,15 @@ class HexapodLegEnv(HybridControlEnv):
       is -(agent steps left until the end of the reference) x `tracking_weight` x
       `max_tracking_error` / 1 cm (``env.unwrapped.step_tracking_penalty`` per step, 50 at the
       defaults): the cost of staying at the termination threshold for the rest of the episode,
-      so ending the episode early never scores better than tracking badly until the end.
+      so ending the episode early never scores better than tracking badly until the end (the
+      other terms aside: a foot at the threshold that also carries nothing pays the contact
+      term's 0.33 per support step on top, under 1 % of the 50).
 
     On a step where the simulation diverges the foot position is meaningless: reward_tracking
-    is that of the foot at `max_tracking_error` and reward_energy its worst case, so every step
-    reward is bounded (by -(50 + 7.2 + 0.1 x switches) before the termination term, at the
-    defaults).
+    is that of the foot at `max_tracking_error`, reward_contact that of a 1000 N deviation and
+    reward_energy its worst case, so every step reward is bounded (by -(50 + 7.2 + 0.1 x
+    switches) before the termination term, at the defaults; the contact term adds at most
+    `contact_weight` x (10 + 0.1 x breaks)).
 
     ## Starting State
     Joint angles that put the foot 10 cm above the ground below the hip, plus
@@ -229,6 +257,19 @@ class HexapodLegEnv(HybridControlEnv):
       whose default is the new behaviour; `"HexapodLeg-v1"` is this class with the previous
       values (``hexapod_env.registration.PREVIOUS_BEHAVIOUR``), bit for bit the v1 env, kept
       while the tuned files and kept models that name it are redone.
+      * `contact_weight` (v1: 0, no term): the reward scores the force as well as the position
+        (``reward_contact``, Rewards): every v1 term was a position error, so tuning selected
+        the stiff dynamic law with the measured-force feed-forward, whose foot chatters on the
+        ground (hundreds of contact breaks per episode, the support force swinging 100 N about
+        the rail's 130 N) while tracking best.
+      * New kwarg `load_feed_forward` (Hexapod's, same values; default the variant's, as
+        before: no behaviour change), so a law can be run apart from its feed-forward.
+      * `shank_collision` (v1: False): the femur and tibia collide with the terrain
+        (capsules, `hexapod_env.assets.add_shank_collision`), so no segment passes into the
+        step; on flat ground only the foot touches, as before.
+      * `ground_stiffness` outside [100, 1e6] 1/s^2 is refused (both versions; trajectories
+        at every accepted value unchanged): below, the ground gives way, above, the 1 ms step
+        cannot resolve it; inside it is the documented spring (docs/physics_integrity.md).
     * v1: ending an episode early is penalised (``reward_termination``: the steps left at the
       tracking penalty of `max_tracking_error`); a divergence terminates (was: truncates) with
       that penalty and a bounded step reward (tracking at `max_tracking_error`, energy clipped
@@ -262,6 +303,7 @@ class HexapodLegEnv(HybridControlEnv):
     ARGUMENT_LAYOUT: ClassVar[tuple] = (
         SETTINGS["control_mode"],
         SETTINGS["variant"],
+        LEG_SETTINGS["load_feed_forward"],
         LEG_SETTINGS["reference_shape"],
         SETTINGS["switching_rule"],
         SETTINGS["frame_skip"].but(note="23000 at the defaults"),
@@ -277,6 +319,7 @@ class HexapodLegEnv(HybridControlEnv):
         LEG_SETTINGS["lift_height"],
         LEG_SETTINGS["n_steps"],
         SETTINGS["tracking_weight"],
+        SETTINGS["contact_weight"],
         SETTINGS["energy_weight"],
         SETTINGS["switch_weight"],
         SETTINGS["gain_range"],
@@ -327,6 +370,7 @@ class HexapodLegEnv(HybridControlEnv):
                 # the welded platform leaves the foot unloaded in support (docs/controller.md)
                 "force_profile": FIXED_MOUNT_FORCE_PROFILE if mount == "fixed" else FORCE_PROFILE,
                 "law": a.law,
+                "feed_forward": a.load_feed_forward,  # None: the variant's
             },
             default_camera_config=default_camera_config
             if default_camera_config is not None or camera_name is not None
@@ -334,6 +378,7 @@ class HexapodLegEnv(HybridControlEnv):
             camera_name=camera_name,
             **kwargs,
         )
+        self.load_feed_forward = self.controller.feed_forward  # resolved
         self._check_workspace()
 
     # --- the scenario's view of the leg ----------------------------------------------------------
@@ -439,7 +484,9 @@ class HexapodLegEnv(HybridControlEnv):
     # --- model and episode ---------------------------------------------------------------------
     def _build_model(self) -> mujoco.MjModel:
         scenario = self.scenario
-        spec = leg_spec(self.leg_params, scenario.contact, self.mount, self.payload_kg)
+        spec = leg_spec(
+            self.leg_params, scenario.contact, self.mount, self.payload_kg, scenario.shank_collision
+        )
         add_terrain(spec, scenario.terrain, scenario.terrain_params)
         return spec.compile()
 

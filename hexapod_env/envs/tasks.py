@@ -10,10 +10,14 @@ the env places in its signature, and reads the step through the env's readouts
 reuses :class:`TrackingTask`; a new walking robot :class:`WalkingTask`; a new task is a subclass
 with its terms, one method each, and its settings.
 
-- :class:`TrackingTask` (HexapodLeg-v1, and the legs of Hexapod-v0): foot tracking, motor
-  energy, law switches; terminates when a foot leaves its reference by ``max_tracking_error``.
+- :class:`TrackingTask` (HexapodLeg-v2, and the legs of Hexapod-v1): foot tracking, contact
+  quality (the support force against the load the foot is meant to carry, contact breaks),
+  motor energy, law switches; terminates when a foot leaves its reference by
+  ``max_tracking_error``. A term whose weight is 0 is left out (of the reward and ``info``):
+  ``contact_weight=0`` is the previous versions' reward, key for key.
 - :class:`WalkingTask` (Hexapod-v0): the body's velocity, height and attitude on top of the legs'
-  terms; terminates when the body falls (and, optionally, on a foot error).
+  terms; terminates when the body falls, on a state no real robot reaches
+  (:mod:`hexapod_env.physics_integrity`) and, optionally, on a foot error.
 """
 
 from __future__ import annotations
@@ -24,10 +28,17 @@ from typing import ClassVar
 import numpy as np
 
 from hexapod_env import layout
+from hexapod_env.compiled.contact_term import contact_step
+from hexapod_env.physics_integrity import INTEGRITY_SETTINGS, PhysicsIntegrity
 from hexapod_env.settings import Flag, Number, Setting, Settings, Span
 
 __all__ = [
+    "CONTACT_BREAK_COST",
+    "CONTACT_FORCE_N",
+    "CONTACT_LOAD_SCALE",
     "HEXAPOD_REWARD_TERMS",
+    "MAX_CONTACT_DEVIATION",
+    "RELEASE_FORCE_N",
     "REWARD_TERMS",
     "VELOCITY_ERROR_CAP",
     "Task",
@@ -36,17 +47,34 @@ __all__ = [
 ]
 
 # the tracking task's terms, by name, in the order they are summed (each one is an info key)
-REWARD_TERMS = ("reward_tracking", "reward_energy", "reward_switch", "reward_termination")
+REWARD_TERMS = (
+    "reward_tracking",
+    "reward_contact",
+    "reward_energy",
+    "reward_switch",
+    "reward_termination",
+)
 HEXAPOD_REWARD_TERMS = (
     "reward_velocity",
     "reward_height",
     "reward_attitude",
-    *REWARD_TERMS,  # reward_tracking, reward_energy, reward_switch, reward_termination
+    *REWARD_TERMS,  # reward_tracking, reward_contact, reward_energy, reward_switch, ...
 )
 # joint speed bound of the reward's energy worst case: the observation's speed range (rad/s)
 MAX_JOINT_SPEED = layout.OBSERVATION["joint_speeds"].high
 VELOCITY_ERROR_CAP = 0.5  # m/s (and rad/s): the velocity error the reward saturates at
 _FOOT_ERROR = layout.OBSERVATION.slice("foot_error")
+# the contact term (TrackingTask.contact_term): contact with hysteresis (the foot lands above
+# CONTACT_FORCE_N and leaves the ground at RELEASE_FORCE_N, as hexapod_env.eval.contact_metrics
+# counts it), the force deviation per CONTACT_LOAD_SCALE, each tick's deviation clipped at
+# MAX_CONTACT_DEVIATION (a penetrating foot reads 1e4 N for a tick), a break at
+# CONTACT_BREAK_COST (as much as CONTACT_BREAK_COST x 100 N of mean deviation over a step)
+CONTACT_FORCE_N = 1.0  # N
+RELEASE_FORCE_N = 0.0  # N
+CONTACT_LOAD_SCALE = 100.0  # N
+MAX_CONTACT_DEVIATION = 1000.0  # N
+CONTACT_BREAK_COST = 0.1
+_HOMING = 0  # hexapod_env.reference.Phase.HOMING: no load is planned while homing
 
 
 class Task:
@@ -56,11 +84,16 @@ class Task:
     :meth:`healthy` and :attr:`step_termination_penalty`.
     """
 
-    TERMS: ClassVar[tuple[str, ...]] = ()
+    TERMS: tuple[str, ...] = ()  # a class default; leave_out sets an instance's own
     SETTINGS: ClassVar[Settings] = Settings(())
 
     def __init__(self, env, arguments):
         self.env = env
+
+    def leave_out(self, *terms: str) -> None:
+        """Drop ``terms`` (weight 0) from this task's :attr:`TERMS`: not computed, not in the
+        reward's sum nor in ``info``."""
+        self.TERMS = tuple(t for t in self.TERMS if t not in terms)
 
     def reset(self) -> None:
         """Start an episode (before the env's reset info)."""
@@ -116,15 +149,24 @@ MAX_TRACKING_ERROR = 10.0  # m, several times any leg's reach
 
 
 class TrackingTask(Task):
-    """Follow the foot references cheaply and without chattering: HexapodLeg-v1's Rewards."""
+    """Follow the foot references cheaply, carrying the load without chattering: HexapodLeg-v2's
+    Rewards (HexapodLeg-v1's without the contact term)."""
 
-    TERMS = REWARD_TERMS
+    TERMS: tuple[str, ...] = REWARD_TERMS
     SETTINGS = Settings(
         (
             Setting(
                 "tracking_weight",
                 1.0,
                 "weight of the tracking term (per cm of mean foot error)",
+                Number(0, False, MAX_WEIGHT),
+                group="reward",
+            ),
+            Setting(
+                "contact_weight",
+                0.25,
+                "weight of the contact term (per 100 N of mean |contact force - intended load|; "
+                "a contact break counts as 10 N); 0: no term",
                 Number(0, False, MAX_WEIGHT),
                 group="reward",
             ),
@@ -156,6 +198,10 @@ class TrackingTask(Task):
     def __init__(self, env, arguments):
         super().__init__(env, arguments)
         self.tracking_weight = arguments.tracking_weight
+        self.contact_weight = arguments.contact_weight
+        if self.contact_weight == 0.0:
+            self.leave_out("reward_contact")
+        self._contact_start = self._contact_end = (0, np.zeros(0, dtype=bool))
         self.energy_weight = arguments.energy_weight
         self.switch_weight = arguments.switch_weight
         self.max_tracking_error = arguments.max_tracking_error
@@ -169,6 +215,76 @@ class TrackingTask(Task):
     def step_termination_penalty(self) -> float:
         """Here the tracking penalty at ``max_tracking_error`` (:attr:`step_tracking_penalty`)."""
         return self.step_tracking_penalty
+
+    def reset(self) -> None:
+        # the contact hysteresis's state (tick, per-leg contact) at the start and the end of
+        # the last step (a step's terms can be recomputed); no foot on the ground at reset
+        self._contact_start = self._contact_end = (0, np.zeros(self.env.n_legs, dtype=bool))
+
+    def contact_term(self, ticks: int) -> float:
+        """-`contact_weight` x (the mean over the step's ticks and the legs of |F - L| /
+        :data:`CONTACT_LOAD_SCALE` + :data:`CONTACT_BREAK_COST` x contact breaks), from the
+        step's per-tick log: F the true contact force (``layout.L_CONTACT``), L the load the foot
+        is meant to carry (the reference's ``R_LOAD``: a walking leg's planned share, the rail's
+        weight on a rail-mounted leg in support, 0 in swing); homing ticks count 0. Impact peaks
+        enter as their force above L, a foot in the air in support as L, a foot on the ground in
+        swing as F; a break is a tick where a foot meant to carry (L > :data:`CONTACT_FORCE_N`)
+        leaves the ground after it landed (hysteresis: :data:`CONTACT_FORCE_N` /
+        :data:`RELEASE_FORCE_N`, over the step boundaries). The ``"numba"`` backend runs the
+        compiled twin (:func:`hexapod_env.compiled.contact_term.contact_step`), the ``"python"``
+        backend this numpy; they agree to float rounding."""
+        env = self.env
+        sim = env.sim
+        end = sim.tick
+        start = end - ticks
+        if start != self._contact_start[0]:  # a new step: it starts where the last one ended
+            self._contact_start = self._contact_end
+        in_contact = self._contact_start[1]
+        if getattr(env, "backend", "python") == "numba":
+            after = np.empty_like(in_contact)
+            total, breaks = contact_step(
+                env._last_log,
+                sim.table,
+                start,
+                in_contact,
+                CONTACT_FORCE_N,
+                RELEASE_FORCE_N,
+                MAX_CONTACT_DEVIATION,
+                after,
+            )
+            self._contact_end = (end, after)
+            return self._contact_reward(total / (ticks * env.n_legs), breaks)
+        deviation_sum, breaks = self._contact_numpy(ticks, start, end, in_contact)
+        return self._contact_reward(deviation_sum / (ticks * env.n_legs), breaks)
+
+    def _contact_reward(self, mean_deviation: float, breaks: int) -> float:
+        if self.env._diverged or not math.isfinite(mean_deviation):
+            mean_deviation = MAX_CONTACT_DEVIATION  # the state is meaningless: the worst case
+        return -self.contact_weight * (
+            mean_deviation / CONTACT_LOAD_SCALE + CONTACT_BREAK_COST * int(breaks)
+        )
+
+    def _contact_numpy(self, ticks: int, start: int, end: int, in_contact: np.ndarray):
+        """The numpy oracle of :meth:`contact_term`: (the summed clipped deviation, breaks)."""
+        sim = self.env.sim
+        log = self.env._last_log
+        rows = sim.table[start:end]
+        if rows.shape[0] != ticks:  # the last step may run past the table's end
+            rows = sim.table[np.minimum(np.arange(start, end), sim.n_ticks - 1)]
+        force = log[:, :, layout.L_CONTACT]
+        load = rows[:, :, layout.R_LOAD]
+        deviation = np.minimum(np.abs(force - load), MAX_CONTACT_DEVIATION)
+        deviation[rows[:, :, layout.R_PHASE] == _HOMING] = 0.0
+        # contact with hysteresis, carried over from the last step: 1 on, 0 off, -1 as before
+        event = np.where(force > CONTACT_FORCE_N, 1, np.where(force <= RELEASE_FORCE_N, 0, -1))
+        index = np.where(event >= 0, np.arange(ticks)[:, None], -1)
+        last = np.maximum.accumulate(index, axis=0)
+        decided = np.take_along_axis(event, np.maximum(last, 0), axis=0) == 1
+        contact = np.where(last >= 0, decided, in_contact)
+        before = np.concatenate((in_contact[None], contact[:-1]))
+        breaks = np.count_nonzero(before & ~contact & (load > CONTACT_FORCE_N))
+        self._contact_end = (end, contact[-1].copy())
+        return float(np.add.reduce(deviation, axis=None)), int(breaks)
 
     def energy_bound(self, ticks: int) -> float:
         """Worst-case energy penalty of a step of ``ticks`` ticks: every joint at its torque
@@ -198,12 +314,13 @@ class TrackingTask(Task):
             bound = self.energy_bound(ticks)
             energy = -min(self.energy_weight * work, bound) if math.isfinite(work) else -bound
         switches = new_switches[0].item() if one_leg else float(np.add.reduce(new_switches))
-        return {
-            "reward_tracking": tracking,
-            "reward_energy": energy,
-            "reward_switch": -self.switch_weight * switches,
-            "reward_termination": self.termination_term(terminated),
-        }
+        terms = {"reward_tracking": tracking}
+        if self.contact_weight != 0.0:  # else left out (TERMS)
+            terms["reward_contact"] = self.contact_term(ticks) if ticks else 0.0
+        terms["reward_energy"] = energy
+        terms["reward_switch"] = -self.switch_weight * switches
+        terms["reward_termination"] = self.termination_term(terminated)
+        return terms
 
     def healthy(self, obs: np.ndarray) -> bool:
         """Every foot within ``max_tracking_error`` of its reference (obs holds the errors:
@@ -261,6 +378,7 @@ class WalkingTask(TrackingTask):
                 Flag(),
                 group="episode end",
             ),
+            *INTEGRITY_SETTINGS,  # height_reference and the unphysical-state rules
             *(
                 Setting(
                     f"{term}_weight",
@@ -290,9 +408,14 @@ class WalkingTask(TrackingTask):
         self.height_weight = arguments.height_weight
         self.attitude_weight = arguments.attitude_weight
         self.motion = self._no_motion()
+        self.height_reference = arguments.height_reference
+        # states no real robot reaches end the episode (hexapod_env.physics_integrity)
+        self.integrity = PhysicsIntegrity(arguments)
 
     def reset(self) -> None:
+        super().reset()
         self.motion = self._no_motion()
+        self.integrity.reset()
 
     @property
     def height_bound(self) -> float:
@@ -363,15 +486,12 @@ class WalkingTask(TrackingTask):
             velocity = -self.velocity_weight * min(velocity_error, VELOCITY_ERROR_CAP) / 0.01
             height = -min(self.height_weight * height_error / 0.01, height_cap)
             attitude = -min(self.attitude_weight * tilt, tilt_cap)
-        tracking = max(base["reward_tracking"], -self.step_tracking_penalty)
+        base["reward_tracking"] = max(base["reward_tracking"], -self.step_tracking_penalty)
         return {
             "reward_velocity": velocity,
             "reward_height": height,
             "reward_attitude": attitude,
-            "reward_tracking": tracking,
-            "reward_energy": base["reward_energy"],
-            "reward_switch": base["reward_switch"],
-            "reward_termination": base["reward_termination"],
+            **base,  # reward_tracking, reward_contact (unless left out), reward_energy, ...
         }
 
     def fallen(self) -> bool:
@@ -379,6 +499,14 @@ class WalkingTask(TrackingTask):
         lo, hi = self.healthy_height
         height, tilt, _ = self.env._torso
         return not (lo <= height <= hi and tilt <= self.max_tilt)
+
+    def terminated(self, obs: np.ndarray) -> bool:
+        """A divergence, an unhealthy state, or a state no real robot reaches (the rules of
+        :mod:`hexapod_env.physics_integrity`, read from the step here)."""
+        if self.env._diverged:
+            return True
+        self.integrity.update(self.env)
+        return not self.healthy(obs) or self.integrity.violated
 
     def healthy(self, obs: np.ndarray) -> bool:
         if self.fallen():
