@@ -1,6 +1,6 @@
 """Classical baseline policies (SB3's predict protocol) for the project's envs, and trained
-agents behind the same protocol (:mod:`hexapod_env.baselines.models`, imported on first use: it needs
-Stable-Baselines3 and torch). Installed as ``hexapod_env.baselines``."""
+agents behind the same protocol (:mod:`hexapod_env.baselines.models`, imported on first use: it
+needs Stable-Baselines3 and torch). Installed as ``hexapod_env.baselines``."""
 
 from hexapod_env.checkout_names import alias_checkout_package
 

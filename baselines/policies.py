@@ -2,14 +2,14 @@
 
 Each speaks Stable-Baselines3's protocol,
 ``predict(observation, state=None, episode_start=None, deterministic=False) -> (action, state)``,
-so ``evaluate_policy``, :mod:`hexapod_env.eval.evaluate` and the training callbacks treat them like trained
-agents. They are built for a given env (a Gymnasium env, or an SB3 ``DummyVecEnv`` of them,
-possibly inside ``VecNormalize``) of any of the project's envs, read its observation, and where
-they need what the observation does not carry (the joint-space reference of the paper's dynamic
-law, in ``torque`` mode) read it from the env. The number of legs comes from the env (the
-hexapod's observation appends body entries after its six per-leg blocks). In ``torque`` mode
-the policy's own controller has the env's gains and load feed-forward (on Hexapod-v0 the
-planned load of the next tick's reference row), at the agent's rate.
+so ``evaluate_policy``, :mod:`hexapod_env.eval.evaluate` and the training callbacks treat them like
+trained agents. They are built for a given env (a Gymnasium env, or an SB3 ``DummyVecEnv`` of them,
+possibly inside ``VecNormalize``) of any of the project's envs, read its observation, and where they
+need what the observation does not carry (the joint-space reference of the paper's dynamic law, in
+``torque`` mode) read it from the env. The number of legs comes from the env (the hexapod's
+observation appends body entries after its six per-leg blocks). In ``torque`` mode the policy's own
+controller has the env's gains and load feed-forward (on Hexapod-v0 the planned load of the next
+tick's reference row), at the agent's rate.
 
 =====================  ======================================================================
 policy                 what it does
@@ -241,7 +241,8 @@ class ThresholdSwitchPolicy(_OwnControllerPolicy):
 
 class ConstantActionPolicy(EnvPolicy):
     """The same action every step, e.g. hand-picked gain factors in ``gains`` mode
-    (``hexapod_env.eval.evaluate --policy constant:a1,a2,...``; one value is used for every dimension)."""
+    (``hexapod_env.eval.evaluate --policy constant:a1,a2,...``; one value is used for every
+    dimension)."""
 
     name = "constant"
 

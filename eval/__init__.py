@@ -1,4 +1,5 @@
-"""Evaluation: metrics, episodes, tables, plots and the evaluation command (installed as hexapod_env.eval)."""
+"""Evaluation: metrics, episodes, tables, plots and the evaluation command (installed as
+hexapod_env.eval)."""
 
 from hexapod_env.checkout_names import alias_checkout_package
 

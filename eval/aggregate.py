@@ -3,12 +3,12 @@
     python -m hexapod_env.eval.aggregate runs/ppo_seeds
     python -m hexapod_env.eval.aggregate runs/ppo_seeds --tuned runs/gains_tpe/tuned/gains_tpe.yaml
 
-For the ``train`` sweep in the folder (:mod:`hexapod_env.train.sweep`) a *configuration* is a trial's config
-without its training ``seed``; each configuration's trained models (``--model best``: selected
-on the validation seeds, or ``final``) are tested on the same ``--episodes`` test seeds
-(``--seed``, ``--seed`` + 1, ...; default 20 episodes from 20000, seeds neither training nor
-model selection used), beside the built-in controller and every ``--tuned`` fixed-gain baseline
-on the same seeds and scenario, all through :func:`hexapod_env.eval.evaluate.evaluate`.
+For the ``train`` sweep in the folder (:mod:`hexapod_env.train.sweep`) a *configuration* is a
+trial's config without its training ``seed``; each configuration's trained models (``--model best``:
+selected on the validation seeds, or ``final``) are tested on the same ``--episodes`` test seeds
+(``--seed``, ``--seed`` + 1, ...; default 20 episodes from 20000, seeds neither training nor model
+selection used), beside the built-in controller and every ``--tuned`` fixed-gain baseline on the
+same seeds and scenario, all through :func:`hexapod_env.eval.evaluate.evaluate`.
 
 Per entry and metric (the keys of :func:`hexapod_env.eval.metrics.flatten_metrics`) it reports the
 interquartile mean (``rliable.metrics.aggregate_iqm``) over the score matrix (runs x test
@@ -37,9 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hexapod_env.cli import require_extra
 from hexapod_env.eval.metrics import jsonable
 from hexapod_env.eval.protocol import BUILTIN, TEST_SEED
-from hexapod_env.cli import require_extra
 from hexapod_env.folder_files import (
     FolderFileError,
     atomic_write,
@@ -223,7 +223,8 @@ def aggregate_sweep(
         episodes: test episodes per model (>= 20 for the statistics the docs quote).
         seed: the first test seed.
         model: ``"best"`` (the run's best on the validation seeds) or ``"final"``.
-        tuned: tuned-baseline files (``hexapod_env.baselines.tuned``) to test beside the built-in controller.
+        tuned: tuned-baseline files (``hexapod_env.baselines.tuned``) to test beside the
+            built-in controller.
         out: output folder (default ``<sweep_dir>/aggregate``).
         metrics: metric names to keep (default: every flattened metric).
         reps: bootstrap replications.
@@ -457,7 +458,9 @@ def _figure(folder: Path, name: str, report: dict, keys: list[str]) -> None:
 
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("sweep", type=Path, help="folder of a train sweep (hexapod_env.train.sweep --out)")
+    parser.add_argument(
+        "sweep", type=Path, help="folder of a train sweep (hexapod_env.train.sweep --out)"
+    )
     parser.add_argument("--episodes", type=int, default=20, help="test episodes per model")
     parser.add_argument("--seed", type=int, default=TEST_SEED, help="first test seed")
     parser.add_argument("--model", choices=("best", "final"), default="best")

@@ -8,15 +8,16 @@ controller: ``gains`` mode, zero action), ``tuned:<file>`` (a tuned fixed-gain b
 :mod:`hexapod_env.baselines.tuned`; ``tuned:<name>`` a shipped one by name, e.g.
 ``tuned:dynamic-readme``), ``model:<name>`` (a kept model by its folder's name, e.g.
 ``model:ppo_gains_s1``), or the path of a Stable-Baselines3 model saved by
-:mod:`hexapod_env.train.train` (the ``run.json`` beside it describes its network and ``vecnormalize.json`` its observation
-statistics; only the model's tensors are read, nothing is unpickled). Every policy runs the
-same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` + 1, ... of ``--env`` with the
-given env kwargs. Each policy acts in ``--control-mode`` if given; otherwise in the mode it needs
-(``paper``: the env's default, where zero action is the built-in controller; ``kinematic``,
-``dynamic``, ``threshold``: ``switch``; ``builtin`` and ``tuned:``: ``gains``; a trained model:
-the mode it was trained in). All modes share the physics and the seeds. A fixed controller
-(``builtin``, ``paper`` in ``gains`` / ``residual``, ``constant:``, ``tuned:``) runs each
-episode whole in one compiled call (:mod:`hexapod_env.fixed_episode`), bitwise the stepped one.
+:mod:`hexapod_env.train.train` (the ``run.json`` beside it describes its network and
+``vecnormalize.json`` its observation statistics; only the model's tensors are read, nothing is
+unpickled). Every policy runs the same ``--episodes`` episodes with seeds ``--seed``, ``--seed`` +
+1, ... of ``--env`` with the given env kwargs. Each policy acts in ``--control-mode`` if given;
+otherwise in the mode it needs (``paper``: the env's default, where zero action is the built-in
+controller; ``kinematic``, ``dynamic``, ``threshold``: ``switch``; ``builtin`` and ``tuned:``:
+``gains``; a trained model: the mode it was trained in). All modes share the physics and the seeds.
+A fixed controller (``builtin``, ``paper`` in ``gains`` / ``residual``, ``constant:``, ``tuned:``)
+runs each episode whole in one compiled call (:mod:`hexapod_env.fixed_episode`), bitwise the stepped
+one.
 
 A ``tuned:`` file brings its env kwargs (variant, forced law, gain range, scenario): the command
 line's scenario kwargs win over the file's (to test the same controller on another scenario),
@@ -37,19 +38,18 @@ On a walking robot (``Hexapod-v0``) the summary also has ``body`` (the walk, fro
 steps' torso pose: ``distance_m``, ``forward_speed_mps``, ``command_speed_mps``,
 ``speed_error_mps`` / ``speed_error_fraction``, ``height_min_mm`` / ``height_max_mm`` against
 the nominal height, ``tilt_max_deg``, ``lateral_drift_m``, ``falls``, ...; see
-:func:`hexapod_env.eval.metrics.body_metrics`, taken from the end of the stand to the episode's end) and
-``legs`` (per leg: swing and support foot error per axis, switches, energy, contact share; see
-:func:`hexapod_env.eval.metrics.leg_metrics`); two more tables print them, ``steps.csv`` gains the body's
-columns (``body_x`` ... ``cmd_wz``, ``fell``) and four figures per policy are added: the body's
-x-y trajectory against the commanded one (``*_body_xy.png``), height and tilt over time
+:func:`hexapod_env.eval.metrics.body_metrics`, taken from the end of the stand to the episode's end)
+and ``legs`` (per leg: swing and support foot error per axis, switches, energy, contact share; see
+:func:`hexapod_env.eval.metrics.leg_metrics`); two more tables print them, ``steps.csv`` gains the
+body's columns (``body_x`` ... ``cmd_wz``, ``fell``) and four figures per policy are added: the
+body's x-y trajectory against the commanded one (``*_body_xy.png``), height and tilt over time
 (``*_height_tilt.png``), the gait diagram of foot contacts against the planned support
-(``*_gait.png``), and the DSmT masses of every leg (``*_dsmt.png``, one panel per leg).
-The leg figures (``*_axes``, ``*_errors``, ``*_trace3d``) show the first leg (front_left).
-Flattened (:func:`hexapod_env.eval.metrics.flatten_metrics`) the new names are ``body/distance_m``,
-``legs/front_left/phases/swing/z/mean_mm``, ...: the TensorBoard tags of the training's
-evaluations.
+(``*_gait.png``), and the DSmT masses of every leg (``*_dsmt.png``, one panel per leg). The leg
+figures (``*_axes``, ``*_errors``, ``*_trace3d``) show the first leg (front_left). Flattened
+(:func:`hexapod_env.eval.metrics.flatten_metrics`) the new names are ``body/distance_m``,
+``legs/front_left/phases/swing/z/mean_mm``, ...: the TensorBoard tags of the training's evaluations.
 
-    python -m hexapod_env.eval.evaluate --env Hexapod-v0 --policy paper --policy builtin --episodes 2 \
+    hexapod-evaluate --env Hexapod-v0 --policy paper --policy builtin --episodes 2 \
         --out runs/eval_hexapod
 """
 
@@ -70,6 +70,7 @@ import numpy as np
 import hexapod_env
 from hexapod_env.baselines import POLICIES
 from hexapod_env.baselines.models import ModelError, ModelPolicy, run_metadata
+from hexapod_env.cli import check_seed, parse_env_kwarg
 from hexapod_env.eval.episodes import EpisodeRecord, episode_metrics, run_episode
 from hexapod_env.eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     aggregate_metrics,
@@ -84,7 +85,6 @@ from hexapod_env.eval.policy_specs import (
 )
 from hexapod_env.eval.protocol import BUILTIN
 from hexapod_env.eval.tables import format_table
-from hexapod_env.cli import check_seed, parse_env_kwarg
 from hexapod_env.folder_files import (
     FolderFileError,
     atomic_path,
@@ -94,6 +94,7 @@ from hexapod_env.folder_files import (
     list_inside,
     remove_inside,
 )
+from hexapod_env.registration import CURRENT_VERSION
 
 __all__ = [
     "BUILTIN",
@@ -162,14 +163,18 @@ OUTPUT_PATTERNS += ("*_body_xy.png", "*_height_tilt.png", "*_gait.png")  # a wal
 @functools.lru_cache(maxsize=8)
 def _builtin_controller_us(variant: str, rule: str, n_legs: int) -> float:
     """Compiled cost of one built-in controller tick per leg (measured once per setting)."""
-    from hexapod_env.eval.timing import controller_tick_us
     from hexapod_env.controllers import HybridController
+    from hexapod_env.eval.timing import controller_tick_us
 
     return controller_tick_us(HybridController(variant=variant, rule=rule, n_legs=n_legs))
 
 
+# the env an evaluation runs on when nothing names one: the leg's current version
+DEFAULT_ENV = CURRENT_VERSION["leg"]
+
+
 def evaluate(
-    env_id: str = "HexapodLeg-v1",
+    env_id: str = DEFAULT_ENV,
     policies: tuple[str, ...] = ("paper",),
     episodes: int = 1,
     seed: int = 0,
@@ -343,7 +348,9 @@ def _write_outputs(out, result, records, plots: bool, written: list[str]) -> Non
     from hexapod_env.eval import plots as P
 
     def figure(name: str, plot, *args) -> None:
-        with atomic_path(out, name) as path:  # hexapod_env.eval.plots writes to a path: a private one
+        with atomic_path(
+            out, name
+        ) as path:  # hexapod_env.eval.plots writes to a path: a private one
             plot(path, *args)
         written.append(name)
 
@@ -425,7 +432,7 @@ def _plot_body(P, figure, label: str, record: EpisodeRecord) -> None:
 
 def _env_of_models(policies: tuple[str, ...], env_id: str | None, parser) -> str:
     """The env to evaluate on: ``env_id`` if given, else the one the model policies were
-    trained on (their ``run.json``), else HexapodLeg-v1; a model trained on another env than
+    trained on (their ``run.json``), else :data:`DEFAULT_ENV`; a model trained on another env than
     the one asked for is an argparse error naming both (instead of a tensor-shape error)."""
     trained: dict[str, str] = {}
     for spec in policies:
@@ -445,7 +452,7 @@ def _env_of_models(policies: tuple[str, ...], env_id: str | None, parser) -> str
     if env_id is None:
         if len(envs) > 1:
             parser.error(f"the models were trained on different envs ({trained}): pass --env")
-        return envs.pop() if envs else "HexapodLeg-v1"
+        return envs.pop() if envs else DEFAULT_ENV
     wrong = {spec: e for spec, e in trained.items() if e != env_id}
     if wrong:
         spec, other = next(iter(wrong.items()))
@@ -461,7 +468,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument(
         "--env",
         choices=hexapod_env.ENV_IDS,
-        help="default: the env a --policy model was trained on (its run.json), else HexapodLeg-v1",
+        help=f"default: the env a --policy model was trained on (its run.json), else {DEFAULT_ENV}",
     )
     parser.add_argument(
         "--policy",

@@ -1,4 +1,5 @@
-"""Moved to :mod:`hexapod_env.eval.studies.extenics` (this path works for one release, with a warning)."""
+"""Moved to :mod:`hexapod_env.eval.studies.extenics` (this path works for one release, with a
+warning)."""
 
 from hexapod_env.eval._moved import forward
 

@@ -1,4 +1,5 @@
-"""Moved to :mod:`hexapod_env.eval.studies.reproduce_paper` (this path works for one release, warning)."""
+"""Moved to :mod:`hexapod_env.eval.studies.reproduce_paper` (this path works for one release,
+warning)."""
 
 from hexapod_env.eval._moved import forward
 

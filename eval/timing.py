@@ -1,8 +1,8 @@
 """What one tick of the compiled hybrid controller costs: :func:`controller_tick_us`.
 
-A measurement the evaluation reports beside its metrics (``hexapod_env.eval.evaluate``) and the benchmarks
-and the Extenics study read; it runs the compiled tick in a compiled loop, so no Python is
-timed.
+A measurement the evaluation reports beside its metrics (``hexapod_env.eval.evaluate``) and the
+benchmarks and the Extenics study read; it runs the compiled tick in a compiled loop, so no Python
+is timed.
 """
 
 from __future__ import annotations

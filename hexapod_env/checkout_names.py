@@ -17,9 +17,10 @@ import importlib.machinery
 import importlib.util
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from types import CodeType, ModuleType
 
-__all__ = ["NAMESPACE", "SHORT_NAMES", "alias_checkout_package"]
+__all__ = ["NAMESPACE", "SHORT_NAMES", "alias_checkout_package", "find_tool_packages_in_checkout"]
 
 NAMESPACE = "hexapod_env"
 SHORT_NAMES = ("eval", "train", "baselines")
@@ -90,3 +91,40 @@ def alias_checkout_package(name: str) -> None:
         sys.meta_path.insert(0, _FINDER)
     _FINDER.short_names.add(name)
     sys.modules[name] = importlib.import_module(f"{NAMESPACE}.{name}")
+
+
+class _CheckoutToolFinder(importlib.abc.MetaPathFinder):
+    """Finds ``hexapod_env.<short>`` in the checkout's ``<short>/`` folder, for the one case no
+    installed finder covers: ``hexapod_env`` imported from a checkout (the working directory, or
+    ``PYTHONPATH``) while the install is a plain, non-editable one (or none). Consulted last, so
+    an installed or editable ``hexapod_env.<short>`` always wins."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    def find_spec(
+        self,
+        fullname: str,
+        path: Sequence[str] | None = None,
+        target: ModuleType | None = None,
+    ) -> importlib.machinery.ModuleSpec | None:
+        package, _, short = fullname.rpartition(".")
+        if package != NAMESPACE or short not in SHORT_NAMES:
+            return None
+        init = self.root / short / "__init__.py"
+        if not init.is_file():
+            return None
+        return importlib.util.spec_from_file_location(
+            fullname, init, submodule_search_locations=[str(init.parent)]
+        )
+
+
+def find_tool_packages_in_checkout(package_file: str) -> None:
+    """Called by ``hexapod_env/__init__.py`` with its ``__file__``: when the package is a
+    checkout's folder (its siblings ``eval/``, ``train/``, ``baselines/`` beside it), let
+    ``hexapod_env.eval`` & co. resolve to those folders if nothing installed provides them."""
+    root = Path(package_file).resolve().parent.parent
+    if not all((root / short / "__init__.py").is_file() for short in SHORT_NAMES):
+        return  # an installed package: its tool packages are inside it
+    if not any(isinstance(f, _CheckoutToolFinder) for f in sys.meta_path):
+        sys.meta_path.append(_CheckoutToolFinder(root))

@@ -189,14 +189,12 @@ def run_fixed_episode(
     if max_steps is not None and max_steps < 1:
         raise ValueError(f"max_steps must be a positive int or None, got {max_steps!r}")
     if not_covered(env) is not None:
-        print("DEBUGFE not_covered", not_covered(env), flush=True)  # DEBUGFE
         return _stepped(env, action, seed, max_steps)
     u, _ = _chain(env)
     assert u is not None  # not_covered found the project's env
     rng_state = u.np_random.bit_generator.state if seed is None else None
     episode = _Compiled(env, u, action, seed, max_steps).run()
     if isinstance(episode, int):  # not what the loop can give: step it from the same start
-        print("DEBUGFE int", episode, flush=True)  # DEBUGFE
         if rng_state is not None:
             u.np_random.bit_generator.state = rng_state
         cut = max_steps if episode < 0 else episode

@@ -1,11 +1,11 @@
 """Files inside a run, sweep or evaluation folder, read and written so the folder cannot be
 turned against the user.
 
-A folder the project writes (``hexapod_env.train.train --out``, ``hexapod_env.train.sweep --out``, ``hexapod_env.eval.evaluate
---out``) may later be shared, downloaded or tampered with, and what it holds is read back
-(``--resume``, evaluation of a model beside its ``run.json``). Every function here takes the
-folder (the user's: a symbolic link *to* it is followed, as any path the user names) and a
-name relative to it (``"run.json"``, ``"checkpoints/step_64/state.json"``), and:
+A folder the project writes (``hexapod_env.train.train --out``, ``hexapod_env.train.sweep --out``,
+``hexapod_env.eval.evaluate --out``) may later be shared, downloaded or tampered with, and what it
+holds is read back (``--resume``, evaluation of a model beside its ``run.json``). Every function
+here takes the folder (the user's: a symbolic link *to* it is followed, as any path the user names)
+and a name relative to it (``"run.json"``, ``"checkpoints/step_64/state.json"``), and:
 
 * walks the name one component at a time from the folder's descriptor (``dir_fd``) with
   ``O_NOFOLLOW``: a symbolic link, ``..`` or an absolute name is refused, so nothing outside the

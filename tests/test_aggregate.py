@@ -1,5 +1,6 @@
-"""hexapod_env.eval.aggregate: rliable's IQM and stratified bootstrap intervals, configurations over training
-seeds, and a sweep folder's models tested beside the built-in controller and a tuned baseline."""
+"""hexapod_env.eval.aggregate: rliable's IQM and stratified bootstrap intervals, configurations over
+training seeds, and a sweep folder's models tested beside the built-in controller and a tuned
+baseline."""
 
 from __future__ import annotations
 
@@ -72,8 +73,8 @@ def test_folder_without_finished_trials_is_a_clear_error(tmp_path, capsys):
 @pytest.mark.slow
 def test_sweep_folder_models_builtin_and_tuned_on_the_same_seeds(tmp_path):
     from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
-    from hexapod_env.eval.evaluate import evaluate
     from hexapod_env.controllers import GAIN_NAMES
+    from hexapod_env.eval.evaluate import evaluate
     from hexapod_env.train import train as T
     from hexapod_env.train.trainables import hyperparameter_file, train_argv
 

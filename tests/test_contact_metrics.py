@@ -1,5 +1,5 @@
-"""Contact quality (hexapod_env.eval.contact_metrics) on hand-built feet: one that never lands, one that
-bounces a known number of times, one that slides a known distance, one that lands cleanly."""
+"""Contact quality (hexapod_env.eval.contact_metrics) on hand-built feet: one that never lands, one
+that bounces a known number of times, one that slides a known distance, one that lands cleanly."""
 
 from __future__ import annotations
 

@@ -16,7 +16,8 @@ from hexapod_env.train.train import CONFIG_DIR
 
 
 def _old_run(folder, **config_changes):
-    """A run folder as the earlier hexapod_env.train.train wrote it (pickled VecNormalize, old run.json)."""
+    """A run folder as the earlier hexapod_env.train.train wrote it (pickled VecNormalize, old
+    run.json)."""
     entry = yaml.safe_load((CONFIG_DIR / "HexapodLeg-v1_gains_ppo.yaml").read_text())
     entry = entry["HexapodLeg-v1"]
     config = {

@@ -88,7 +88,9 @@ def _assert_bounded_divergence(env, info, reward, terminated, truncated):
 
 @pytest.mark.parametrize(
     # (ground_stiffness is bounded to where the 1 ms step resolves it: a damping of 1e12 diverges)
-    "kwargs", [{"ground_damping": 1e12}, {"push_force": 1e6}], ids=["damped", "push"]
+    "kwargs",
+    [{"ground_damping": 1e12}, {"push_force": 1e6}],
+    ids=["damped", "push"],
 )
 def test_divergence_terminates_with_a_bounded_reward(kwargs):
     env = gym.make("HexapodLeg-v1", **kwargs)

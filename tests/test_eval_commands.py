@@ -122,7 +122,8 @@ def test_a_policy_reading_its_env_is_scored_on_that_env():
     built_on, scored_on = gym.make("HexapodLeg-v1", **kwargs), gym.make("HexapodLeg-v1", **kwargs)
     with pytest.raises(ValueError, match="built on another env"):
         evaluate.run_episode(scored_on, PaperHybridPolicy(built_on), seed=0)
-    # the training's evaluation builds the policy on the env it scores: same as hexapod_env.eval.evaluate
+    # the training's evaluation builds the policy on the env it scores: same as
+    # hexapod_env.eval.evaluate
     summary, flat = score_policy("HexapodLeg-v1", kwargs, [10_000], PaperHybridPolicy)
     ref = evaluate.evaluate(
         "HexapodLeg-v1", ("paper",), 1, 10_000, kwargs, progress=False, plots=False

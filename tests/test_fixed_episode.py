@@ -158,7 +158,9 @@ def test_a_terminating_episode_ends_where_stepping_ends_it():
 
 @pytest.mark.parametrize(
     # ground_stiffness is bounded to [100, 1e6] (docs/physics_integrity.md): a 1e12 damping
-    "kwargs", [{"ground_damping": 1e12}, {"push_force": 1e6}], ids=["damped", "push"]
+    "kwargs",
+    [{"ground_damping": 1e12}, {"push_force": 1e6}],
+    ids=["damped", "push"],
 )
 def test_a_divergence_ends_the_episode_where_stepping_ends_it(kwargs):
     episode = _compare("HexapodLeg-v1", {**SHORT_LEG, "max_tracking_error": 10.0, **kwargs})

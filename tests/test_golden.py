@@ -7,10 +7,11 @@ observations and infos, the step observations, the actions fed, the rewards, the
 terminated/truncated flags, every ``info`` entry (also one hash per key) and the 1 kHz record
 ``env.unwrapped.last_step_ticks()``; plus a few readable sanity values (steps, reward sum as a
 float repr, ...). :data:`PAPER_CASES` do the same for the paper's experiment
-(``hexapod_env.eval.studies.reproduce_paper``: its ``main`` as ``python -m hexapod_env.eval.studies.reproduce_paper`` runs
-it, whose metrics are stored in full, and ``run_paper_experiment``'s per-tick arrays). The stored
-values are ``tests/golden/trajectories.json`` and ``tests/golden/reproduce_paper.json``; the same
-function, :func:`trajectory_digest`, writes them and checks them, so the test only compares.
+(``hexapod_env.eval.studies.reproduce_paper``: its ``main`` as ``python -m
+hexapod_env.eval.studies.reproduce_paper`` runs it, whose metrics are stored in full, and
+``run_paper_experiment``'s per-tick arrays). The stored values are
+``tests/golden/trajectories.json`` and ``tests/golden/reproduce_paper.json``; the same function,
+:func:`trajectory_digest`, writes them and checks them, so the test only compares.
 
 A behaviour-neutral change (a refactor, a code move) must leave every hash as it is; a failure
 names the case and the streams that changed. Regenerate only when a behaviour change is
@@ -378,7 +379,8 @@ CASES = {
 }
 
 PAPER_CASES = {
-    # python -m hexapod_env.eval.studies.reproduce_paper --ablation: both variants and the two mixed runs
+    # python -m hexapod_env.eval.studies.reproduce_paper --ablation: both variants and the two mixed
+    # runs
     "paper-main-ablation": {"reproduce_paper_main": ["--ablation"]},
     "paper-main-rail": {"reproduce_paper_main": ["--mount", "rail", "--payload-kg", "10"]},
     "paper-main-noise-pcr5-loaded": {

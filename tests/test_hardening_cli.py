@@ -96,7 +96,7 @@ def no_work(monkeypatch):
     return refuse
 
 
-# --- item 6: hexapod_env.train.train -------------------------------------------------------------------------
+# --- item 6: hexapod_env.train.train --------------------------------------------------------------
 @pytest.mark.parametrize("how", list(UNWRITABLE))
 def test_train_out_that_cannot_be_written_is_an_error_before_training(
     tmp_path, a_file, capsys, no_work, how
@@ -356,7 +356,8 @@ def test_resume_with_a_corrupted_rng_state_continues_from_the_previous_checkpoin
 
 # --- item 10: untrusted run.json sizes and weights -----------------------------------------------
 def _model_folder(tmp_path: Path, policy_kwargs: str = "dict(net_arch=[8])") -> Path:
-    """best/model.zip and run.json of a tiny PPO run, written as hexapod_env.train.train writes them."""
+    """best/model.zip and run.json of a tiny PPO run, written as hexapod_env.train.train writes
+    them."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     folder = tmp_path / "run" / "best"

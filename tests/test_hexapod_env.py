@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 import hexapod_env  # noqa: F401  (registers the envs)
-from hexapod_env.baselines import make_policy
 from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, load_hexapod
+from hexapod_env.baselines import make_policy
 from hexapod_env.body_plan import plan_walk
 from hexapod_env.controllers import HybridController
 from hexapod_env.controllers.gains import ControllerGains

@@ -1,6 +1,6 @@
 """Evaluation, pictures and benchmark of Hexapod-v0 (issue 9, items 4, 6, 7): the body metrics
-on synthetic walks, ``hexapod_env.eval.evaluate`` on a short walk, ``hexapod_env.eval.studies.render_walk`` and the bench's
-hexapod section."""
+on synthetic walks, ``hexapod_env.eval.evaluate`` on a short walk,
+``hexapod_env.eval.studies.render_walk`` and the bench's hexapod section."""
 
 from __future__ import annotations
 

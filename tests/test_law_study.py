@@ -1,4 +1,5 @@
-"""The law study's grid and drivers (hexapod_env.eval.studies.law_study, hexapod_env.train.tune_baselines)."""
+"""The law study's grid and drivers (hexapod_env.eval.studies.law_study,
+hexapod_env.train.tune_baselines)."""
 
 from pathlib import Path
 
@@ -7,6 +8,7 @@ import pytest
 
 import hexapod_env  # noqa: F401
 from hexapod_env.baselines.tuned import TunedBaseline, save_tuned
+from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.eval.studies.law_study import (
     CONTROLLERS,
     SCENARIOS,
@@ -15,7 +17,6 @@ from hexapod_env.eval.studies.law_study import (
     scenario_env_kwargs,
     tuned_path,
 )
-from hexapod_env.controllers import GAIN_NAMES
 from hexapod_env.train.sweep import parse_sweep
 from hexapod_env.train.tune_baselines import sweep_file
 

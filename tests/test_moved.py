@@ -49,7 +49,8 @@ def test_no_module_of_the_project_imports_an_old_path():
     root = Path(__file__).resolve().parents[1]
     modules = sorted(
         ".".join(
-            ("hexapod_env",) * (package != "hexapod_env") + p.relative_to(root).with_suffix("").parts
+            ("hexapod_env",) * (package != "hexapod_env")
+            + p.relative_to(root).with_suffix("").parts
         ).removesuffix(".__init__")
         for package in ("hexapod_env", "baselines", "eval", "train")
         for p in (root / package).rglob("*.py")

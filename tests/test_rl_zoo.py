@@ -2,16 +2,50 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import gymnasium
 import pytest
 
 from hexapod_env.train.train import CONFIG_DIR
 
-pytest.importorskip("rl_zoo3")
+# not imported here: importing rl_zoo3 patches gymnasium for the whole process (the fixture
+# below), and every xdist worker collects this module
+if importlib.util.find_spec("rl_zoo3") is None:
+    pytest.skip("rl_zoo3 is not installed", allow_module_level=True)
+
+# where rl_zoo3.gym_patches puts its PatchedTimeLimit (gym.make wraps in gymnasium.wrappers')
+_TIME_LIMIT_HOMES = (gymnasium.wrappers, gymnasium.wrappers.common, gymnasium.envs.registration)
+_MISSING = object()
+
+
+@pytest.fixture
+def rl_zoo3_patched(monkeypatch):
+    """rl_zoo3 imported, with its gymnasium patch in force for this test only.
+
+    ``import rl_zoo3`` runs ``rl_zoo3.gym_patches``, which replaces gymnasium's ``TimeLimit``
+    by its ``PatchedTimeLimit`` for good. Left in place, every later ``gym.make(...,
+    max_episode_steps=...)`` of the process wraps in that class, which
+    :func:`hexapod_env.fixed_episode.not_covered` rightly refuses (a TimeLimit subclass with a
+    ``step`` of its own), so the fast path silently steps (tests/test_fixed_episode.py). Here
+    the patch is undone at teardown."""
+    import numpy as np
+
+    homes = [(home, "TimeLimit") for home in _TIME_LIMIT_HOMES] + [(np, "bool8")]
+    saved = {(home, name): vars(home).get(name, _MISSING) for home, name in homes}
+    import rl_zoo3.gym_patches  # patches on its first import only
+
+    patch = {"TimeLimit": rl_zoo3.gym_patches.PatchedTimeLimit, "bool8": np.bool_}
+    for (home, name), original in saved.items():
+        if original is _MISSING:  # undo the import's own patch, then patch again, undoably
+            vars(home).pop(name, None)
+        else:
+            setattr(home, name, original)
+        monkeypatch.setattr(home, name, patch[name], raising=False)
 
 
 def _zoo(tmp_path: Path, *argv: str) -> str:
@@ -75,7 +109,7 @@ def test_rl_zoo3_trains_from_the_shipped_file_and_enjoys_the_result(tmp_path):
 
 
 @pytest.mark.parametrize("path", sorted(CONFIG_DIR.glob("*.yaml")), ids=lambda p: p.stem)
-def test_rl_zoo3_builds_the_model_of_every_shipped_file(tmp_path, path):
+def test_rl_zoo3_builds_the_model_of_every_shipped_file(tmp_path, path, rl_zoo3_patched):
     import argparse
 
     from rl_zoo3.exp_manager import ExperimentManager

@@ -36,7 +36,9 @@ ENTRY_CLASSES = {
     for env_id in hexapod_env.ENV_IDS
 }
 REGISTERED = {env_id: dict(gym.spec(env_id).kwargs) for env_id in hexapod_env.ENV_IDS}
-FAST = {env_id: {"walk_time": 1.5} for env_id in ENTRY_CLASSES if ENTRY_CLASSES[env_id] is HexapodEnv}
+FAST = {
+    env_id: {"walk_time": 1.5} for env_id in ENTRY_CLASSES if ENTRY_CLASSES[env_id] is HexapodEnv
+}
 
 
 def _bad_values(rule) -> list:

@@ -155,7 +155,7 @@ def test_a_console_script_exits_0_when_main_returns_its_result(tmp_path, monkeyp
     # main() returns the metrics (a dict): sys.exit(dict) would print it and exit 1
     argv = ["--max-steps", "1", "--no-plots", "--no-progress", "--out", "out"]
     assert cli.run_command("hexapod_env.eval.evaluate", argv) == 0
-    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["env"] == "HexapodLeg-v1"
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["env"] == "HexapodLeg-v2"
     monkeypatch.setattr("sys.argv", ["hexapod-evaluate", "--episodes", "0"])
     with pytest.raises(SystemExit) as exit_info:
         cli.evaluate()

@@ -1,6 +1,6 @@
-"""Sweeps on Ray Tune (hexapod_env.train.sweep): bad files fail before Ray, a two-trial sweep with its
-aggregate table, a killed worker restarts from its checkpoint, a killed driver resumes, Ray stays
-on loopback and sends no usage stats, and a sweep attaches to a head started by the test.
+"""Sweeps on Ray Tune (hexapod_env.train.sweep): bad files fail before Ray, a two-trial sweep with
+its aggregate table, a killed worker restarts from its checkpoint, a killed driver resumes, Ray
+stays on loopback and sends no usage stats, and a sweep attaches to a head started by the test.
 
 Only local Ray runtimes that the tests start themselves, with RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0
 (Ray then binds 127.0.0.1 for all its sockets) and RAY_USAGE_STATS_ENABLED=0 (tests/conftest.py
@@ -130,7 +130,8 @@ def _environ(pid: int) -> dict[str, str] | None:
 
 
 def _driver(args: list[str], env: dict, log: Path) -> subprocess.Popen:
-    """``python -m hexapod_env.train.sweep ARGS`` in its own session (its Ray runtime in its group)."""
+    """``python -m hexapod_env.train.sweep ARGS`` in its own session (its Ray runtime in its
+    group)."""
     with open(log, "w") as fh:
         proc = subprocess.Popen(
             [sys.executable, "-m", "hexapod_env.train.sweep", *args],

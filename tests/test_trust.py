@@ -35,7 +35,8 @@ class _Payload:
 
 
 def _model_folder(tmp_path, normalize=True):
-    """A model folder as hexapod_env.train.train writes it (run.json, model.zip, vecnormalize.json)."""
+    """A model folder as hexapod_env.train.train writes it (run.json, model.zip,
+    vecnormalize.json)."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     folder = tmp_path / "run" / "best"

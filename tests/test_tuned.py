@@ -1,4 +1,5 @@
-"""The tuned-baseline file format (hexapod_env.baselines.tuned) and its scoring (hexapod_env.eval.scoring)."""
+"""The tuned-baseline file format (hexapod_env.baselines.tuned) and its scoring
+(hexapod_env.eval.scoring)."""
 
 import re
 
@@ -16,8 +17,8 @@ from hexapod_env.baselines.tuned import (
     load_tuned,
     save_tuned,
 )
-from hexapod_env.eval.scoring import score_gain_factors
 from hexapod_env.controllers import GAIN_NAMES
+from hexapod_env.eval.scoring import score_gain_factors
 
 ENV = "HexapodLeg-v1"
 

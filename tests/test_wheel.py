@@ -200,3 +200,16 @@ def test_the_wheel_without_extras_runs_outside_the_checkout(tmp_path):
     assert law.returncode == 2 and 'pip install "hexapod_env[sweep]"' in law.stderr
     assert not (work / "law").exists()
     print("\n".join(f"{seconds:7.1f} s  {command}" for command, seconds in TIMINGS))
+
+    # a clone beside a plain (non-editable) install: from the clone's root, hexapod_env is the
+    # clone's folder, and its tool packages resolve to the clone's eval/, train/, baselines/
+    # (hexapod_env.checkout_names.find_tool_packages_in_checkout), by either name
+    probe = (
+        "import hexapod_env, hexapod_env.eval.metrics as m, eval.metrics as short\n"
+        "assert short is m and m.__file__.startswith(sys.argv[1]), m.__file__\n"
+        "assert hexapod_env.__file__.startswith(sys.argv[1])\n"
+    )
+    _run([python, "-c", "import sys\n" + probe, str(src)], env, src)
+    for module in ("hexapod_env.eval.evaluate", "eval.evaluate"):
+        help_text = _run([python, "-m", module, "--help"], env, src).stdout
+        assert "--policy" in help_text, module

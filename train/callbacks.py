@@ -1,9 +1,9 @@
 """Callbacks named by import path in the hyperparameter files (rl-zoo3's ``callback:`` key).
 
-``callback: hexapod_env.train.callbacks.ZeroInitCallback`` makes a fresh agent start *at* the built-in
-controller in ``gains`` and ``residual`` modes (action 0 is the built-in controller there), both
-under ``python -m rl_zoo3.train -conf <file>`` and under :mod:`hexapod_env.train.train`, which reads the same
-files and accepts callbacks from this module only.
+``callback: hexapod_env.train.callbacks.ZeroInitCallback`` makes a fresh agent start *at* the
+built-in controller in ``gains`` and ``residual`` modes (action 0 is the built-in controller there),
+both under ``python -m rl_zoo3.train -conf <file>`` and under :mod:`hexapod_env.train.train`, which
+reads the same files and accepts callbacks from this module only.
 """
 
 from __future__ import annotations

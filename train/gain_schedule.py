@@ -1,11 +1,12 @@
 """What gains a ``gains``-mode agent chose: the factors per phase, and their mean as one action.
 
-    python -m hexapod_env.train.gain_schedule runs/ppo_gains_rough_payload/best/model.zip [--seeds 30000 30001]
+    python -m hexapod_env.train.gain_schedule runs/ppo_gains_rough_payload/best/model.zip \
+        [--seeds 30000 30001]
 
 Runs the agent deterministically in the scenario it was trained in (``run.json``) on the given
 seeds, prints the mean gain factor (``gain_range ** a``) of every gain in each phase, and the
-mean action as a ``constant:...`` policy for :mod:`hexapod_env.eval.evaluate`: fixed gains that tell how
-much of the agent's gain comes from stiffer gains alone and how much from scheduling them.
+mean action as a ``constant:...`` policy for :mod:`hexapod_env.eval.evaluate`: fixed gains that tell
+how much of the agent's gain comes from stiffer gains alone and how much from scheduling them.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401
-from hexapod_env.eval.evaluate import load_policy, run_metadata
 from hexapod_env.controllers import GAIN_NAMES
+from hexapod_env.eval.evaluate import load_policy, run_metadata
 from hexapod_env.reference import Phase
 
 __all__ = ["gain_schedule", "main"]

@@ -13,10 +13,10 @@ Every Ray runtime the project starts goes through :func:`start_ray` (``hexapod_e
     from the machine's external interface. A sweep on one machine has no business doing that.
   - ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0``: Ray binds 127.0.0.1 for all its sockets instead
     of the external interface. Ray reads it once, when it is first imported in a process, so
-    :func:`local_runtime_environment` must run before ``import ray`` (``hexapod_env.train.sweep.main``
-    calls it first); if Ray was imported earlier with it unset, :func:`start_ray` warns that
-    the runtime will listen on the external interface. Never set it on a real cluster: the
-    nodes must reach each other.
+    :func:`local_runtime_environment` must run before ``import ray``
+    (``hexapod_env.train.sweep.main`` calls it first); if Ray was imported earlier with it unset,
+    :func:`start_ray` warns that the runtime will listen on the external interface. Never set it on
+    a real cluster: the nodes must reach each other.
 
 Both are inherited by the processes the runtime spawns (GCS, raylet, dashboard agent, workers).
 """

@@ -2,12 +2,13 @@
 
     python -m hexapod_env.train.sweep --config train/sweeps/smoke.yaml --out runs/smoke
     python -m hexapod_env.train.sweep --config train/sweeps/smoke.yaml --out runs/smoke --resume
-    python -m hexapod_env.train.sweep --config train/sweeps/ppo_seeds.yaml --out runs/ppo_seeds --address auto
+    hexapod-sweep --config train/sweeps/ppo_seeds.yaml --out runs/ppo_seeds --address auto
 
 A sweep file (``train/sweeps/*.yaml``, see ``docs/sweeps.md``) names a trainable and a search
 space:
 
-* ``trainable: train`` -- each trial is one :func:`hexapod_env.train.train.train` run (same configs, same
+* ``trainable: train`` -- each trial is one :func:`hexapod_env.train.train.train` run (same configs,
+same
   held-out evaluation beside the built-in controller), reported to Tune at every evaluation with
   a complete checkpoint; space keys ``env_id``, ``control_mode``, ``algo``, ``seed``,
   ``timesteps``, ``eval_freq``, ``eval_episodes``, ``n_envs``, ``env_kwargs``,
@@ -28,17 +29,18 @@ Values in the space are constants or Tune's samplers spelled as one-key mappings
 
 The whole file is checked before Ray starts: unknown keys, an empty search space, unknown
 algorithms, control modes, hyperparameters or env kwargs (every candidate env is constructed
-once) are a :class:`SweepError` that says what is allowed (:mod:`hexapod_env.train.sweep_file` holds the
-file's schema, :mod:`hexapod_env.train.sweep_space` the samplers; this module runs a checked sweep).
+once) are a :class:`SweepError` that says what is allowed (:mod:`hexapod_env.train.sweep_file` holds
+the file's schema, :mod:`hexapod_env.train.sweep_space` the samplers; this module runs a checked
+sweep).
 
 ``--out`` holds ``sweep.yaml`` (the file as run), ``tune/`` (Ray Tune's experiment: results,
 checkpoints, state for ``--resume``), ``trials/<trial id>/`` (each trial's ``trial.json``,
-``starts.jsonl`` and, for ``train``, its :mod:`hexapod_env.train.train` run folder ``run/``), and at the end
-``tuned/<name>.yaml`` (gains) or ``aggregate/`` (train: :mod:`hexapod_env.eval.aggregate`). A lock
-(``sweep.lock``, an OS lock the system frees when the driver dies, however it dies) keeps a
-second driver out of a live sweep: a second ``--resume`` (or start) into it is refused with exit
-2 before Ray starts. The folder's files are read and written with
-:mod:`hexapod_env.folder_files` (no link followed, regular files only, atomic writes).
+``starts.jsonl`` and, for ``train``, its :mod:`hexapod_env.train.train` run folder ``run/``), and at
+the end ``tuned/<name>.yaml`` (gains) or ``aggregate/`` (train: :mod:`hexapod_env.eval.aggregate`).
+A lock (``sweep.lock``, an OS lock the system frees when the driver dies, however it dies) keeps a
+second driver out of a live sweep: a second ``--resume`` (or start) into it is refused with exit 2
+before Ray starts. The folder's files are read and written with :mod:`hexapod_env.folder_files` (no
+link followed, regular files only, atomic writes).
 """
 
 from __future__ import annotations
@@ -97,9 +99,9 @@ def lock_sweep(out: Path):
         return lock_inside(out, LOCK_FILE)
     except FolderLockedError as exc:
         raise SweepError(
-            f"{out} is a live sweep: another hexapod_env.train.sweep (pid {exc.holder}) holds its lock; a "
-            "second driver would mark its trials ERROR. Wait for it to finish (or stop it), "
-            "then --resume; or use another --out"
+            f"{out} is a live sweep: another hexapod_env.train.sweep (pid {exc.holder}) holds "
+            "its lock; a second driver would mark its trials ERROR. Wait for it to finish (or "
+            "stop it), then --resume; or use another --out"
         ) from None
     except FolderFileError as exc:
         raise SweepError(f"{exc}; the sweep folder cannot be locked: use another --out") from None
@@ -149,8 +151,8 @@ def _trainable(sweep: Sweep, out: Path):
 
 
 def _init_ray(address: str | None) -> bool:
-    """Start a local Ray runtime (loopback, usage stats off: :mod:`hexapod_env.train.ray_runtime`) or attach
-    to ``address``; True if this call did."""
+    """Start a local Ray runtime (loopback, usage stats off: :mod:`hexapod_env.train.ray_runtime`)
+    or attach to ``address``; True if this call did."""
     from hexapod_env.train.ray_runtime import start_ray
 
     return start_ray(address)
@@ -172,8 +174,8 @@ def run_sweep(
         config: the sweep file (with ``resume`` optional: the copy in ``out`` is used).
         out: the sweep folder; its absolute path is Ray's ``storage_path``.
         address: a running Ray cluster (``"auto"`` or ``host:port``); None starts a local one
-            on 127.0.0.1 with Ray's usage stats off (:mod:`hexapod_env.train.ray_runtime`; an explicit
-            ``RAY_USAGE_STATS_ENABLED=1`` turns them back on). Attaching changes nothing.
+            on 127.0.0.1 with Ray's usage stats off (:mod:`hexapod_env.train.ray_runtime`; an
+            explicit ``RAY_USAGE_STATS_ENABLED=1`` turns them back on). Attaching changes nothing.
         num_samples, max_concurrent: override the file's values.
         resume: continue the sweep in ``out`` with ``Tuner.restore``: finished trials are kept,
             unfinished and errored ones continue from their last checkpoint.
@@ -369,7 +371,9 @@ def main(argv: list[str] | None = None):
     parser.add_argument("--num-samples", type=int, help="override the file's num_samples")
     parser.add_argument("--max-concurrent", type=int, help="trials at once (override)")
     parser.add_argument("--resume", action="store_true", help="continue the sweep in --out")
-    parser.add_argument("--no-aggregate", action="store_true", help="no hexapod_env.eval.aggregate at the end")
+    parser.add_argument(
+        "--no-aggregate", action="store_true", help="no hexapod_env.eval.aggregate at the end"
+    )
     args = parser.parse_args(argv)
     require_extra(parser, "sweep", ("ray", "optuna"))
     from hexapod_env.train.ray_runtime import local_runtime_environment

@@ -1,11 +1,12 @@
 """The sweep file: its keys, their checks and the :class:`Sweep` a checked file becomes.
 
 :func:`load_sweep` reads a YAML file (``train/sweeps/*.yaml``, see ``docs/sweeps.md`` and
-:mod:`hexapod_env.train.sweep`) and :func:`parse_sweep` checks the mapping in it, everything that can be
-checked without Ray: unknown keys, an empty search space, unknown trainables, search algorithms,
-schedulers, algorithms, control modes, hyperparameters or env kwargs, and every candidate env
-constructed once. A problem is a :class:`SweepError` that says what is allowed. The samplers of
-the space are :mod:`hexapod_env.train.sweep_space`'s; running a checked sweep is :mod:`hexapod_env.train.sweep`'s.
+:mod:`hexapod_env.train.sweep`) and :func:`parse_sweep` checks the mapping in it, everything that
+can be checked without Ray: unknown keys, an empty search space, unknown trainables, search
+algorithms, schedulers, algorithms, control modes, hyperparameters or env kwargs, and every
+candidate env constructed once. A problem is a :class:`SweepError` that says what is allowed. The
+samplers of the space are :mod:`hexapod_env.train.sweep_space`'s; running a checked sweep is
+:mod:`hexapod_env.train.sweep`'s.
 """
 
 from __future__ import annotations

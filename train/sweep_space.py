@@ -5,7 +5,8 @@ a one-key mapping (``{loguniform: [1e-4, 1e-3]}``, ``{grid_search: [...]}``, ...
 :data:`SAMPLERS`). This module says what each sampler needs (:func:`check_sampler`), which values
 a node can take, so that they can be checked before any trial (:func:`candidates`), and turns a
 space into Tune's param space (:func:`to_tune_space`, which imports Ray when it is called).
-Both the file's checks and the Ray Tune driver :mod:`hexapod_env.train.sweep` read the space through it.
+Both the file's checks and the Ray Tune driver :mod:`hexapod_env.train.sweep` read the space through
+it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Ray Tune function trainables of :mod:`hexapod_env.train.sweep`: a :mod:`hexapod_env.train.train` run, a gains search.
+"""Ray Tune function trainables of :mod:`hexapod_env.train.sweep`: a :mod:`hexapod_env.train.train`
+run, a gains search.
 
 Each runs in one Ray worker process (plus, for ``n_envs > 1``, its ``SubprocVecEnv`` children:
 one process tree with the CPUs its trial declares) and keeps its files in
@@ -7,7 +8,8 @@ one process tree with the CPUs its trial declares) and keeps its files in
 * ``trial.json``: the trial's resolved config and name;
 * ``starts.jsonl``: one line per start of the trial (pid, host, the timestep count it restored,
   or 0 for a fresh start), so a restart after a failure or a ``--resume`` is visible;
-* ``run/``: the :mod:`hexapod_env.train.train` run folder (``train`` trials), whose ``best/`` and ``final/``
+* ``run/``: the :mod:`hexapod_env.train.train` run folder (``train`` trials), whose ``best/`` and
+``final/``
   models :mod:`hexapod_env.eval.aggregate` tests;
 * ``done.json``: written when the trial has finished.
 
@@ -123,11 +125,11 @@ def _checkpoint_timesteps(folder: Path) -> int:
 def train_trial(config: dict, out: str) -> None:
     """One :func:`hexapod_env.train.train.train` run as a Tune function trainable.
 
-    Reports ``hexapod_env.train.train``'s metrics (the flattened keys of :mod:`hexapod_env.eval.evaluate`'s
-    ``metrics.json``, ``timesteps``, ``baseline/<key>``) at every held-out evaluation with the
-    complete checkpoint of that timestep (a ``checkpoints/step_<N>`` folder); restarted by Tune
-    (a failed worker, ``--resume``) it continues from ``tune.get_checkpoint()`` with
-    ``--resume-from``.
+    Reports ``hexapod_env.train.train``'s metrics (the flattened keys of
+    :mod:`hexapod_env.eval.evaluate`'s ``metrics.json``, ``timesteps``, ``baseline/<key>``) at every
+    held-out evaluation with the complete checkpoint of that timestep (a ``checkpoints/step_<N>``
+    folder); restarted by Tune (a failed worker, ``--resume``) it continues from
+    ``tune.get_checkpoint()`` with ``--resume-from``.
 
     Args:
         config: the trial's resolved space (``env_id``, ``control_mode``, ``algo``, ``seed``,
@@ -161,7 +163,8 @@ def train_trial(config: dict, out: str) -> None:
         _start(out, config, 0)
         T.train(T.parse_args(argv), report=report)
     else:
-        # a self-contained checkpoints/step_<N> folder of the run: hexapod_env.train.train rolls the run
+        # a self-contained checkpoints/step_<N> folder of the run: hexapod_env.train.train rolls the
+        # run
         # folder back to it (evaluations, best model) and continues from there
         with checkpoint.as_directory() as path:
             _start(out, config, _checkpoint_timesteps(Path(path)))

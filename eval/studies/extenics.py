@@ -27,12 +27,12 @@ import mujoco
 import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
-from hexapod_env.baselines import DynamicOnlyPolicy, KinematicOnlyPolicy
-from hexapod_env.eval.evaluate import episode_metrics, run_episode
-from hexapod_env.eval.timing import controller_tick_us
 from hexapod_env.assets import load_leg
+from hexapod_env.baselines import DynamicOnlyPolicy, KinematicOnlyPolicy
 from hexapod_env.controllers import HybridController, JointReference
 from hexapod_env.decision import extenics
+from hexapod_env.eval.evaluate import episode_metrics, run_episode
+from hexapod_env.eval.timing import controller_tick_us
 from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
 from hexapod_env.readouts import LegReadout
 

@@ -1,17 +1,17 @@
 """Pictures of Hexapod-v0 walking (issue 9, item 7): a rendered frame (PNG) and a short video
 (MP4) of a controller walking, headless, from a camera that follows the body.
 
-    MUJOCO_GL=egl python -m hexapod_env.eval.studies.render_walk --terrain rough --out docs/results/hexapod
+    MUJOCO_GL=egl hexapod-render-walk --terrain rough --out docs/results/hexapod
 
 writes ``<out>/walk_<terrain>.png`` (the frame at ``--frame-time``, by default the middle of
 the walk) and ``<out>/walk_<terrain>.mp4`` (``--fps`` frames per simulated second, real time).
 The policy is the built-in controller by default (``builtin``: ``gains`` mode, zero action, of
-``--variant``); ``--policy`` takes what :mod:`hexapod_env.eval.evaluate` takes (a baseline, ``tuned:<file>``
-or a trained model). Cameras (``hexapod_env/assets/hexapod/scene.xml``): ``perspective``
-(default, from the front right, above) and ``side``, both tracking the robot's centre of mass,
-as does the scene's sun (an oblique directional light, so the body and legs cast shadows on the
-ground). On uneven terrain the floor plane's mirror reflection is turned off for the pictures
-(the plane lies under the terrain, and its reflection would show the legs through it).
+``--variant``); ``--policy`` takes what :mod:`hexapod_env.eval.evaluate` takes (a baseline,
+``tuned:<file>`` or a trained model). Cameras (``hexapod_env/assets/hexapod/scene.xml``):
+``perspective`` (default, from the front right, above) and ``side``, both tracking the robot's
+centre of mass, as does the scene's sun (an oblique directional light, so the body and legs cast
+shadows on the ground). On uneven terrain the floor plane's mirror reflection is turned off for the
+pictures (the plane lies under the terrain, and its reflection would show the legs through it).
 
 The MP4 needs ``imageio`` with its ffmpeg plugin (``imageio-ffmpeg``, which the ``video`` extra
 brings in through ``moviepy``); without them, ``--no-video`` writes the PNG alone.
@@ -34,10 +34,11 @@ from hexapod_env.cli import (
     parse_env_kwarg,
     require_extra,
 )
+from hexapod_env.registration import CURRENT_VERSION
 
 __all__ = ["CAMERAS", "main", "render_walk"]
 
-ENV_ID = "Hexapod-v0"
+ENV_ID = CURRENT_VERSION["hexapod"]  # the current Hexapod
 CAMERAS = ("perspective", "side")
 TERRAINS = ("flat", "rough", "step")
 
@@ -85,7 +86,8 @@ def render_walk(
     Args:
         out: folder for the files (made if missing).
         terrain: ``"flat"``, ``"rough"`` or ``"step"`` (the env's ``terrain``).
-        policy: a policy spec of :mod:`hexapod_env.eval.evaluate` (default: the built-in controller).
+        policy: a policy spec of :mod:`hexapod_env.eval.evaluate` (default: the built-in
+            controller).
         variant: the built-in controller's variant, ``"paper"`` or ``"improved"``.
         seed: the episode's reset seed (terrain, start noise).
         seconds: seconds of walking after the stand (the env's ``walk_time``), in (0, 60].
@@ -192,7 +194,9 @@ def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("docs/results/hexapod"), help="folder")
     parser.add_argument("--terrain", default="rough", choices=TERRAINS)
-    parser.add_argument("--policy", default="builtin", help="policy spec, as hexapod_env.eval.evaluate")
+    parser.add_argument(
+        "--policy", default="builtin", help="policy spec, as hexapod_env.eval.evaluate"
+    )
     parser.add_argument("--variant", default="paper", choices=("paper", "improved"))
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--seconds", type=float, default=6.0, help="walk time after the stand")

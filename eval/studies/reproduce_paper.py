@@ -54,7 +54,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hexapod_env.eval.metrics import AXES, tracking_metrics
 from hexapod_env import layout
 from hexapod_env.assets import load_leg
 from hexapod_env.controllers import VARIANTS, ControllerGains, HybridController, KinematicGains
@@ -65,6 +64,7 @@ from hexapod_env.decision.neutrosophic import (
     FORCE_PROFILE,
     SensorBeliefProfile,
 )
+from hexapod_env.eval.metrics import AXES, tracking_metrics
 from hexapod_env.kinematics import inverse_kinematics
 from hexapod_env.rail import RailSupport
 from hexapod_env.reference import FootReference, GaitParams, Phase

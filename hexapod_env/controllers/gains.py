@@ -3,8 +3,8 @@
 The paper names the gains (PI loops of the kinematic law, Sec. 5.1; lambda1, lambda2, Kv, K and
 the boundary layer phi of the sliding-mode law, Sec. 5.2, Eq. 28-36) but gives no values: "The
 values of lambda1, lambda2, K, and Kv were adjusted to better position the mobile walking robot
-foot." Ours were tuned on the paper's experiment (``python -m hexapod_env.eval.reproduce_paper``) for the
-Table 1 leg, per joint (coxa, femur, tibia), against these design targets:
+foot." Ours were tuned on the paper's experiment (``python -m hexapod_env.eval.reproduce_paper``)
+for the Table 1 leg, per joint (coxa, femur, tibia), against these design targets:
 
 * kinematic law: speed loop ~50 rad/s bandwidth on the femur (kp / H22 with H22 ~ 1.3 kg m^2),
   position loop 10x slower (10 rad/s) so the cascade is well separated at the 1 kHz tick;

@@ -54,7 +54,9 @@ N_LEGS = len(HEXAPOD_LEG_PREFIXES)
 LOAD_FEED_FORWARDS = ("plan", "measured", "none")
 COMMAND_CHECKS = ("workspace", "stroke")
 LOAD_SHARE_COMS = ("model", "origin")
-FOOTHOLD_OFFSET = 0.25  # m: clears the singular line up to 0.3 m/s forward (docs/hexapod_walking.md)
+FOOTHOLD_OFFSET = (
+    0.25  # m: clears the singular line up to 0.3 m/s forward (docs/hexapod_walking.md)
+)
 # what each built-in variant needs to walk (docs/hexapod_walking.md, section 3): the paper's
 # hard switch restarts the dynamic law's integrators at every touchdown, so its support legs
 # only carry their ~100 N share with every gain x2 and the planned load fed forward; the
@@ -68,7 +70,13 @@ VARIANT_DEFAULTS = {
 BODY_OBSERVATION = Layout(
     "body_observation",
     (
-        ("body_height", 1, "m, torso height above the ground under the hips (free joint)", 0.0, 3.0),
+        (
+            "body_height",
+            1,
+            "m, torso height above the ground under the hips (free joint)",
+            0.0,
+            3.0,
+        ),
         ("gravity", 3, "gravity direction in the body frame (IMU quaternion)", -1.0, 1.0),
         ("body_linear_velocity", 3, "m/s, body frame (free joint)", -10.0, 10.0),
         ("body_angular_velocity", 3, "rad/s, body frame (IMU gyro)", -50.0, 50.0),
