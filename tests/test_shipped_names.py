@@ -262,3 +262,27 @@ def test_a_shipped_sweep_file_by_name(tmp_path, monkeypatch):
         assert dataclasses.replace(by_name, source="") == dataclasses.replace(by_path, source="")
     with pytest.raises(SweepError, match=r"no sweep file nowhere.*'smoke.yaml'"):
         load_sweep("nowhere")
+
+
+def test_the_law_study_takes_kept_models_by_name(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("rliable")
+    from hexapod_env.eval.studies import law_study
+
+    seen = {}
+
+    def fake_study(scenarios, models, *args, **kwargs):
+        seen["models"] = models
+        return {}
+
+    monkeypatch.setattr(law_study, "run_study", fake_study)
+    monkeypatch.setattr(law_study, "_write", lambda out, report: None)
+    out = str(tmp_path / "out")
+    law_study.main(["--model", "model:ppo_gains_s1", "--model", "ppo_switch_s2", "--out", out])
+    assert seen["models"] == [
+        str(M.find_kept_model("ppo_gains_s1")),
+        str(M.find_kept_model("ppo_switch_s2")),
+    ]
+    with pytest.raises(SystemExit) as exit_info:
+        law_study.main(["--model", "model:no_such_model", "--out", out])
+    assert exit_info.value.code == 2
+    assert "no such file (nor a kept model's name)" in capsys.readouterr().err

@@ -49,6 +49,7 @@ import numpy as np
 
 from hexapod_env.cli import check_output_folder, check_seed, require_extra
 from hexapod_env.eval.metrics import jsonable
+from hexapod_env.eval.policy_specs import resolve_policy_spec
 from hexapod_env.eval.protocol import (
     BASE_SCENARIO,
     CONTROLLERS,
@@ -423,7 +424,12 @@ def main(argv: list[str] | None = None) -> dict:
         choices=list(SCENARIOS),
         help=f"repeatable; default: {', '.join(STUDY_SCENARIOS)}",
     )
-    parser.add_argument("--model", action="append", default=[], help="trained model (repeatable)")
+    parser.add_argument(
+        "--model",
+        action="append",
+        default=[],
+        help="trained model: a model.zip, or a kept model by name (model:ppo_gains_s1); repeatable",
+    )
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=TEST_SEED)
     parser.add_argument("--tuned-dir", type=Path, default=TUNED_DIR)
@@ -452,9 +458,11 @@ def main(argv: list[str] | None = None) -> dict:
         parser.error(f"--reps must be >= 1 (bootstrap replications), got {args.reps}")
     check_seed(parser, "--seed", args.seed, args.episodes)
     check_output_folder(parser, "--out", args.out)  # before the study runs, not after
+    # a kept model by name (model:ppo_gains_s1, or the bare name), as hexapod-evaluate takes it
+    args.model = [resolve_policy_spec(model) for model in args.model]
     for model in args.model:
         if not Path(model).is_file():
-            parser.error(f"--model {model}: no such file")
+            parser.error(f"--model {model}: no such file (nor a kept model's name)")
     if not args.tuned_dir.is_dir():
         parser.error(f"--tuned-dir {args.tuned_dir}: no such folder (the tuned baselines)")
     missing = [  # a controller with gains_from runs that controller's files
