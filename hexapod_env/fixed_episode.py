@@ -31,11 +31,13 @@ episode goes on.
 Guarantee and fallback: the result is the stepped episode's, or the episode is stepped.
 :func:`not_covered` says why an env is stepped (a wrapper other than Gymnasium's
 ``OrderEnforcing``, ``PassiveEnvChecker`` and ``TimeLimit``; ``backend="python"``;
-``render_mode="human"``; an env class with a ``step`` of its own). At run time the episode is
-stepped again from a fresh reset when the replay finds the randomness drawn ahead is not the
-step's own (a hook that draws between the pushes and the noise) or the episode's reference
-or plan replaced under the loop, and stepped from a fresh reset to the step where it ended when
-a termination the hints do not foresee ended it before the loop stopped.
+``render_mode="human"``; an env class with a ``step`` of its own; the hexapod's torso height
+measured above non-flat terrain, ``height_reference="terrain"``, which reads MjData's ``xpos``).
+At run time the episode is stepped again from a fresh reset when the replay finds the
+randomness drawn ahead is not the step's own (a hook that draws between the pushes and the
+noise) or the episode's reference or plan replaced under the loop, and stepped from a fresh
+reset to the step where it ended when a termination the hints do not foresee ended it before
+the loop stopped.
 ``FixedEpisode.compiled`` says which path ran. The hexapod's changing command
 (``command_resample_s``) is planned at reset, so the loop covers it.
 """
@@ -166,6 +168,10 @@ def not_covered(env) -> str | None:
         return f"backend={u.backend!r} (the compiled loop is the numba backend's)"
     if u.render_mode == "human":
         return "render_mode='human' renders every step"
+    if getattr(u, "_terrain_reference", False):
+        # ground_height reads MjData.xpos, which the loop does not record (the replay would
+        # read the loop's last state)
+        return "height_reference='terrain' off flat ground reads the hips' xpos every step"
     return None
 
 

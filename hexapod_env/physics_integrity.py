@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from hexapod_env import layout
+from hexapod_env.compiled.integrity_step import integrity_step, joint_excess
 from hexapod_env.settings import Choice, Number, Optional, Setting, Settings
 
 __all__ = [
@@ -159,8 +160,9 @@ class PhysicsIntegrity:
         self.strikes: np.ndarray | None = None  # (legs,) strikes per foot in the window
         self._slip = 0.0
         self._slip_ticks = 0
-        self._last_contact = None
-        self._last_ground = None
+        self._last_contact: np.ndarray | None = None  # the last tick's (legs,) force, N
+        self._last_ground: np.ndarray | None = None  # and (legs, 2) feet's world x, y
+        self._scratch = np.empty(0)  # the compiled record's slides (ticks x legs)
         # (travel m, support fraction, slip speed m/s) of the glide rule
         self.last_window: dict[str, float] | None = None
 
@@ -171,7 +173,12 @@ class PhysicsIntegrity:
         ticks, contact, strikes, slip, slip_ticks = record[:5]
         self._window_ticks += sign * ticks
         self._contact += sign * contact
-        self.strikes = strikes.copy() if self.strikes is None else self.strikes + sign * strikes
+        if self.strikes is None:
+            self.strikes = strikes.copy()
+        elif sign > 0:  # whole counts: in place, the same as a new sum
+            self.strikes += strikes
+        else:
+            self.strikes -= strikes
         self._slip += sign * slip
         self._slip_ticks += sign * slip_ticks
         if not self._window:  # empty: no rounding left over
@@ -189,22 +196,16 @@ class PhysicsIntegrity:
         q = env.data.qpos[self._qpos]
         return float(max(np.max(self._low - q), np.max(q - self._high)))
 
-    def update(self, env) -> dict[str, bool]:
-        """Read the last step of ``env`` and evaluate the rules; returns :attr:`flags`."""
-        if not self.active:
-            return self.flags
-        flags = self.flags
-        if self.joint_range_tolerance is not None:
-            flags["joint_out_of_range"] = self.joint_excess(env) > self.joint_range_tolerance
-        ticks = env._last_step_ticks
-        if not ticks or (self.max_impact_rate is None and self.max_glide is None):
-            return flags
-        log = env._last_log[len(env._last_log) - ticks :]
+    def _numpy_record(self, log: np.ndarray, x0: float, y0: float) -> tuple:
+        """The step's window record from its ticks ``log`` (ticks, legs, LOG_SIZE), numpy: the
+        oracle of :meth:`_compiled_record`."""
+        ticks = log.shape[0]
         force = log[:, :, layout.L_CONTACT]  # (ticks, legs) true contact force, N
         ground = log[:, :, layout.L_GROUND : layout.L_GROUND + 2]  # the feet's world x, y
-        if self._last_contact is not None:
-            force_seq = np.concatenate([self._last_contact[None], force])
-            ground_seq = np.concatenate([self._last_ground[None], ground])
+        last_contact, last_ground = self._last_contact, self._last_ground
+        if last_contact is not None and last_ground is not None:  # set together
+            force_seq = np.concatenate([last_contact[None], force])
+            ground_seq = np.concatenate([last_ground[None], ground])
         else:
             force_seq, ground_seq = force, ground
         contact_seq = force_seq > 0.0
@@ -213,8 +214,7 @@ class PhysicsIntegrity:
         step = np.sqrt(np.add.reduce(np.diff(ground_seq, axis=0) ** 2, axis=2))
         slip = float(np.add.reduce(step[held])) if held.any() else 0.0
         self._last_contact, self._last_ground = force[-1].copy(), ground[-1].copy()
-        _, x0, y0, _ = env._step_start
-        record = (
+        return (
             ticks,
             int(np.count_nonzero(contact_seq[-ticks:])),
             np.add.reduce(strikes, axis=0),
@@ -223,6 +223,51 @@ class PhysicsIntegrity:
             x0,
             y0,
         )
+
+    def _compiled_record(self, log: np.ndarray, x0: float, y0: float) -> tuple:
+        """:meth:`_numpy_record` by the compiled twin
+        (:func:`hexapod_env.compiled.integrity_step.integrity_step`), the same numbers."""
+        ticks, legs = log.shape[0], log.shape[1]
+        has_last = self._last_contact is not None and self._last_contact.shape[0] == legs
+        if not has_last:
+            self._last_contact, self._last_ground = np.empty(legs), np.empty((legs, 2))
+        if self._scratch.shape[0] < ticks * legs:
+            self._scratch = np.empty(ticks * legs)
+        strikes = np.empty(legs, dtype=np.int64)  # kept in the window: a new array per step
+        contact, slip, held = integrity_step(
+            log,
+            has_last,
+            self._last_contact,
+            self._last_ground,
+            IMPACT_FORCE_N,
+            strikes,
+            self._scratch,
+        )
+        return (ticks, contact, strikes, slip, held, x0, y0)
+
+    def update(self, env) -> dict[str, bool]:
+        """Read the last step of ``env`` and evaluate the rules; returns :attr:`flags`."""
+        if not self.active:
+            return self.flags
+        flags = self.flags
+        compiled = getattr(env, "backend", "python") == "numba"
+        if self.joint_range_tolerance is not None:
+            if compiled:
+                if self._joints is None:
+                    self._bind_joints(env)
+                excess = joint_excess(env.data.qpos, self._qpos, self._low, self._high)
+            else:
+                excess = self.joint_excess(env)
+            flags["joint_out_of_range"] = excess > self.joint_range_tolerance
+        ticks = env._last_step_ticks
+        if not ticks or (self.max_impact_rate is None and self.max_glide is None):
+            return flags
+        log = env._last_log[len(env._last_log) - ticks :]
+        _, x0, y0, _ = env._step_start
+        if compiled:
+            record = self._compiled_record(log, x0, y0)
+        else:
+            record = self._numpy_record(log, x0, y0)
         self._add(record, 1)
         limit = round(WINDOW_S / env.sim.dt)
         window = self._window
@@ -233,7 +278,7 @@ class PhysicsIntegrity:
         seconds = self._window_ticks * env.sim.dt
         if self.max_impact_rate is not None:
             assert self.strikes is not None  # a full window has strikes
-            worst = int(self.strikes.max())
+            worst = max(self.strikes.tolist())  # ints: strikes.max()
             flags["contact_chatter"] = worst > self.max_impact_rate * seconds
         if self.max_glide is not None:
             root = env.physics.root_qpos

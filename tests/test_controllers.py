@@ -438,6 +438,7 @@ COMPILED_MODULES = (
     "world_loop",
     "observation",
     "walk_plan",
+    "integrity_step",
 )
 
 

@@ -235,6 +235,12 @@ def test_what_it_does_not_cover_is_stepped():
     _check(run_fixed_episode(env, action, 0, 50), reference, compiled=False)
     assert "backend" in not_covered(gym.make("HexapodLeg-v1", backend="python"))
     assert not_covered(gym.make("HexapodLeg-v1")) is None
+    # the torso height above rough terrain reads the hips' xpos, which the loop does not record
+    rough = gym.make("Hexapod-v1", terrain="rough", walk_time=0.5)
+    assert "xpos" in not_covered(rough)
+    zero = np.zeros(rough.action_space.shape, dtype=np.float32)
+    _check(run_fixed_episode(rough, zero, 1, 20), _stepped(rough, zero, 1, 20), compiled=False)
+    assert not_covered(gym.make("Hexapod-v1", terrain="rough", height_reference="world")) is None
     # only fixed controllers have a fixed action
     policy = PaperHybridPolicy(gym.make("HexapodLeg-v1", control_mode="switch"))
     assert fixed_action(policy, gym.make("HexapodLeg-v1", control_mode="switch")) is None

@@ -5,6 +5,7 @@ a ground stiffness that behaves per its unit wherever it is accepted."""
 from __future__ import annotations
 
 import math
+import types
 
 import gymnasium as gym
 import mujoco
@@ -301,6 +302,44 @@ def test_rules_look_at_whole_windows():
     assert isinstance(u.task.integrity, PhysicsIntegrity)
     env.reset(seed=0)  # a new episode starts with an empty window
     assert not any(u.task.integrity.flags.values()) and u.task.integrity.last_window is None
+
+
+def test_compiled_step_record_is_the_numpy_oracle_bit_for_bit():
+    """The numba backend's window record (compiled/integrity_step.py) and joint excess are the
+    numpy's, exactly: random logs with touchdowns, strikes, slides and a NaN force, step
+    after step (the contact carried over), over 1 to 60 ticks (the pairwise sum's branches)."""
+    from hexapod_env import layout
+    from hexapod_env.compiled.integrity_step import joint_excess
+
+    arguments = types.SimpleNamespace(**RULES)
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        oracle, twin = PhysicsIntegrity(arguments), PhysicsIntegrity(arguments)
+        legs = int(rng.integers(1, 7))
+        for _ in range(6):
+            log = rng.standard_normal((int(rng.integers(1, 60)), legs, layout.LOG_SIZE))
+            force = log[:, :, layout.L_CONTACT]
+            force[:] = np.where(rng.random(force.shape) < 0.4, 0.0, np.abs(force) * 300.0)
+            if rng.random() < 0.1:
+                force[0, 0] = np.nan
+            want = oracle._numpy_record(log, 0.1, 0.2)
+            got = twin._compiled_record(log, 0.1, 0.2)
+            assert [type(v) for v in got] == [type(v) for v in want]
+            assert got[2].dtype == want[2].dtype and np.array_equal(got[2], want[2])
+            assert got[:2] + got[3:] == want[:2] + want[3:]
+            np.testing.assert_array_equal(twin._last_contact, oracle._last_contact)
+            np.testing.assert_array_equal(twin._last_ground, oracle._last_ground)
+    for _ in range(200):
+        n = int(rng.integers(1, 20))
+        qpos = rng.standard_normal(n + 3)
+        if rng.random() < 0.2:
+            qpos[rng.integers(0, n + 3)] = np.nan
+        adr = rng.permutation(n + 3)[:n].astype(np.int32)
+        low = rng.standard_normal(n) - 1.0
+        q = qpos[adr]
+        want = float(max(np.max(low - q), np.max(q - (low + 2.0))))
+        got = joint_excess(qpos, adr, low, low + 2.0)
+        assert got == want or (math.isnan(got) and math.isnan(want))
 
 
 # --- ground stiffness ---------------------------------------------------------------------------

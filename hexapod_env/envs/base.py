@@ -674,12 +674,18 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         """
         n = self._last_step_ticks if self._episode_ticks else 0
         log = self._last_log[len(self._last_log) - n :]
-        ticks = np.arange(self.sim.tick - n, self.sim.tick)
-        rows = self.sim.table[np.minimum(ticks, self.sim.n_ticks - 1)]
+        sim = self.sim
+        ticks = np.arange(sim.tick - n, sim.tick)
+        if sim.tick <= sim.n_ticks:  # within the table: a view of the rows, copying what is read
+            rows = sim.table[sim.tick - n : sim.tick]
+            reference = rows[:, :, layout.R_POS : layout.R_POS + 3].copy()
+        else:  # the last step ran past the table's end: its rows read the last one
+            rows = sim.table[np.minimum(ticks, sim.n_ticks - 1)]
+            reference = rows[:, :, layout.R_POS : layout.R_POS + 3]
         intended = rows[:, :, layout.R_LOAD].copy()  # on a rail: its weight (_episode_loads)
         return {
-            "time": ticks * self.sim.dt,
-            "reference": rows[:, :, layout.R_POS : layout.R_POS + 3],
+            "time": ticks * sim.dt,
+            "reference": reference,
             "phase": rows[:, :, layout.R_PHASE].astype(int),
             "foot": log[:, :, layout.L_FOOT : layout.L_FOOT + 3],
             "dynamic": log[:, :, layout.L_BLEND],
