@@ -6,7 +6,8 @@
 
 For each controller of :data:`hexapod_env.eval.protocol.CONTROLLERS` (kinematic only, dynamic
 only, the paper's hybrid, the improved hybrid, the force-threshold switch; all in ``gains`` mode
-with constant factors) and each scenario of :data:`hexapod_env.eval.protocol.SCENARIOS`, a sweep
+with constant factors) and each scenario of :data:`hexapod_env.eval.protocol.STUDY_SCENARIOS`
+(the law study's grid; ``--scenario`` names any of ``SCENARIOS``), a sweep
 of the ``gains`` trainable of :mod:`hexapod_env.train.sweep` (Optuna TPE through Ray Tune)
 searches that controller's own gain factors log-uniformly over [1/8, 8] (wider than the
 ``gains`` action's x4; the other law's factors stay 1), maximising the return on 3 training
@@ -31,6 +32,7 @@ from hexapod_env.cli import check_output_folder, require_extra
 from hexapod_env.eval.protocol import (
     CONTROLLERS,
     SCENARIOS,
+    STUDY_SCENARIOS,
     TUNED_DIR,
     TUNING_GAIN_RANGE,
     TUNING_TRAIN_SEEDS,
@@ -138,7 +140,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
         if not 1 <= getattr(args, name) <= 100:
             parser.error(f"--{name.replace('_', '-')} must be in 1..100 (the issue's budget)")
     controllers = args.controller or list(CONTROLLERS)
-    scenarios = args.scenario or list(SCENARIOS)
+    scenarios = args.scenario or list(STUDY_SCENARIOS)
     missing = [
         (c, s)
         for s in scenarios
