@@ -56,9 +56,11 @@ figures (``*_axes``, ``*_errors``, ``*_trace3d``) show the first leg (front_left
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import fnmatch
 import functools
+import io
 import json
 import os
 import sys
@@ -74,6 +76,7 @@ from hexapod_env.cli import check_seed, parse_env_kwarg
 from hexapod_env.eval.episodes import EpisodeRecord, episode_metrics, run_episode
 from hexapod_env.eval.metrics import (  # aggregate_metrics: re-exported, it lived here
     aggregate_metrics,
+    flatten_metrics,
     jsonable,
 )
 from hexapod_env.eval.policy_specs import (
@@ -102,6 +105,7 @@ __all__ = [
     "ModelPolicy",
     "aggregate_metrics",
     "episode_metrics",
+    "episode_scores",
     "evaluate",
     "load_policy",
     "main",
@@ -428,6 +432,29 @@ def _plot_body(P, figure, label: str, record: EpisodeRecord) -> None:
         record.leg_names,
         title,
     )
+
+
+def episode_scores(
+    env_id: str, spec: str, seeds: list[int], env_kwargs: dict | None = None
+) -> list[dict]:
+    """The flattened metrics (:func:`hexapod_env.eval.metrics.flatten_metrics`) of each episode
+    of one policy ``spec`` on the consecutive ``seeds``, quietly (no table, no progress bar, no
+    files): what the studies score policies with."""
+    if list(seeds) != list(range(seeds[0], seeds[0] + len(seeds))):
+        raise ValueError(f"seeds must be consecutive (one evaluate call), got {seeds!r}")
+    with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
+        result = evaluate(
+            env_id,
+            (spec,),
+            episodes=len(seeds),
+            seed=seeds[0],
+            env_kwargs=dict(env_kwargs or {}),
+            out=None,
+            progress=False,
+            plots=False,
+        )
+    (summary,) = result["policies"].values()
+    return [flatten_metrics(m) for m in summary["per_episode"]]
 
 
 def _env_of_models(policies: tuple[str, ...], env_id: str | None, parser) -> str:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import subprocess
 import sys
@@ -13,10 +12,8 @@ import pytest
 
 from hexapod_env.train.train import CONFIG_DIR
 
-# not imported here: importing rl_zoo3 patches gymnasium for the whole process (the fixture
-# below), and every xdist worker collects this module
-if importlib.util.find_spec("rl_zoo3") is None:
-    pytest.skip("rl_zoo3 is not installed", allow_module_level=True)
+# rl_zoo3 (the dev extra's `clients`) is not imported here: importing it patches gymnasium for
+# the whole process (the fixture below), and every xdist worker collects this module
 
 # where rl_zoo3.gym_patches puts its PatchedTimeLimit (gym.make wraps in gymnasium.wrappers')
 _TIME_LIMIT_HOMES = (gymnasium.wrappers, gymnasium.wrappers.common, gymnasium.envs.registration)

@@ -53,9 +53,7 @@ writes ``independent_check.json`` (everything, every seed's score) and ``indepen
 from __future__ import annotations
 
 import argparse
-import contextlib
 import hashlib
-import io
 import json
 import math
 import shlex
@@ -245,20 +243,14 @@ def spec_scores(
     """Each seed's kept metrics of a ``hexapod_env.eval.evaluate`` policy spec (a baseline,
     ``constant:...``, ``tuned:<file>``, a model file) run with ``env_kwargs`` on
     ``LEG_ENV_ID``; episodes in ``cache`` are not run again."""
-    from hexapod_env.eval.evaluate import evaluate
-    from hexapod_env.eval.metrics import flatten_metrics
+    from hexapod_env.eval.evaluate import episode_scores
 
     what = _spec_identity(spec)
     keys = {s: cache.key(what, env_kwargs, s) for s in seeds}
     missing = [s for s in seeds if cache.get(keys[s]) is None]
     for run in _contiguous(missing):
-        with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
-            result = evaluate(
-                LEG_ENV_ID, (spec,), len(run), run[0], dict(env_kwargs), progress=False, plots=False
-            )
-        (summary,) = result["policies"].values()
-        for s, metrics in zip(run, summary["per_episode"], strict=True):
-            cache.put(keys[s], label or spec, s, flatten_metrics(metrics))
+        for s, flat in zip(run, episode_scores(LEG_ENV_ID, spec, run, env_kwargs), strict=True):
+            cache.put(keys[s], label or spec, s, flat)
     return [cache.get(keys[s]) for s in seeds]
 
 

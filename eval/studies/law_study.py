@@ -38,9 +38,7 @@ with its 95 % stratified bootstrap interval
 from __future__ import annotations
 
 import argparse
-import contextlib
 import csv
-import io
 import json
 import math
 from pathlib import Path
@@ -129,23 +127,10 @@ def _tuned_for(controller: str, scenario: str, tuned_dir: Path, scratch: Path):
 
 
 def _episode_scores(env_kwargs: dict, spec: str, seeds: list[int]) -> list[dict]:
-    """Flattened metrics of each episode of one policy (``hexapod_env.eval.evaluate``'s)."""
-    from hexapod_env.eval.evaluate import evaluate
-    from hexapod_env.eval.metrics import flatten_metrics
+    """Flattened metrics of each episode of one policy on the study's env."""
+    from hexapod_env.eval.evaluate import episode_scores
 
-    with contextlib.redirect_stdout(io.StringIO()):  # evaluate prints its own table
-        result = evaluate(
-            LEG_ENV_ID,
-            (spec,),
-            episodes=len(seeds),
-            seed=seeds[0],
-            env_kwargs=env_kwargs,
-            out=None,
-            progress=False,
-            plots=False,
-        )
-    (summary,) = result["policies"].values()
-    return [flatten_metrics(m) for m in summary["per_episode"]]
+    return episode_scores(LEG_ENV_ID, spec, seeds, env_kwargs)
 
 
 def _estimates(runs: list[list[dict]], keys, reps: int) -> dict:
