@@ -20,8 +20,10 @@ here, by name and unit (``docs/metrics.md`` repeats the definitions):
 * ``swing_contact_fraction`` (1): the share of planned-swing ticks with contact (scuffing; 1: it
   never lifts);
 * ``slip_mm`` (mm): horizontal foot travel over consecutive ticks in contact;
-* for a walking robot's leg (:func:`gait_contact_metrics`): ``touchdowns_per_cycle`` (count) and
-  the measured ``duty_factor`` (1) over the walk.
+* for a walking robot's leg (:func:`gait_contact_metrics`): ``touchdowns_per_cycle`` (count),
+  ``landings_per_cycle`` (count: touchdowns after at least ``LANDING_AIR_S``, 20 ms, off the
+  ground: the gait's landings without the millisecond breaks of a chattering contact) and the
+  measured ``duty_factor`` (1) over the walk.
 
 Contact has hysteresis: the foot lands when the force exceeds ``CONTACT_FORCE_N`` (1 N; a
 grazing touch of a few mN is no landing) and leaves the ground only when the force is gone
@@ -41,6 +43,7 @@ from hexapod_env.reference import Phase
 __all__ = [
     "CONTACT_FORCE_N",
     "CONTACT_METRICS",
+    "LANDING_AIR_S",
     "RELEASE_FORCE_N",
     "TOUCHDOWN_WINDOW_S",
     "contact_metrics",
@@ -51,6 +54,7 @@ __all__ = [
 # N: a force above CONTACT_FORCE_N lands the foot, one at or below RELEASE_FORCE_N (none) lifts
 # it; declared once, with the reward's contact term (hexapod_env.envs.tasks), which counts the same
 TOUCHDOWN_WINDOW_S = 0.05  # s, the window after a touchdown that holds its impact
+LANDING_AIR_S = 0.02  # s off the ground before a touchdown that counts as a landing
 CONTACT_METRICS = (
     "touchdowns",
     "touchdown_peak_N",
@@ -151,15 +155,25 @@ def gait_contact_metrics(
     force: np.ndarray, walking: np.ndarray, dt: float, period: float
 ) -> dict[str, float]:
     """A walking robot's leg over its walk (``walking``: (ticks,) True from the walk's start):
-    ``touchdowns_per_cycle`` (touchdowns per gait ``period``; 1 is a clean gait) and
+    ``touchdowns_per_cycle`` (touchdowns per gait ``period``; 1 is a clean gait),
+    ``landings_per_cycle`` (the touchdowns after at least ``LANDING_AIR_S`` without contact,
+    per period: 1 when the foot lands once a cycle, however its contact chatters in support) and
     ``duty_factor`` (the measured share of the walk's ticks with contact, against the gait's
     planned duty factor). NaN if the episode ended before the walk."""
     walking = np.asarray(walking, bool)
     contact = in_contact(force)[walking]
     if not contact.size:
-        return {"touchdowns_per_cycle": float("nan"), "duty_factor": float("nan")}
+        nan = float("nan")
+        return {"touchdowns_per_cycle": nan, "landings_per_cycle": nan, "duty_factor": nan}
     cycles = contact.size * dt / period
+    rises = _rising(contact)
+    falls = np.flatnonzero(contact[:-1] & ~contact[1:]) + 1  # first tick off the ground
+    air = max(1, round(LANDING_AIR_S / dt))
+    last_off = np.searchsorted(falls, rises) - 1  # the fall before each rise, -1: none
+    off_since = falls[np.maximum(last_off, 0)] if falls.size else np.zeros_like(rises)
+    long_air = (last_off < 0) | (rises - off_since >= air)
     return {
-        "touchdowns_per_cycle": float(len(_rising(contact)) / cycles),
+        "touchdowns_per_cycle": float(len(rises) / cycles),
+        "landings_per_cycle": float(np.count_nonzero(long_air) / cycles),
         "duty_factor": float(contact.mean()),
     }

@@ -509,6 +509,7 @@ _CONTACT = _declare("contact/", _CONTACT_ROWS, skip_undefined=True) + _declare(
     (
         *_CONTACT_ROWS,
         ("touchdowns_per_cycle", "mean", "count", "touchdowns per gait cycle of the walk"),
+        ("landings_per_cycle", "mean", "count", "touchdowns after 20 ms off the ground, per cycle"),
         ("duty_factor", "mean", "1", "measured share of the walk's ticks with contact"),
     ),
     skip_undefined=True,

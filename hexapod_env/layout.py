@@ -538,6 +538,23 @@ BODY_CONFIG = Layout(
         ("max_shift", 1, "m, clip of the posture shift"),
         ("foot_radius", 1, "m, the height estimate's sole offset"),
         ("hips", 18, "hip (joint 1) positions in the body frame, 6 x 3 (m)"),
+        ("landing", 1, "1: swing feet land on the sensed ground (hexapod_env.landing)"),
+        ("land_force", 1, "N, the measured foot force that lands a foot"),
+        ("land_from", 1, "swing fraction from which a contact lands the foot early"),
+        ("search_speed", 1, "m/s, the extension of a foot not landed at its planned touchdown"),
+        ("search_depth", 1, "m, the deepest extension below the expected ground"),
+        ("proximity_from", 1, "swing fraction from which the proximity reading is taken"),
+        ("proximity_alpha", 1, "per-tick weight of the proximity ground estimate's filter"),
+        ("proximity_range", 1, "m, the largest proximity reading taken as ground"),
+        ("foot_depth", 1, "m, paper-frame z of the planned ground"),
+        ("swing_fraction", 1, "1 - duty: the swing's share of the gait cycle"),
+        ("swing_time", 1, "s, the swing's duration"),
+        ("swing_freeze", 1, "swing fraction from which the ground estimate is frozen"),
+        ("approach_lead", 1, "m, how far a landing reference leads the foot near the ground"),
+        ("approach_gap", 1, "m, the proximity reading below which a foot approaches"),
+        ("hand_over", 1, "1: the planned loads go to the landed feet"),
+        ("press_depth", 1, "m, how far below its first touch a landed foot is held"),
+        ("load_ramp", 1, "s, the time a landed foot's planned load takes to come in"),
     ),
 )
 BC_ENABLED = BODY_CONFIG.offset("enabled")
@@ -555,6 +572,23 @@ BC_KD_ROLL = BODY_CONFIG.offset("kd_roll")
 BC_MAX_SHIFT = BODY_CONFIG.offset("max_shift")
 BC_FOOT_RADIUS = BODY_CONFIG.offset("foot_radius")
 BC_HIPS = BODY_CONFIG.offset("hips")
+BC_LANDING = BODY_CONFIG.offset("landing")
+BC_LAND_FORCE = BODY_CONFIG.offset("land_force")
+BC_LAND_FROM = BODY_CONFIG.offset("land_from")
+BC_SEARCH_SPEED = BODY_CONFIG.offset("search_speed")
+BC_SEARCH_DEPTH = BODY_CONFIG.offset("search_depth")
+BC_PROXIMITY_FROM = BODY_CONFIG.offset("proximity_from")
+BC_PROXIMITY_ALPHA = BODY_CONFIG.offset("proximity_alpha")
+BC_PROXIMITY_RANGE = BODY_CONFIG.offset("proximity_range")
+BC_FOOT_DEPTH = BODY_CONFIG.offset("foot_depth")
+BC_SWING_FRACTION = BODY_CONFIG.offset("swing_fraction")
+BC_SWING_TIME = BODY_CONFIG.offset("swing_time")
+BC_SWING_FREEZE = BODY_CONFIG.offset("swing_freeze")
+BC_APPROACH_LEAD = BODY_CONFIG.offset("approach_lead")
+BC_APPROACH_GAP = BODY_CONFIG.offset("approach_gap")
+BC_HAND_OVER = BODY_CONFIG.offset("hand_over")
+BC_PRESS_DEPTH = BODY_CONFIG.offset("press_depth")
+BC_LOAD_RAMP = BODY_CONFIG.offset("load_ramp")
 BODY_CONFIG_SIZE = BODY_CONFIG.size
 BODY_STATE = Layout(
     "body state",
@@ -563,12 +597,28 @@ BODY_STATE = Layout(
         ("height", 1, "torso height estimate from the stance feet (m; NaN: no stance leg)"),
         ("roll", 1, "IMU roll (rad)"),
         ("pitch", 1, "IMU pitch (rad)"),
+        ("landed", 6, "per leg, 1: the foot has sensed the ground since its planned touchdown"),
+        ("ground", 6, "per leg, paper z of the sensed ground less the posture shift (m)"),
+        ("lift", 6, "per leg, the ground's offset from the plan at lift-off (m)"),
+        ("target", 6, "per leg, the expected ground's offset from the plan at touchdown (m)"),
+        ("search", 6, "per leg, the offset of a foot still searching for the ground (m)"),
+        ("was_stance", 6, "per leg, 1: planned in stance at the tick before"),
+        ("cap", 6, "per leg, the deepest paper z less the shift an approaching foot is sent to"),
+        ("since", 6, "per leg, s since the foot landed"),
     ),
 )
 BS_INTEGRAL = BODY_STATE.offset("integral")
 BS_HEIGHT = BODY_STATE.offset("height")
 BS_ROLL = BODY_STATE.offset("roll")
 BS_PITCH = BODY_STATE.offset("pitch")
+BS_LANDED = BODY_STATE.offset("landed")
+BS_GROUND = BODY_STATE.offset("ground")
+BS_LIFT = BODY_STATE.offset("lift")
+BS_TARGET = BODY_STATE.offset("target")
+BS_SEARCH = BODY_STATE.offset("search")
+BS_WAS_STANCE = BODY_STATE.offset("was_stance")
+BS_CAP = BODY_STATE.offset("cap")
+BS_SINCE = BODY_STATE.offset("since")
 BODY_STATE_SIZE = BODY_STATE.size
 
 LAYOUTS = (

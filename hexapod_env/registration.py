@@ -38,7 +38,13 @@ HEXAPOD_ENTRY_POINT = "hexapod_env.envs.hexapod_v0:HexapodEnv"
 # value goes here (tests/test_versions.py: each is a real kwarg, its value differs from the
 # default, and the Version History names it)
 PREVIOUS_BEHAVIOUR: dict[str, dict] = {
-    "HexapodLeg-v1": {"contact_weight": 0.0, "shank_collision": False},
+    "HexapodLeg-v1": {
+        "contact_weight": 0.0,
+        "shank_collision": False,
+        # the observation (issue 24): no last action, no privileged vector in info
+        "observe_last_action": False,
+        "privileged_info": False,
+    },
     "Hexapod-v0": {
         "contact_weight": 0.0,
         # the body layer (issue 19): feet under the hips, the load balanced about the torso
@@ -48,6 +54,8 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "command_ramp": "axes",
         "command_check": "stroke",
         "touchdown_lead": 0.0,
+        # the improved variant's measured-force feed-forward (VARIANT_DEFAULTS_V0)
+        "variant_defaults": "v0",
         # physics that cannot be cheated (issue 19 item 4): no shank collision, the torso's
         # height in world z, no episode end on unphysical states
         "shank_collision": False,
@@ -55,6 +63,9 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "joint_range_tolerance": None,
         "max_impact_rate": None,
         "max_glide": None,
+        # the observation (issue 24): no last action, no privileged vector in info
+        "observe_last_action": False,
+        "privileged_info": False,
     },
 }
 

@@ -41,6 +41,7 @@ from hexapod_env.settings import (
     Choice,
     Flag,
     Number,
+    Optional,
     Setting,
     Settings,
     Text,
@@ -48,7 +49,15 @@ from hexapod_env.settings import (
     check_int,
     check_number,
 )
-from hexapod_env.terrain import TERRAINS, TerrainParams, randomize_terrain
+from hexapod_env.terrain import (
+    MAX_SLOPE_DEG,
+    MAX_STAIR_HEIGHT,
+    STAIR_DEPTH_RANGE,
+    STAIR_STEPS,
+    TERRAINS,
+    TerrainParams,
+    randomize_terrain,
+)
 
 __all__ = [
     "MAX_GROUND_STIFFNESS",
@@ -117,8 +126,10 @@ SETTINGS = Settings(
         Setting(
             "terrain",
             "flat",
-            "the ground: flat, a rough heightfield (redrawn at every reset) or a step (an "
-            "obstacle, its height drawn at every reset)",
+            "the ground: flat, a rough heightfield (redrawn at every reset), a step (an "
+            "obstacle, its height drawn at every reset), a slope or stairs (uphill ahead of a "
+            "walking robot), or mixed (one of rough, step, slope, stairs drawn at every reset); "
+            "docs/terrain.md",
             Choice(TERRAINS),
             group="terrain",
         ),
@@ -137,6 +148,41 @@ SETTINGS = Settings(
             Number(0, True),
             "m",
             "terrain",
+        ),
+        Setting(
+            "slope_deg",
+            10.0,
+            "incline of the slope terrain (uphill along the walk)",
+            Number(0, True, MAX_SLOPE_DEG),
+            "deg",
+            "terrain",
+        ),
+        Setting(
+            "stair_height",
+            0.05,
+            f"rise of each of the stairs' {STAIR_STEPS} steps",
+            Number(0, True, MAX_STAIR_HEIGHT),
+            "m",
+            "terrain",
+        ),
+        Setting(
+            "stair_depth",
+            0.3,
+            "tread depth of the stairs",
+            Number(STAIR_DEPTH_RANGE[0], False, STAIR_DEPTH_RANGE[1]),
+            "m",
+            "terrain",
+        ),
+        Setting(
+            "terrain_level",
+            None,
+            "curriculum level of the `terrain` kind: 0 flat ... 1 its hardest documented "
+            "setting (level x rough 0.05 m, step 0.05 m, slope 20 deg, stairs 0.10 m; "
+            "`hexapod_env.terrain.LEVEL_SCALE`), in place of `roughness`, `step_height`, "
+            "`slope_deg` or `stair_height` (`mixed`: all four); changeable between episodes "
+            "(`reset(options=...)`, `set_curriculum`); None: the kind's own kwargs",
+            Optional(Number(0.0, False, 1.0)),
+            group="terrain",
         ),
         Setting(
             "ground_stiffness",
@@ -341,7 +387,13 @@ class _ScenarioMethods:
     # --- what the scenario builds ----------------------------------------------------------------
     @property
     def terrain_params(self) -> TerrainParams:
-        return TerrainParams(roughness=self.roughness, step_height=self.step_height)
+        return TerrainParams(
+            roughness=self.roughness,
+            step_height=self.step_height,
+            slope_deg=self.slope_deg,
+            stair_height=self.stair_height,
+            stair_depth=self.stair_depth,
+        )
 
     @property
     def contact(self) -> ContactParams:
@@ -434,6 +486,11 @@ class ScenarioRuntime:
         self._push_body = int(push_body)
         self._push_axes = push_axes
         self.terrain_params = scenario.terrain_params if terrain_params is None else terrain_params
+        if scenario.terrain_level is not None and self.terrain_params.climb_x_range is None:
+            raise ValueError(
+                "terrain_level is a walking robot's curriculum (the Hexapod envs); this env's "
+                "terrain takes roughness and step_height: terrain_level must be None"
+            )
         self._nominal_mass = model.body_mass.copy()
         self._nominal_inertia = model.body_inertia.copy()
         self._nominal_friction = model.geom_friction.copy()
@@ -441,6 +498,7 @@ class ScenarioRuntime:
         self.push_left = 0
         self.push = np.zeros(6)
         self.episode_realism: EpisodeRealism | None = None
+        self.episode_terrain = scenario.terrain  # the kind of the episode (set at each reset)
 
     @property
     def nominal_mass(self) -> np.ndarray:
@@ -466,8 +524,8 @@ class ScenarioRuntime:
         if s.friction_randomization > 0:
             r = s.friction_randomization
             model.geom_friction[self._feet, 0] *= rng.uniform(1 - r, 1 + r, size=len(self._feet))
-        if s.terrain != "flat":
-            randomize_terrain(model, s.terrain, rng, self.terrain_params)
+        if s.terrain != "flat":  # the episode's kind ("mixed" draws one)
+            self.episode_terrain = randomize_terrain(model, s.terrain, rng, self.terrain_params)
         self.push_left = 0
         self.simulation.data.xfrc_applied[:] = 0.0
 

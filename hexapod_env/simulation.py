@@ -26,7 +26,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from hexapod_env import layout
+from hexapod_env import landing, layout
 from hexapod_env.body_frames import (
     N_LEGS,
     attitude_from_quaternion,
@@ -35,7 +35,7 @@ from hexapod_env.body_frames import (
 )
 from hexapod_env.body_plan import BodyPlan
 from hexapod_env.compiled import world_loop
-from hexapod_env.compiled.body_layer import body_row
+from hexapod_env.compiled.body_layer import REACH_SHARE, body_row, landing_row
 from hexapod_env.compiled.controller_tick import MODE_DECIDE
 from hexapod_env.controllers.hybrid import (
     BACKENDS,
@@ -48,6 +48,7 @@ from hexapod_env.kinematics import (
     forward_kinematics,
     joint_space_reference,
 )
+from hexapod_env.landing import LandingParams, SensedLanding
 from hexapod_env.posture import PostureController, PostureParams
 from hexapod_env.rail import RailSupport, load_share
 from hexapod_env.readouts import LegReadout
@@ -144,11 +145,15 @@ class BodyLayer:
             ``"plan"`` (the planned share ``R_LOAD``), ``"measured"`` (the foot force sensor, the
             ``improved`` variant's own choice) or ``"none"`` (the ``paper`` variant's own). The
             simulation sets it on its controller (:meth:`HybridController.set_feed_forward`).
+        landing: the swing feet land on the sensed ground (:mod:`hexapod_env.landing`: the
+            foot force and proximity readings place each foot's z and hand the planned loads
+            to the landed feet), or None: the feet follow the plan's flat ground.
     """
 
     posture: PostureParams = field(default_factory=PostureParams)
     body: BodyParams = field(default_factory=BodyParams)
     load_feed_forward: str = "plan"
+    landing: LandingParams | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.posture, PostureParams):
@@ -158,6 +163,10 @@ class BodyLayer:
         if self.load_feed_forward not in FEED_FORWARDS:
             raise ValueError(
                 f"load_feed_forward must be one of {FEED_FORWARDS}, got {self.load_feed_forward!r}"
+            )
+        if self.landing is not None and not isinstance(self.landing, LandingParams):
+            raise TypeError(
+                f"landing must be a LandingParams or None, got {type(self.landing).__name__}"
             )
 
 
@@ -289,6 +298,7 @@ class LegSimulation:
         self._body_state = np.zeros(layout.BODY_STATE_SIZE)
         self._plan = np.zeros((1, self.n_legs, layout.PLAN_SIZE))
         self.plan: BodyPlan | None = None
+        self._landing: SensedLanding | None = None
         if body is None:
             return
         if not isinstance(body, BodyLayer):
@@ -327,6 +337,8 @@ class LegSimulation:
             cfg[col] = value
         cfg[layout.BODY_CONFIG.slice("hips")] = self._hips.ravel()
         self._posture = PostureController(p, self._hips, 0.0)
+        if body.landing is not None:
+            landing.pack_config(cfg, body.landing)
 
     def set_signal_chain(
         self,
@@ -448,11 +460,90 @@ class LegSimulation:
         self.rail_schedule = np.zeros((n, layout.SCHEDULE_SIZE))
         state = self._body_state
         state[:] = 0.0
+        if self.body.landing is not None:
+            walk = plan.walk
+            swing_fraction = 1.0 - walk.duty
+            cfg = self._body_cfg
+            cfg[layout.BC_FOOT_DEPTH] = walk.foot_depth
+            cfg[layout.BC_SWING_FRACTION] = swing_fraction
+            cfg[layout.BC_SWING_TIME] = walk.cycle * swing_fraction
+            self._landing = SensedLanding(
+                self.body.landing,
+                walk.foot_depth,
+                swing_fraction,
+                walk.cycle * swing_fraction,
+                self.dt,
+                N_LEGS,
+            )
+            self._landing.reset(plan.stance[0])
+            self._store_landing()
         # the readout before the first tick: the estimates of the initial state
         q, _ = self.joint_readings()
         height, roll, pitch, _, _ = self._body_estimates(q, self.plan.stance[0])
         state[layout.BS_HEIGHT], state[layout.BS_ROLL], state[layout.BS_PITCH] = height, roll, pitch
         self._body_row_numpy(self._plan[0], np.zeros(N_LEGS), self.table[0])
+        if self._landing is not None:
+            self._landing_row_numpy(self._plan[0], np.zeros(N_LEGS), self.table[0])
+
+    def _store_landing(self) -> None:
+        """The numpy landing's state into the body state's columns (what the compiled loop
+        reads and writes)."""
+        assert self._landing is not None
+        landing.store_state(self._landing, self._body_state)
+
+    def _load_landing(self) -> None:
+        """The body state's landing columns into the numpy landing (after compiled ticks)."""
+        assert self._landing is not None
+        landing.load_state(self._landing, self._body_state)
+
+    def _landing_update_numpy(self, q, force, gap, plan_row, shift) -> None:
+        """The numpy oracle of :func:`hexapod_env.compiled.body_layer.landing_update`."""
+        self._load_landing()
+        assert self._landing is not None
+        foot_z = forward_kinematics(q, self.controller.params)[:, 2]
+        self._landing.update(
+            plan_row[:, layout.PL_STANCE] > 0.5,
+            plan_row[:, layout.PL_CYCLE],
+            foot_z,
+            force,
+            gap,
+            shift,
+        )
+        self._store_landing()
+
+    def _landing_row_numpy(self, plan_row: np.ndarray, shift: np.ndarray, row: np.ndarray) -> None:
+        """The numpy oracle of :func:`hexapod_env.compiled.body_layer.landing_row` on the row
+        :meth:`_body_row_numpy` wrote."""
+        self._load_landing()
+        land = self._landing
+        assert land is not None
+        stance = plan_row[:, layout.PL_STANCE] > 0.5
+        hip_z = self._hips[:, 2]
+        z, vz, az = land.z_rows(
+            stance,
+            plan_row[:, layout.PL_CYCLE],
+            hip_z - plan_row[:, layout.PL_POS + 2],
+            -plan_row[:, layout.PL_VEL + 2],
+            -plan_row[:, layout.PL_ACC + 2],
+        )
+        params = self.controller.params
+        pos = row[:, layout.R_POS : layout.R_POS + 3].copy()
+        pos[:, 2] = z + shift
+        reach = REACH_SHARE * (params.l2 + params.l3)
+        deepest = params.l1 + np.sqrt(np.maximum(reach**2 - pos[:, 0] ** 2 - pos[:, 1] ** 2, 0.0))
+        clip = pos[:, 2] > deepest
+        pos[:, 2] = np.where(clip, deepest, pos[:, 2])
+        flip = np.array([1.0, -1.0, -1.0])
+        vel = plan_row[:, layout.PL_VEL : layout.PL_VEL + 3] * flip
+        acc = plan_row[:, layout.PL_ACC : layout.PL_ACC + 3] * flip
+        vel[:, 2] = np.where(clip, 0.0, vz)
+        acc[:, 2] = np.where(clip, 0.0, az)
+        q, qd, qdd = joint_space_reference(pos, vel, acc, params)
+        row[:, layout.R_POS : layout.R_POS + 3] = pos
+        row[:, layout.R_Q : layout.R_Q + 3] = q
+        row[:, layout.R_QD : layout.R_QD + 3] = qd
+        row[:, layout.R_QDD : layout.R_QDD + 3] = qdd
+        row[:, layout.R_LOAD] = land.loads(stance, plan_row[:, layout.PL_LOAD])
 
     def _body_estimates(self, q: np.ndarray, stance: np.ndarray):
         """(height, roll, pitch, roll rate, pitch rate) from the joint readings and the IMU;
@@ -693,10 +784,17 @@ class LegSimulation:
             return
         shift = self.table[self.tick - 1, :, layout.R_SHIFT].copy()
         plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
+        row = self.table[self.tick]
         if self.backend == "numba":
-            body_row(self.controller.config, self._body_cfg, plan_row, shift, self.table[self.tick])
+            body_row(self.controller.config, self._body_cfg, plan_row, shift, row)
+            if self._landing is not None:
+                landing_row(
+                    self.controller.config, self._body_cfg, self._body_state, plan_row, shift, row
+                )
         else:
-            self._body_row_numpy(plan_row, shift, self.table[self.tick])
+            self._body_row_numpy(plan_row, shift, row)
+            if self._landing is not None:
+                self._landing_row_numpy(plan_row, shift, row)
 
     def _python_step(self, _model_ptr, _data_ptr) -> None:
         """The Python loop's ``step_fn``: ``mj_step`` through the bindings (the pointers, which
@@ -720,6 +818,16 @@ class LegSimulation:
         def body_row(cfg, body_cfg, plan_row, shift, ref):
             self._body_row_numpy(plan_row, shift, ref)
 
+        def landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p):
+            self._landing_update_numpy(q, force, gap, plan_row, shift)
+
+        def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
+            self._landing_row_numpy(plan_row, shift, ref)
+
         return world_loop.python_simulate(
-            controller_tick=controller_tick, posture_tick=posture_tick, body_row=body_row
+            controller_tick=controller_tick,
+            posture_tick=posture_tick,
+            body_row=body_row,
+            landing_update=landing_update,
+            landing_row=landing_row,
         )

@@ -19,10 +19,14 @@ documented):
   produces), so a normaliser sees an exact constant and anything that indexes the observation
   (the baselines) keeps working.
 
-Entries are named after ``env.unwrapped.observation_structure``: ``"joint_angles[0]"`` is q1,
-``"foot_error"`` the whole group. In an env with several legs (one block of entries per leg) a
-name selects that entry in every leg. To measure the variance of each entry over an episode of
-the built-in controller (how the defaults were chosen)::
+Entries are named after ``env.unwrapped.observation_structure`` (name -> number of entries,
+Gymnasium v5's convention) and found through ``observation_slices`` (name -> indices, one row
+per leg for a per-leg entry of several legs; an env without it has its entries one after the
+other, as Gymnasium's): ``"joint_angles[0]"`` is q1, ``"foot_error"`` the whole group. In an env
+with several legs (one block of entries per leg) a name selects that entry in every leg; the
+hexapod's body entries and ``last_action`` are named the same way (``"gravity[2]"``). To
+measure the variance of each entry over an episode of the built-in controller (how the
+defaults were chosen)::
 
     python -m hexapod_env.wrappers
     # the floors: the largest |x| of each entry, seeds 0-19, in the README's training scenario
@@ -75,31 +79,44 @@ def _shape(space: spaces.Space) -> tuple[int, ...]:
     return space.shape
 
 
-def _layout(env: gym.Env) -> tuple[dict[str, int], int, int]:
-    """(size of each named group per leg, entries per leg, number of legs) of the flat obs."""
-    structure = getattr(env.unwrapped, "observation_structure", None)
+def _layout(env: gym.Env) -> dict[str, np.ndarray]:
+    """Name -> the flat indices of each entry of the observation, an int array of the entry's
+    shape ((n_legs, size) for a per-leg entry of several legs, else (size,))."""
+    unwrapped = env.unwrapped
+    structure = getattr(unwrapped, "observation_structure", None)
     if not isinstance(structure, Mapping) or not structure:
         raise TypeError(
-            f"{type(env.unwrapped).__name__} has no observation_structure: these wrappers need "
+            f"{type(unwrapped).__name__} has no observation_structure: these wrappers need "
             "one of the project's envs (e.g. gymnasium.make('hexapod_env:HexapodLeg-v1'))"
         )
-    sizes, legs = {}, set()
-    for name, shape in structure.items():
-        n_legs, size = (1, shape) if isinstance(shape, int) else shape
-        sizes[name] = int(size)
-        legs.add(int(n_legs))
-    if len(legs) != 1:
-        raise ValueError(f"observation_structure mixes leg counts: {dict(structure)}")
-    n_legs = legs.pop()
-    per_leg = sum(sizes.values())
+    for name, size in structure.items():
+        if isinstance(size, (bool, np.bool_)) or not isinstance(size, (int, np.integer)):
+            raise TypeError(
+                "observation_structure must map each name to its number of entries (an int, "
+                f"Gymnasium v5's convention), got {name!r}: {size!r}"
+            )
+    total = sum(int(size) for size in structure.values())
     shape = env.observation_space.shape
-    if shape != (n_legs * per_leg,):
+    if shape != (total,):
         raise ValueError(
-            f"observation_structure describes {n_legs} x {per_leg} entries, the observation "
-            f"space has shape {shape}: wrap the env before any wrapper that changes the "
-            "observation"
+            f"observation_structure describes {total} entries, the observation space has "
+            f"shape {shape}: wrap the env before any wrapper that changes the observation"
         )
-    return sizes, per_leg, n_legs
+    given = getattr(unwrapped, "observation_slices", None)
+    if given is None:  # Gymnasium's convention: the entries one after the other
+        offsets = np.cumsum([0, *structure.values()])
+        return {
+            name: np.arange(start, start + size)
+            for (name, size), start in zip(structure.items(), offsets.tolist(), strict=False)
+        }
+    slices = {name: np.asarray(given[name], dtype=np.intp) for name in structure}
+    covered = np.sort(np.concatenate([index.reshape(-1) for index in slices.values()]))
+    if not np.array_equal(covered, np.arange(total)):
+        raise ValueError(
+            f"observation_slices of {type(unwrapped).__name__} do not cover each of the "
+            f"{total} entries once"
+        )
+    return slices
 
 
 def observation_names(env: gym.Env) -> tuple[str, ...]:
@@ -110,14 +127,18 @@ def observation_names(env: gym.Env) -> tuple[str, ...]:
 
     Returns:
         ``"joint_angles[0]"``, ``"joint_angles[1]"``, ... for one leg; with several legs
-        ``"joint_angles[l,i]"`` for entry i of leg l (one block per leg).
+        ``"joint_angles[l,i]"`` for entry i of leg l (one block per leg); an entry that is not
+        per leg (the hexapod's ``"gravity"``, ``"last_action"``) ``"gravity[i]"``.
     """
-    sizes, _, n_legs = _layout(env)
-    names: list[str] = []
-    for leg in range(n_legs):
-        for name, size in sizes.items():
-            prefix = f"{leg}," if n_legs > 1 else ""
-            names.extend(f"{name}[{prefix}{i}]" for i in range(size))
+    slices = _layout(env)
+    names = [""] * sum(index.size for index in slices.values())
+    for name, index in slices.items():
+        if index.ndim == 2:  # one row per leg
+            for (leg, i), k in np.ndenumerate(index):
+                names[k] = f"{name}[{leg},{i}]"
+        else:
+            for i, k in enumerate(index.tolist()):
+                names[k] = f"{name}[{i}]"
     return tuple(names)
 
 
@@ -137,26 +158,23 @@ def observation_indices(env: gym.Env, entries: Sequence[str]) -> np.ndarray:
     """
     if isinstance(entries, str):
         raise TypeError(f"entries must be a sequence of names, got the string {entries!r}")
-    sizes, per_leg, n_legs = _layout(env)
-    offsets = dict(zip(sizes, np.cumsum([0, *sizes.values()])[:-1].tolist(), strict=True))
+    slices = _layout(env)
     selected: set[int] = set()
     for entry in entries:
         match = _ENTRY.match(str(entry))
-        if match is None or match["name"] not in sizes:
+        if match is None or match["name"] not in slices:
             raise ValueError(
                 f"unknown observation entry {entry!r}: use 'group' or 'group[i]' with a group of "
-                f"{tuple(sizes)}"
+                f"{tuple(slices)}"
             )
-        name, size = match["name"], sizes[match["name"]]
-        within: Sequence[int]
+        name, index = match["name"], slices[match["name"]]
+        size = index.shape[-1]  # per leg
         if match["index"] is None:
-            within = range(size)
+            selected.update(index.reshape(-1).tolist())
         elif int(match["index"]) < size:
-            within = (int(match["index"]),)
+            selected.update(np.atleast_1d(index[..., int(match["index"])]).tolist())
         else:
             raise ValueError(f"{entry!r}: {name} has {size} entries, index 0 ... {size - 1}")
-        for leg in range(n_legs):
-            selected.update(leg * per_leg + offsets[name] + i for i in within)
     return np.array(sorted(selected), dtype=np.intp)
 
 

@@ -101,9 +101,18 @@ def test_a_walking_legs_touchdowns_per_cycle_and_duty_factor():
     m = gait_contact_metrics(force, walking, dt, period)
     assert m["duty_factor"] == pytest.approx(0.6)
     assert m["touchdowns_per_cycle"] == pytest.approx(3 / 4)  # the first walk tick is in contact
+    assert m["landings_per_cycle"] == pytest.approx(3 / 4)
     force[walking & ((ticks % 1000) == 300)] = 0.0  # a bounce in the middle of every stance
-    assert gait_contact_metrics(force, walking, dt, period)["touchdowns_per_cycle"] == 7 / 4
+    m = gait_contact_metrics(force, walking, dt, period)
+    assert m["touchdowns_per_cycle"] == 7 / 4
+    assert m["landings_per_cycle"] == 3 / 4  # 1 ms off the ground is no new landing
+    # a foot that leaves the ground for 30 ms in mid-stance lands twice a cycle
+    force[walking & ((ticks % 1000) >= 300) & ((ticks % 1000) < 330)] = 0.0
+    assert gait_contact_metrics(force, walking, dt, period)["landings_per_cycle"] == 7 / 4
     assert np.isnan(gait_contact_metrics(force, ticks < 0, dt, period)["duty_factor"])
+    # lands once and never lifts: one landing over the walk
+    once = np.where(ticks >= 1500, 50.0, 0.0)
+    assert gait_contact_metrics(once, walking, dt, period)["landings_per_cycle"] == 1 / 4
 
 
 def test_a_foot_that_carries_almost_nothing_does_not_bounce():

@@ -23,7 +23,12 @@ from hexapod_env.body_plan import plan_walk
 from hexapod_env.controllers import HybridController
 from hexapod_env.controllers.gains import ControllerGains
 from hexapod_env.envs import HexapodEnv
-from hexapod_env.envs.hexapod_v0 import BODY_OBSERVATION, BODY_OFFSET, VARIANT_DEFAULTS
+from hexapod_env.envs.hexapod_v0 import (
+    BODY_OBSERVATION,
+    BODY_OFFSET,
+    VARIANT_DEFAULTS,
+    VARIANT_DEFAULTS_V0,
+)
 from hexapod_env.gait import WalkParams
 from hexapod_env.load_sharing import robot_weight
 from hexapod_env.simulation import BodyLayer, LegSimulation
@@ -72,7 +77,8 @@ def test_observation_entries_are_what_their_names_say():
         obs = env.step(zero)[0]
     assert 0.0 < obs[s["command"]][0] <= 0.1 and obs[s["command"]][1:].tolist() == [0.0, 0.0]
     assert set(env.observation_structure) >= {f.name for f in BODY_OBSERVATION}
-    assert env.observation_structure["joint_angles"] == (6, 3)
+    assert env.observation_structure["joint_angles"] == 18  # the number of entries (Gymnasium v5)
+    assert env.observation_shapes["joint_angles"] == (6, 3)
 
 
 def test_info_carries_the_documented_keys():
@@ -119,11 +125,11 @@ def test_physics_readouts_match_the_raw_state():
 )
 def test_zero_action_is_the_built_in_controller(variant, kwargs):
     """Bitwise: the env under zero action = the body layer and the controller alone, built
-    here from the documented defaults (VARIANT_DEFAULTS) and stepped at the same start."""
+    here from the documented defaults (VARIANT_DEFAULTS_V0) and stepped at the same start."""
     env = gym.make("Hexapod-v0", variant=variant, walk_time=1.0, **kwargs).unwrapped
     env.reset(seed=0)
     qpos, qvel = env.data.qpos.copy(), env.data.qvel.copy()
-    defaults = VARIANT_DEFAULTS[variant]
+    defaults = VARIANT_DEFAULTS_V0[variant]
     model = load_hexapod()
     controller = HybridController(
         variant=variant,
@@ -154,17 +160,24 @@ def test_zero_action_is_the_built_in_controller(variant, kwargs):
 
 
 @pytest.mark.parametrize("variant", ["paper", "improved"])
-def test_variant_defaults_and_their_kwargs(variant):
-    env = gym.make("Hexapod-v0", variant=variant).unwrapped
-    defaults = VARIANT_DEFAULTS[variant]
+@pytest.mark.parametrize(
+    "env_id, table", [("Hexapod-v0", VARIANT_DEFAULTS_V0), ("Hexapod-v1", VARIANT_DEFAULTS)]
+)
+def test_variant_defaults_and_their_kwargs(variant, env_id, table):
+    env = gym.make(env_id, variant=variant).unwrapped
+    defaults = table[variant]
     nominal = ControllerGains().as_array()
     np.testing.assert_allclose(env.controller.gains.as_array(), nominal * defaults["gain_scale"])
     assert env.controller.feed_forward == defaults["load_feed_forward"] == env.load_feed_forward
-    assert VARIANT_DEFAULTS == {
+    assert VARIANT_DEFAULTS_V0 == {
         "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
         "improved": {"gain_scale": 1.0, "load_feed_forward": "measured"},
     }
-    other = gym.make("Hexapod-v0", variant=variant, gain_scale=1.5, load_feed_forward="none")
+    assert VARIANT_DEFAULTS == {
+        "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
+        "improved": {"gain_scale": 1.0, "load_feed_forward": "plan"},
+    }
+    other = gym.make(env_id, variant=variant, gain_scale=1.5, load_feed_forward="none")
     np.testing.assert_allclose(other.unwrapped.controller.gains.as_array(), nominal * 1.5)
     assert other.unwrapped.controller.feed_forward == "none"
 
@@ -438,7 +451,11 @@ def test_baselines_act_on_the_hexapod(name, mode):
         ({"lift_height": 0.5}, ValueError, r"lift_height must be finite and in \(0, 0\.3\]"),
         ({"reference_shape": "zigzag"}, ValueError, r"\('paper', 'smooth'\)"),
         ({"push_target": "foot"}, ValueError, r"push_target must be one of \('torso',\)"),
-        ({"terrain": "ice"}, ValueError, r"terrain must be one of \('flat', 'rough', 'step'\)"),
+        (
+            {"terrain": "ice"},
+            ValueError,
+            r"terrain must be one of \('flat', 'rough', 'step', 'slope', 'stairs', 'mixed'\)",
+        ),
         ({"terrain": "rough", "roughness": 0.1}, ValueError, r"roughness must be .* \(0, 0\.05\]"),
         (
             {"terrain": "step", "step_height": 0.2},

@@ -51,7 +51,10 @@ def test_kwargs_round_trip_and_unknown_names_are_refused():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"terrain": "ice"}, r"terrain must be one of \('flat', 'rough', 'step'\)"),
+        (
+            {"terrain": "ice"},
+            r"terrain must be one of \('flat', 'rough', 'step', 'slope', 'stairs', 'mixed'\)",
+        ),
         ({"roughness": 0.0}, r"roughness must be finite and in \(0, inf\)"),
         ({"ground_friction": -1}, r"ground_friction must be finite and in \(0, inf\)"),
         ({"force_noise_std": "0.1"}, "force_noise_std must be a number"),

@@ -114,7 +114,7 @@ def test_step_height_is_the_box_top_inside_its_footprint_and_the_floor_outside()
     assert terrain_height(model, 0.0, 0.0).shape == ()  # scalars in, a 0-d array out
 
 
-@pytest.mark.parametrize("terrain", ["rough", "step"])
+@pytest.mark.parametrize("terrain", ["rough", "step", "slope", "stairs", "mixed"])
 def test_hexapod_scene_matches_ray_casts(terrain):
     env = gym.make("Hexapod-v1", terrain=terrain, **SHORT)
     env.reset(seed=4)

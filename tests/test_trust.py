@@ -50,7 +50,12 @@ def _model_folder(tmp_path, normalize=True):
         M.save_normalization(venv, folder / M.NORMALIZATION_FILE)
     model = M.build_model("ppo", venv, hyper, seed=0)
     model.save(folder / "model.zip")
-    record = {"algo": "ppo", "hyperparams": hyper, "env_kwargs": {"control_mode": "gains"}}
+    record = {
+        "algo": "ppo",
+        "hyperparams": hyper,
+        "env_id": "HexapodLeg-v1",
+        "env_kwargs": {"control_mode": "gains"},
+    }
     (tmp_path / "run" / "run.json").write_text(json.dumps(record))
     return folder, model, venv
 

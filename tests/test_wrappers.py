@@ -197,12 +197,14 @@ def test_the_measurement_command_prints_every_entry(capsys):
 
 
 class _TwoLegEnv(gym.Env):
-    """Two legs, one block of (a: 2, b: 1) entries per leg, like the project's multi-leg envs."""
+    """Two legs, one block of (a: 2, b: 1) entries per leg, like the project's multi-leg envs
+    (the sizes in observation_structure, where each entry is in observation_slices)."""
 
     def __init__(self):
         self.observation_space = gym.spaces.Box(-1.0, 1.0, (6,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
-        self.observation_structure = {"a": (2, 2), "b": (2, 1)}
+        self.observation_structure = {"a": 4, "b": 2}
+        self.observation_slices = {"a": np.array([[0, 1], [3, 4]]), "b": np.array([[2], [5]])}
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)

@@ -3,6 +3,7 @@ locomotion user asks for, on test seeds no tuning or training used.
 
     python -m hexapod_env.eval.studies.walk_matrix --out docs/results/walk_matrix [--seeds 10]
         [--variants paper improved] [--cells forward lateral ...] [--walk-time 12]
+        [--landing plan|sensed] [--load-feed-forward plan|measured|none]
 
 Cells (tripod, flat ground): forward, backward, lateral, diagonal, yaw in place, forward + yaw,
 the corners of the documented command set, standing (the zero command) and a changing-command
@@ -20,9 +21,9 @@ variant, over the seeds (``hexapod_env.eval.protocol.TEST_SEED`` + k):
 * ``drift_cm_per_m``: the cross-track error at the end, against the path the body would have
   taken at the commanded velocity with its measured heading, per metre walked (target 5); for
   yaw in place and standing, ``drift_cm``: how far the torso moved (standing target 2 cm);
-* ``touchdowns_per_cycle`` and ``duty`` (measured over the walk, :func:`gait_contact_metrics`)
-  per leg group (front, middle, rear: the mean of the two legs, the worst seed) against 1 and
-  the planned duty;
+* ``touchdowns_per_cycle``, ``landings_per_cycle`` (touchdowns after 20 ms off the ground) and
+  ``duty`` (measured over the walk, :func:`gait_contact_metrics`) per leg group (front,
+  middle, rear: the mean of the two legs, the worst seed) against 1 and the planned duty;
 * ``load_error``: per leg group, the mean true contact force over the planned-loaded support
   ticks against the planned share, relative (target 15 %).
 
@@ -43,8 +44,10 @@ import gymnasium as gym
 import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
+from hexapod_env.envs.hexapod_v0 import LOAD_FEED_FORWARDS
 from hexapod_env.eval.contact_metrics import gait_contact_metrics
 from hexapod_env.eval.protocol import TEST_SEED
+from hexapod_env.landing import LANDINGS
 
 __all__ = ["CELLS", "main", "run_cell", "run_episode"]
 
@@ -75,9 +78,12 @@ CELLS: dict[str, tuple[float, float, float] | None] = {
 }
 
 
-def run_episode(variant: str, command, seed: int, walk_time: float) -> dict:
-    """One episode of the built-in controller; the per-step and per-tick arrays it needs."""
-    kwargs = {"variant": variant, "walk_time": walk_time}
+def run_episode(
+    variant: str, command, seed: int, walk_time: float, env_kwargs: dict | None = None
+) -> dict:
+    """One episode of the built-in controller; the per-step and per-tick arrays it needs.
+    ``env_kwargs``: more constructor kwargs (e.g. ``landing="sensed"``)."""
+    kwargs = {"variant": variant, "walk_time": walk_time, **(env_kwargs or {})}
     if command is None:
         kwargs.update(command_resample_s=RESAMPLE_S, walk_time=CHANGING_WALK_S)
     else:
@@ -209,6 +215,7 @@ def episode_metrics(ep: dict, command) -> dict:
         out[f"touchdowns_per_cycle_{group}"] = float(
             np.mean([g["touchdowns_per_cycle"] for g in gm])
         )
+        out[f"landings_per_cycle_{group}"] = float(np.mean([g["landings_per_cycle"] for g in gm]))
         out[f"duty_{group}"] = float(np.mean([g["duty_factor"] for g in gm]))
         measured = [ep["force"][loaded[:, i], i].mean() for i in legs if loaded[:, i].any()]
         planned = [ep["load"][loaded[:, i], i].mean() for i in legs if loaded[:, i].any()]
@@ -221,12 +228,14 @@ def episode_metrics(ep: dict, command) -> dict:
     return out
 
 
-def run_cell(variant: str, name: str, seeds: list[int], walk_time: float) -> list[dict]:
+def run_cell(
+    variant: str, name: str, seeds: list[int], walk_time: float, env_kwargs: dict | None = None
+) -> list[dict]:
     command = CELLS[name]
     rows = []
     for seed in seeds:
         t0 = time.process_time()
-        ep = run_episode(variant, command, seed, walk_time)
+        ep = run_episode(variant, command, seed, walk_time, env_kwargs)
         row = episode_metrics(ep, command)
         row.update(seed=seed, cpu_s=time.process_time() - t0)
         rows.append(row)
@@ -268,8 +277,8 @@ def markdown(results: dict) -> str:
     lines = [
         "| variant | cell | command (vx, vy, yaw) | seeds | falls | other ends | "
         "speed err lin / yaw (%) | drift (cm/m, or cm) | touchdowns/cycle F / M / R | "
-        "duty F / M / R (planned) | load err F / M / R (%) |",
-        "|" + " --- |" * 11,
+        "landings/cycle F / M / R | duty F / M / R (planned) | load err F / M / R (%) |",
+        "|" + " --- |" * 12,
     ]
     for variant, cells in results.items():
         for name, s in cells.items():
@@ -286,12 +295,13 @@ def markdown(results: dict) -> str:
             if command is None and math.isfinite(s.get("standing_drift_cm", math.nan)):
                 drift_text += f" (standing {_num(s['standing_drift_cm'], 1)} cm)"
             tpc = " / ".join(_num(s[f"touchdowns_per_cycle_{g}"]) for g in GROUPS)
+            lpc = " / ".join(_num(s.get(f"landings_per_cycle_{g}", math.nan)) for g in GROUPS)
             duty = " / ".join(_num(s[f"duty_{g}_min"]) for g in GROUPS)
             load = " / ".join(_pct(s[f"load_error_{g}"]) for g in GROUPS)
             lines.append(
                 f"| {variant} | {name} | {shown} | {s['seeds']} | {s['falls']} | "
                 f"{s['terminated']} | {_pct(s['linear_error'])} / {_pct(s['yaw_error'])} | "
-                f"{drift_text} | {tpc} | {duty} ({s['planned_duty']:g}) | {load} |"
+                f"{drift_text} | {tpc} | {lpc} | {duty} ({s['planned_duty']:g}) | {load} |"
             )
     return "\n".join(lines) + "\n"
 
@@ -303,7 +313,19 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--variants", nargs="+", default=["paper", "improved"])
     parser.add_argument("--cells", nargs="+", default=list(CELLS), choices=list(CELLS))
     parser.add_argument("--walk-time", type=float, default=12.0, help="s of walking per episode")
+    parser.add_argument(
+        "--landing", choices=LANDINGS, default=None, help="the env's landing (default: its own)"
+    )
+    parser.add_argument(
+        "--load-feed-forward",
+        choices=LOAD_FEED_FORWARDS,
+        default=None,
+        help="the env's load_feed_forward (default: the variant's own)",
+    )
     args = parser.parse_args(argv)
+    env_kwargs = {} if args.landing is None else {"landing": args.landing}
+    if args.load_feed_forward is not None:
+        env_kwargs["load_feed_forward"] = args.load_feed_forward
     if not 1 <= args.seeds <= 1000:
         parser.error("--seeds must be in [1, 1000]")
     if not 6.0 <= args.walk_time <= 60.0:
@@ -313,7 +335,7 @@ def main(argv: list[str] | None = None) -> dict:
     per_seed: dict = {}
     for variant in args.variants:
         for name in args.cells:
-            rows = run_cell(variant, name, seeds, args.walk_time)
+            rows = run_cell(variant, name, seeds, args.walk_time, env_kwargs)
             per_seed.setdefault(variant, {})[name] = rows
             results.setdefault(variant, {})[name] = summarise(rows)
             s = results[variant][name]
@@ -327,6 +349,7 @@ def main(argv: list[str] | None = None) -> dict:
         "env_id": ENV_ID,
         "seeds": seeds,
         "walk_time_s": args.walk_time,
+        "env_kwargs": env_kwargs,
         "targets": {
             "linear_speed": LINEAR_TARGET,
             "yaw_rate": YAW_TARGET,
@@ -334,6 +357,7 @@ def main(argv: list[str] | None = None) -> dict:
             "standing_drift_cm": STAND_TARGET,
             "load": LOAD_TARGET,
             "touchdowns_per_cycle": 1.2,
+            "landings_per_cycle": 1.2,
             "duty": 0.05,
         },
         "cells": {n: CELLS[n] for n in args.cells},

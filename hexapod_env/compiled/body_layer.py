@@ -17,8 +17,12 @@ import math
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
 from hexapod_env.compiled.leg_model import foot_position, joint_space_reference
 from hexapod_env.layout import (
+    BC_APPROACH_GAP,
+    BC_APPROACH_LEAD,
+    BC_FOOT_DEPTH,
     BC_FOOT_RADIUS,
     BC_GYRO,
+    BC_HAND_OVER,
     BC_HIPS,
     BC_KD_PITCH,
     BC_KD_ROLL,
@@ -28,13 +32,33 @@ from hexapod_env.layout import (
     BC_KP_HEIGHT,
     BC_KP_PITCH,
     BC_KP_ROLL,
+    BC_LAND_FORCE,
+    BC_LAND_FROM,
+    BC_LOAD_RAMP,
     BC_MAX_SHIFT,
     BC_NOMINAL_HEIGHT,
+    BC_PRESS_DEPTH,
+    BC_PROXIMITY_ALPHA,
+    BC_PROXIMITY_FROM,
+    BC_PROXIMITY_RANGE,
     BC_QUAT,
+    BC_SEARCH_DEPTH,
+    BC_SEARCH_SPEED,
+    BC_SWING_FRACTION,
+    BC_SWING_FREEZE,
+    BC_SWING_TIME,
+    BS_CAP,
+    BS_GROUND,
     BS_HEIGHT,
     BS_INTEGRAL,
+    BS_LANDED,
+    BS_LIFT,
     BS_PITCH,
     BS_ROLL,
+    BS_SEARCH,
+    BS_SINCE,
+    BS_TARGET,
+    BS_WAS_STANCE,
     C_DT,
     C_L1,
     C_L2,
@@ -52,9 +76,11 @@ from hexapod_env.layout import (
     R_SHIFT,
 )
 
-__all__ = ["body_row", "posture_tick"]
+__all__ = ["body_row", "landing_row", "landing_update", "posture_tick"]
 
 _SUPPORT, _SWING = 2.0, 1.0  # hexapod_env.reference.Phase
+NO_CAP = 1.0e9  # m, hexapod_env.landing.NO_CAP
+REACH_SHARE = 0.995  # a landing reference stays within this share of l2 + l3 from joint 2
 
 
 @jit
@@ -159,6 +185,137 @@ def posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p):
     body_state[BS_HEIGHT] = height
     body_state[BS_ROLL] = roll
     body_state[BS_PITCH] = pitch
+
+
+@jit
+def landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p):
+    """hexapod_env.landing.SensedLanding.update, leg by leg: the landing state from the planned
+    stance and cycle phase, the feet's paper z from the joint readings ``q`` (the controller's
+    leg model), the measured foot ``force`` and proximity ``gap`` and the posture ``shift``."""
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    depth = body_cfg[BC_FOOT_DEPTH]
+    limit = body_cfg[BC_SEARCH_DEPTH]
+    for leg in range(shift.shape[0]):
+        stance = plan_row[leg, PL_STANCE] > 0.5
+        was = body_state[BS_WAS_STANCE + leg] > 0.5
+        s = min(plan_row[leg, PL_CYCLE] / body_cfg[BC_SWING_FRACTION], 1.0)
+        foot_position(l1, l2, l3, q[leg], p)
+        fz = p[2]
+        landed = body_state[BS_LANDED + leg] > 0.5
+        if was and not stance:  # lift-off
+            body_state[BS_LIFT + leg] = body_state[BS_GROUND + leg] - depth
+            body_state[BS_TARGET + leg] = body_state[BS_LIFT + leg]
+            landed = False
+        if (
+            not stance
+            and s >= body_cfg[BC_PROXIMITY_FROM]
+            and s < body_cfg[BC_SWING_FREEZE]
+            and gap[leg] < body_cfg[BC_PROXIMITY_RANGE]
+        ):
+            estimate = fz + gap[leg] - (depth + shift[leg])
+            target = body_state[BS_TARGET + leg]
+            target = target + body_cfg[BC_PROXIMITY_ALPHA] * (estimate - target)
+            body_state[BS_TARGET + leg] = min(max(target, -limit), limit)
+        if stance and not was:  # the planned touchdown
+            body_state[BS_SEARCH + leg] = body_state[BS_TARGET + leg]
+        contact = force[leg] > body_cfg[BC_LAND_FORCE]
+        if not landed and contact and (stance or s >= body_cfg[BC_LAND_FROM]):
+            found = min(max(fz - shift[leg] + body_cfg[BC_PRESS_DEPTH] - depth, -limit), limit)
+            body_state[BS_GROUND + leg] = depth + found
+            body_state[BS_SINCE + leg] = 0.0
+            landed = True
+        else:
+            if landed:
+                body_state[BS_SINCE + leg] += cfg[C_DT]
+            elif stance:
+                body_state[BS_SEARCH + leg] = min(
+                    body_state[BS_SEARCH + leg] + body_cfg[BC_SEARCH_SPEED] * cfg[C_DT], limit
+                )
+        body_state[BS_LANDED + leg] = 1.0 if landed else 0.0
+        if (
+            not landed
+            and (stance or s >= body_cfg[BC_LAND_FROM])
+            and gap[leg] < body_cfg[BC_APPROACH_GAP]
+        ):
+            body_state[BS_CAP + leg] = fz - shift[leg] + body_cfg[BC_APPROACH_LEAD]
+        else:
+            body_state[BS_CAP + leg] = NO_CAP
+        body_state[BS_WAS_STANCE + leg] = 1.0 if stance else 0.0
+
+
+@jit
+def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
+    """hexapod_env.landing.SensedLanding.z_rows and .loads on the reference row ``ref`` that
+    :func:`body_row` wrote: each leg's paper z (with its rates, and the IK redone) from the
+    landing state, and the planned loads handed to the landed feet."""
+    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
+    depth = body_cfg[BC_FOOT_DEPTH]
+    swing_time = body_cfg[BC_SWING_TIME]
+    speed = body_cfg[BC_SEARCH_SPEED]
+    reach = REACH_SHARE * (l2 + l3)
+    ramp = body_cfg[BC_LOAD_RAMP]
+    total = 0.0
+    carried = 0.0
+    for leg in range(ref.shape[0]):
+        pr = plan_row[leg]
+        r = ref[leg]
+        stance = pr[PL_STANCE] > 0.5
+        landed = body_state[BS_LANDED + leg] > 0.5
+        share = min(body_state[BS_SINCE + leg] / ramp, 1.0) if ramp > 0.0 else 1.0
+        total += pr[PL_LOAD] * share
+        if stance and landed:
+            carried += pr[PL_LOAD] * share
+        hip = BC_HIPS + 3 * leg
+        if landed:
+            z, vz, az = body_state[BS_GROUND + leg], 0.0, 0.0
+        elif stance:
+            search = body_state[BS_SEARCH + leg]
+            z = depth + search
+            moving = search < body_cfg[BC_SEARCH_DEPTH]
+            vz, az = (speed if moving else 0.0), 0.0
+        else:
+            s = min(pr[PL_CYCLE] / body_cfg[BC_SWING_FRACTION], 1.0)
+            b = 3.0 * s * s - 2.0 * s * s * s
+            db = 6.0 * s * (1.0 - s)
+            ddb = 6.0 - 12.0 * s
+            lift = body_state[BS_LIFT + leg]
+            span = body_state[BS_TARGET + leg] - lift
+            z = (pr[PL_POS + 2] - body_cfg[hip + 2]) * -1.0 + lift + span * b
+            vz = pr[PL_VEL + 2] * -1.0 + span * db / swing_time
+            az = pr[PL_ACC + 2] * -1.0 + span * ddb / (swing_time * swing_time)
+        if z > body_state[BS_CAP + leg]:
+            z, vz, az = body_state[BS_CAP + leg], 0.0, 0.0
+        pz = z + shift[leg]
+        # inside the leg's reach: 99.5 % of l2 + l3 from joint 2
+        deepest = l1 + math.sqrt(max(reach * reach - r[R_POS] ** 2 - r[R_POS + 1] ** 2, 0.0))
+        if pz > deepest:
+            pz, vz, az = deepest, 0.0, 0.0
+        joint_space_reference(
+            l1,
+            l2,
+            l3,
+            r[R_POS],
+            r[R_POS + 1],
+            pz,
+            pr[PL_VEL],
+            pr[PL_VEL + 1] * -1.0,
+            vz,
+            pr[PL_ACC],
+            pr[PL_ACC + 1] * -1.0,
+            az,
+            r,
+        )
+        r[R_POS + 2] = pz
+    hand_over = body_cfg[BC_HAND_OVER] > 0.5
+    if carried > 0.0 or not hand_over:
+        scale = total / carried if hand_over else 1.0
+        for leg in range(ref.shape[0]):
+            pr = plan_row[leg]
+            if pr[PL_STANCE] > 0.5 and body_state[BS_LANDED + leg] > 0.5:
+                share = min(body_state[BS_SINCE + leg] / ramp, 1.0) if ramp > 0.0 else 1.0
+                ref[leg, R_LOAD] = pr[PL_LOAD] * share * scale
+            else:
+                ref[leg, R_LOAD] = 0.0
 
 
 # --- the cache guard (hexapod_env.compiled.cache_guard) -----------------------------------------

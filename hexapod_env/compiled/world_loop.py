@@ -23,7 +23,7 @@ from llvmlite import ir
 from numba.core import types as nb_types
 from numba.extending import intrinsic, overload
 
-from hexapod_env.compiled.body_layer import body_row, posture_tick
+from hexapod_env.compiled.body_layer import body_row, landing_row, landing_update, posture_tick
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
 from hexapod_env.compiled.controller_tick import controller_tick
 from hexapod_env.compiled.leg_model import foot_position
@@ -36,6 +36,7 @@ from hexapod_env.layout import (
     B_Q,
     B_QD,
     BC_ENABLED,
+    BC_LANDING,
     C_DT,
     C_G,
     K_FOOT_RADIUS,
@@ -231,7 +232,9 @@ def simulate(
     controller, each tick computes its own reference row ``ref_table[tick0 + k]`` in place:
     :func:`posture_tick` (IMU ``sensordata`` at ``BC_QUAT``, ``BC_GYRO``; height from the
     controller's joint readings of the planned stance legs; state ``body_state``) and
-    :func:`body_row` from the plan row ``plan[tick0 + k]`` (the last one after its end).
+    :func:`body_row` from the plan row ``plan[tick0 + k]`` (the last one after its end); with
+    ``body_cfg[BC_LANDING]`` 1 also :func:`landing_update` (the controller's force and proximity
+    readings) before the row and :func:`landing_row` on it (hexapod_env.landing).
     """
     n_legs = state.shape[0]
     q = np.empty((n_legs, 3))
@@ -250,6 +253,7 @@ def simulate(
     resolution = chain[X_RESOLUTION]
     pl1, pl2, pl3 = chain[X_PLANT], chain[X_PLANT + 1], chain[X_PLANT + 2]
     body_on = body_cfg[BC_ENABLED] > 0.5
+    landing_on = body_on and body_cfg[BC_LANDING] > 0.5
     last_plan = plan.shape[0] - 1
     shift = np.zeros(n_legs)
     ticks, status = n_ticks, STATUS_OK
@@ -294,7 +298,11 @@ def simulate(
         if body_on:
             plan_row = plan[min(tick, last_plan)]
             posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p)
+            if landing_on:
+                landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p)
             body_row(cfg, body_cfg, plan_row, shift, ref_table[row])
+            if landing_on:
+                landing_row(cfg, body_cfg, body_state, plan_row, shift, ref_table[row])
         controller_tick(
             cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau, work
         )

@@ -7,12 +7,14 @@ from __future__ import annotations
 from hexapod_env.controllers import LAWS
 from hexapod_env.decision.dsmt import RULES
 from hexapod_env.envs.tasks import TrackingTask
-from hexapod_env.settings import Choice, Int, Number, Setting, Settings, Unchecked
+from hexapod_env.settings import Choice, Flag, Int, Number, Setting, Settings, Unchecked
 from hexapod_env.simulation import SIM_BACKENDS
 
-__all__ = ["CONTROL_MODES", "ENV_SETTINGS", "SETTINGS"]
+__all__ = ["CONTROL_MODES", "ENV_SETTINGS", "POLICY_OBSERVATIONS", "SETTINGS"]
 
 CONTROL_MODES = ("gains", "residual", "switch", "torque")
+# what the policy's observation holds (docs/observation.md)
+POLICY_OBSERVATIONS = ("full", "proprioceptive")
 
 # the settings every env takes (the built-in controller, the action, the camera),
 # declared once; an env places them in its ARGUMENT_LAYOUT and may give them its own default
@@ -79,6 +81,32 @@ ENV_SETTINGS = Settings(
             '`"residual"`: a = +-1 adds +- this fraction of the torque limit',
             Number(0.0, True),
             group="action",
+        ),
+        Setting(
+            "observe_last_action",
+            True,
+            "the action as the env applied it (clipped to [-1, 1]) at the end of the "
+            "observation (`last_action`, zeros after a reset)",
+            Flag(),
+            group="observation",
+        ),
+        Setting(
+            "policy_observation",
+            "full",
+            '`"full"`: every entry of the observation; `"proprioceptive"`: without the '
+            "privileged ones (what only a simulator knows: `env.observation_groups`, "
+            "docs/observation.md)",
+            Choice(POLICY_OBSERVATIONS),
+            group="observation",
+        ),
+        Setting(
+            "privileged_info",
+            True,
+            '`info["privileged_observation"]` at every step and reset: what only a simulator '
+            "knows (true body velocity and height, contact forces, terrain heights around the "
+            "feet: `env.privileged_observation_structure`), for an asymmetric critic",
+            Flag(),
+            group="observation",
         ),
         Setting(
             "backend",

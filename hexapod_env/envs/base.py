@@ -32,6 +32,7 @@ from hexapod_env.controllers import GAIN_NAMES, LAWS, HybridController
 from hexapod_env.controllers.hybrid import canonical_backend
 from hexapod_env.envs.arguments import CONTROL_MODES, ENV_SETTINGS
 from hexapod_env.envs.tasks import REWARD_TERMS, Task, TrackingTask
+from hexapod_env.layout import Field, Layout
 from hexapod_env.physics import LegsPhysics
 from hexapod_env.reference import FootReference
 from hexapod_env.robot import LegParams
@@ -44,12 +45,16 @@ from hexapod_env.scenario import (
 )
 from hexapod_env.settings import Setting, Settings, arguments_table
 from hexapod_env.simulation import LegSimulation
+from hexapod_env.terrain import terrain_height
 
 __all__ = [
     "CONTROL_MODES",
     "ENV_SETTINGS",
     "LEG_OBSERVATION",
+    "PRIVILEGED_ENTRIES",
+    "PRIVILEGED_FEET",
     "REWARD_TERMS",
+    "TERRAIN_SCAN",
     "HybridControlEnv",
     "check_law",
 ]
@@ -61,6 +66,41 @@ LEG_OBSERVATION = tuple((f.name, f.size, f.low, f.high) for f in layout.OBSERVAT
 LEG_OBSERVATION_SIZE = layout.OBSERVATION_SIZE
 _LEG_LOW = np.concatenate([np.full(f.size, f.low) for f in layout.OBSERVATION]).astype(np.float32)
 _LEG_HIGH = np.concatenate([np.full(f.size, f.high) for f in layout.OBSERVATION]).astype(np.float32)
+
+# the observation entries only a simulator knows (the observation's "privileged" group,
+# docs/observation.md); every other entry is what the robot's own sensors and controller give
+PRIVILEGED_ENTRIES = ("body_height", "body_linear_velocity")
+# the privileged vector's per-foot entries (info["privileged_observation"], after the privileged
+# entries of the observation), one value (or TERRAIN_SCAN row) per foot
+PRIVILEGED_FEET = Layout(
+    "privileged feet",
+    (
+        (
+            "contact_force",
+            1,
+            "N, the true contact force on the foot (MuJoCo's touch sensor before the sensor "
+            "model), one per foot",
+            0.0,
+            1e4,
+        ),
+        (
+            "terrain_heights",
+            5,
+            "m, the ground's world z (hexapod_env.terrain.terrain_height) at the foot's "
+            "TERRAIN_SCAN points minus the foot centre's world z, per foot",
+            -3.0,
+            3.0,
+        ),
+    ),
+)
+# the points around each foot where terrain_heights reads the ground: (forward, left) offsets,
+# m, in the heading frame (the torso's yaw; the world's x, y for the single leg): under the
+# foot's centre, then 10 cm forward, back, left and right of it
+TERRAIN_SCAN = np.array(((0.0, 0.0), (0.1, 0.0), (-0.1, 0.0), (0.0, 0.1), (0.0, -0.1)))
+
+
+# the ufunc behind np.clip, without np.clip's Python-level argument handling (numpy < 2: np.core)
+_clip = (np._core if hasattr(np, "_core") else np.core).umath.clip
 
 
 def check_law(law: str, control_mode: str) -> None:
@@ -127,6 +167,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     PUSH_TARGETS: ClassVar[dict[str, str]] = {}
     # joint whose position is the platform height in info (None: no platform)
     PLATFORM_JOINT: ClassVar[str | None] = None
+    # what reset(options=...) and set_curriculum take (a subclass's curriculum)
+    RESET_OPTIONS: ClassVar[tuple[str, ...]] = ()
     # world axes of the push directions (a random direction in their plane)
     PUSH_AXES: ClassVar[tuple[int, int]] = (0, 2)
     # the reward and episode end (hexapod_env.envs.tasks), and its terms by name, in the order
@@ -149,6 +191,9 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
     task: TrackingTask
     leg_params: LegParams
     _prefixes: tuple[str, ...]
+    # the float64 values of the entries after the per-leg blocks (_body_entries), as the
+    # observation has them: filled by the subclass's _finish_observation (none here)
+    _body_obs: np.ndarray = np.empty(0)
 
     def __init_subclass__(cls, **kwargs):
         """Generate the env's settings (:attr:`ARGUMENTS`), its signature (on the class and its
@@ -418,13 +463,105 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return model, mujoco.MjData(model)
 
     def _set_spaces(self) -> None:
-        n = self.n_legs
+        self.action_space = self._agent_action_space()
+        self._set_observation_spaces()
+
+    def _agent_action_space(self) -> spaces.Box:
+        """The agent's action space: one block per leg (see Action Space)."""
         sizes = {"gains": len(GAIN_NAMES), "residual": 3, "switch": 1, "torque": 3}
-        self.action_space = spaces.Box(-1.0, 1.0, (n * sizes[self.control_mode],), np.float32)
-        self.observation_space = spaces.Box(np.tile(_LEG_LOW, n), np.tile(_LEG_HIGH, n))
-        self.observation_structure = {
-            name: (n, size) if n > 1 else size for name, size, _, _ in LEG_OBSERVATION
+        return spaces.Box(-1.0, 1.0, (self.n_legs * sizes[self.control_mode],), np.float32)
+
+    def _body_entries(self) -> tuple[Field, ...]:
+        """The entries that follow the per-leg blocks (with their bounds), in the layout of
+        :attr:`_body_obs`, before the last action: here none (the hexapod's body)."""
+        return ()
+
+    def _set_observation_spaces(self) -> None:
+        """The observation's space and its description, for the arguments
+        ``observe_last_action`` and ``policy_observation``: ``observation_structure`` (name ->
+        number of entries, Gymnasium v5's convention: the sizes sum to the space's size),
+        ``observation_shapes`` (name -> shape: (n_legs, size) for a per-leg entry of several
+        legs), ``observation_slices`` (name -> indices into the observation, of that shape)
+        and ``observation_groups`` (name -> ``"proprioceptive"`` or ``"privileged"``); and the
+        privileged vector's (``privileged_observation_space``, ``_structure``, ``_shapes``).
+        The per-leg entries interleave (one block per leg): their indices are the slices', not
+        a running sum of the sizes."""
+        a = self.arguments
+        n = self.n_legs
+        fields = self._body_entries()
+        dropped = PRIVILEGED_ENTRIES if a.policy_observation == "proprioceptive" else ()
+        body = [f for f in fields if f.name not in dropped]
+        tail = [(f.name, f.size, f.low, f.high) for f in body]
+        if a.observe_last_action:
+            tail.append(("last_action", int(self._action_size()), -1.0, 1.0))
+        structure: dict[str, int] = {}
+        shapes: dict[str, tuple[int, ...]] = {}
+        slices: dict[str, np.ndarray] = {}
+        for f in layout.OBSERVATION:
+            index = np.arange(n)[:, None] * LEG_OBSERVATION_SIZE + np.arange(f.size) + f.offset
+            structure[f.name] = n * f.size
+            shapes[f.name] = (n, f.size) if n > 1 else (f.size,)
+            slices[f.name] = index if n > 1 else index[0]
+        offset = n * LEG_OBSERVATION_SIZE
+        low, high = [np.tile(_LEG_LOW, n)], [np.tile(_LEG_HIGH, n)]
+        for name, size, lo, hi in tail:
+            structure[name], shapes[name] = size, (size,)
+            slices[name] = np.arange(offset, offset + size)
+            low.append(np.full(size, lo, dtype=np.float32))
+            high.append(np.full(size, hi, dtype=np.float32))
+            offset += size
+        self.observation_space = spaces.Box(np.concatenate(low), np.concatenate(high))
+        self.observation_structure = structure
+        self.observation_shapes = shapes
+        self.observation_slices = slices
+        self.observation_groups = {
+            name: "privileged" if name in PRIVILEGED_ENTRIES else "proprioceptive"
+            for name in structure
         }
+        self._observation_size = offset
+        # where _finish_observation writes the body's kept entries and the last action
+        start = n * LEG_OBSERVATION_SIZE
+        self._body_slot = slice(start, start + sum(f.size for f in body))
+        self._body_keep = None
+        if len(body) < len(fields):
+            self._body_keep = np.concatenate([np.arange(f.offset, f.offset + f.size) for f in body])
+        self._last_action_slot = None
+        if a.observe_last_action:
+            index = slices["last_action"]
+            self._last_action_slot = slice(int(index[0]), int(index[-1]) + 1)
+        self._set_privileged_spaces(fields)
+
+    def _set_privileged_spaces(self, fields: tuple[Field, ...]) -> None:
+        """The privileged vector's space and description: the observation's privileged body
+        entries, then :data:`PRIVILEGED_FEET` per foot."""
+        n = self.n_legs
+        head = [f for f in fields if f.name in PRIVILEGED_ENTRIES]
+        structure: dict[str, int] = {}
+        shapes: dict[str, tuple[int, ...]] = {}
+        low, high = [], []
+        for f in head:
+            structure[f.name], shapes[f.name] = f.size, (f.size,)
+            low.append(np.full(f.size, f.low))
+            high.append(np.full(f.size, f.high))
+        for f in PRIVILEGED_FEET:
+            structure[f.name] = n * f.size
+            shapes[f.name] = ((n, f.size) if f.size > 1 else (n,)) if n > 1 else (f.size,)
+            low.append(np.full(n * f.size, f.low))
+            high.append(np.full(n * f.size, f.high))
+        self._privileged_low, self._privileged_high = np.concatenate(low), np.concatenate(high)
+        self.privileged_observation_space = spaces.Box(
+            self._privileged_low.astype(np.float32), self._privileged_high.astype(np.float32)
+        )
+        self.privileged_observation_structure = structure
+        self.privileged_observation_shapes = shapes
+        self._privileged_body = np.array(
+            [i for f in head for i in range(f.offset, f.offset + f.size)], dtype=np.intp
+        )
+        self._privileged_info = self.arguments.privileged_info
+        # flat ground is the floor's z everywhere (terrain_height's answer, without its cost)
+        self._flat_ground = None
+        if self.scenario.terrain == "flat":
+            self._flat_ground = float(terrain_height(self.model, 0.0, 0.0))
 
     def _set_action_space(self):
         # MujocoEnv calls this before the controller exists; the real space is set after
@@ -459,8 +596,16 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         return MODE_TORQUE, None, a * limit, None
 
     def _forget_action(self) -> None:
-        """Drop the decoded action :meth:`_step_command` reuses (a new episode decodes anew)."""
+        """Drop the decoded action :meth:`_step_command` reuses (a new episode decodes anew)
+        and the observation's last action (zeros until the first step)."""
         self._action_key = self._action_shape = self._action_command = None
+        self._last_action = np.zeros(self._action_size(), dtype=np.float32)
+
+    def _action_size(self) -> int:
+        """Entries of the (flat Box) action."""
+        shape = self.action_space.shape
+        assert shape is not None  # a Box has a shape
+        return int(np.prod(shape))
 
     def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
         """The clipped action (in ``gains`` mode: the gain factors it gives, elementwise) as
@@ -469,14 +614,29 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
 
     # --- episode -------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Gymnasium's reset. The scenario is set by the constructor's kwargs: ``options``
-        must be None or empty (a non-empty dict raises, it would be ignored otherwise)."""
-        if options is not None and not (isinstance(options, dict) and not options):
+        """Gymnasium's reset. The scenario is set by the constructor's kwargs; ``options`` is
+        None, empty, or a dict of :attr:`RESET_OPTIONS` (none for this base class): the
+        episode's curriculum, passed to :meth:`set_curriculum` before the reset's draws. Any
+        other key raises, naming the accepted ones (it would be ignored otherwise)."""
+        accepted = self.RESET_OPTIONS
+        if options is not None and not (
+            isinstance(options, dict) and set(options) <= set(accepted)
+        ):
+            takes = f"takes the options {accepted}" if accepted else "takes no options"
             raise ValueError(
-                f"{type(self).__name__}.reset takes no options (set the scenario with the "
-                f"constructor's kwargs); options must be None or {{}}, got {options!r}"
+                f"{type(self).__name__}.reset {takes} (set the rest of the scenario with the "
+                f"constructor's kwargs); options must be None or {{}}"
+                + (" or a dict of those" if accepted else "")
+                + f", got {options!r}"
             )
+        if options:
+            self.set_curriculum(**options)
         return super().reset(seed=seed)
+
+    def set_curriculum(self, **changes) -> None:
+        """Change the :attr:`RESET_OPTIONS` for the next episodes (from the next reset); this
+        base class has none."""
+        raise ValueError(f"{type(self).__name__} has no curriculum options, got {changes!r}")
 
     def reset_model(self) -> np.ndarray:
         rng = self.np_random
@@ -592,6 +752,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         if key == self._action_key and action.shape == self._action_shape:
             return self._action_command
         mode, blend, command, gain_scale = self._decode_action(action)
+        # the observation's last_action: the action as applied (clipped as _decode_action does)
+        self._last_action = np.minimum(np.maximum(action, -1.0), 1.0).astype(np.float32)
         gains = self.controller.effective_gains(gain_scale, check=False)
         self._action_key, self._action_shape = key, action.shape
         self._action_command = (mode, blend, command, gains)
@@ -639,11 +801,50 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         """A new observation (float32, unfilled) and its per-leg blocks as a (n_legs,
         LEG_OBSERVATION_SIZE) C-contiguous view (what the loop or :meth:`_leg_observation`
         fills)."""
-        legs_obs = np.empty((self.n_legs, LEG_OBSERVATION_SIZE), dtype=np.float32)
-        return legs_obs.reshape(-1), legs_obs
+        obs = np.empty(self._observation_size, dtype=np.float32)
+        n = self.n_legs
+        return obs, obs[: n * LEG_OBSERVATION_SIZE].reshape(n, LEG_OBSERVATION_SIZE)
 
     def _finish_observation(self, obs: np.ndarray) -> None:
-        """Fill what follows the per-leg blocks of ``obs`` (here nothing)."""
+        """Fill what follows the per-leg blocks of ``obs`` (and the body's entries a subclass
+        writes first): the last action, with ``observe_last_action``."""
+        if self._last_action_slot is not None:
+            obs[self._last_action_slot] = self._last_action
+
+    def _heading(self) -> float:
+        """Yaw of the frame :data:`TERRAIN_SCAN` is expressed in, rad (the world's here)."""
+        return 0.0
+
+    def _privileged_observation(self) -> np.ndarray:
+        """The privileged vector (float32, ``privileged_observation_structure``), after
+        :meth:`_finish_observation`: the observation's privileged body entries (its values,
+        whether or not the policy's observation holds them), each foot's true contact force
+        (the touch sensor before the sensor model) and the ground's height at the
+        :data:`TERRAIN_SCAN` points around each foot's centre (at the last tick, as the
+        sensors; after a reset the state's), minus that centre's world z; NaN -> 0, clipped
+        to ``privileged_observation_space``."""
+        n = self.n_legs
+        k = self._privileged_body.size
+        values = np.empty(self._privileged_low.shape[0])
+        values[:k] = self._body_obs[self._privileged_body]
+        values[k : k + n] = self.physics.foot_force()
+        if self._episode_ticks:  # the foot centres of the step's last tick
+            feet = self._last_log[-1, :, layout.L_GROUND : layout.L_GROUND + 3]
+        else:
+            feet = self.data.site_xpos[self.sim.prox_site]
+        if self._flat_ground is None:
+            yaw = self._heading()
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx = TERRAIN_SCAN[:, 0] * c - TERRAIN_SCAN[:, 1] * s
+            dy = TERRAIN_SCAN[:, 0] * s + TERRAIN_SCAN[:, 1] * c
+            ground = terrain_height(self.model, feet[:, 0:1] + dx, feet[:, 1:2] + dy)
+            values[k + n :] = (ground - feet[:, 2:3]).reshape(-1)
+        else:
+            heights = values[k + n :].reshape(n, -1)
+            np.subtract(self._flat_ground, feet[:, 2:3], out=heights)
+        np.copyto(values, 0.0, where=np.isnan(values))
+        _clip(values, self._privileged_low, self._privileged_high, out=values)
+        return values.astype(np.float32)
 
     def _leg_observation(self, out: np.ndarray) -> None:
         """The per-leg observation blocks into ``out`` (n_legs, LEG_OBSERVATION_SIZE) float32."""
@@ -717,6 +918,8 @@ class HybridControlEnv(MujocoEnv, utils.EzPickle):
         if height is not None:
             info["platform_height"] = height
         info.update(self._extra_info())
+        if self._privileged_info:
+            info["privileged_observation"] = self._privileged_observation()
         return info
 
     def _legs_info(self, reward_info: dict[str, float]) -> dict:

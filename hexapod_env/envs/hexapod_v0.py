@@ -13,7 +13,6 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from hexapod_env import layout
 from hexapod_env.assets import HEXAPOD_LEG_PREFIXES, HEXAPOD_SCENE_XML, hexapod_spec
 from hexapod_env.body_frames import (
     body_to_leg,
@@ -30,15 +29,16 @@ from hexapod_env.envs.base import LEG_OBSERVATION_SIZE, HybridControlEnv, check_
 from hexapod_env.envs.tasks import HEXAPOD_REWARD_TERMS, Task, WalkingTask
 from hexapod_env.gait import COMMAND_RAMPS, FOOTHOLD_SIGNS, GAIT_SHAPES, GAITS, WalkParams
 from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
-from hexapod_env.layout import Layout
+from hexapod_env.landing import LANDINGS, LandingParams
+from hexapod_env.layout import Field, Layout
 from hexapod_env.load_sharing import model_com_xy
 from hexapod_env.physics import HexapodPhysics
 from hexapod_env.posture import PostureParams
 from hexapod_env.robot import BodyParams, LegParams
-from hexapod_env.scenario import check_number
+from hexapod_env.scenario import check_number, upload_heightfield
 from hexapod_env.settings import Choice, Flag, Number, Optional, Setting, Settings, Span
 from hexapod_env.simulation import BodyLayer
-from hexapod_env.terrain import TerrainParams, add_terrain, terrain_height
+from hexapod_env.terrain import TerrainParams, add_terrain, at_level, terrain_height
 
 __all__ = [
     "BODY_OBSERVATION",
@@ -46,6 +46,8 @@ __all__ = [
     "HEXAPOD_SETTINGS",
     "LOAD_FEED_FORWARDS",
     "VARIANT_DEFAULTS",
+    "VARIANT_DEFAULTS_V0",
+    "VARIANT_TABLES",
     "HexapodEnv",
     "HexapodPhysics",
 ]
@@ -60,11 +62,19 @@ FOOTHOLD_OFFSET = (
 # what each built-in variant needs to walk (docs/hexapod_walking.md, section 3): the paper's
 # hard switch restarts the dynamic law's integrators at every touchdown, so its support legs
 # only carry their ~100 N share with every gain x2 and the planned load fed forward; the
-# improved variant walks at the nominal gains with its measured-force feed-forward
+# improved variant walks at the nominal gains. Both feed the planned load forward (section 7:
+# with its measured-force feed-forward, the improved variant's stance loads missed their plan
+# by up to 38 % and its middle feet were down 39 % of the cycle against 60 % planned); v0's
+# table (`variant_defaults="v0"`) keeps the measured force for the improved variant
 VARIANT_DEFAULTS = {
+    "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
+    "improved": {"gain_scale": 1.0, "load_feed_forward": "plan"},
+}
+VARIANT_DEFAULTS_V0 = {
     "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
     "improved": {"gain_scale": 1.0, "load_feed_forward": "measured"},
 }
+VARIANT_TABLES = {"v1": VARIANT_DEFAULTS, "v0": VARIANT_DEFAULTS_V0}
 
 # the body entries appended to the six per-leg blocks: (name, size, doc, low, high)
 BODY_OBSERVATION = Layout(
@@ -135,8 +145,17 @@ HEXAPOD_SETTINGS = Settings(
             None,
             'what the dynamic law feeds forward as J^T (0, 0, F): `"plan"` (the planned share '
             'of the weight), `"measured"` (the measured foot force) or `"none"`; None: the '
-            'variant\'s (`paper` `"plan"`, `improved` `"measured"`)',
+            'variant\'s (`"plan"` for both; `variant_defaults="v0"`: `improved` `"measured"`)',
             Optional(Choice(LOAD_FEED_FORWARDS)),
+            group="controller",
+        ),
+        Setting(
+            "variant_defaults",
+            "v1",
+            "the table of per-variant values the None-valued `gain_scale` and "
+            '`load_feed_forward` take: `"v1"` (`VARIANT_DEFAULTS`) or `"v0"` '
+            "(`VARIANT_DEFAULTS_V0`: the improved variant feeds its measured foot force forward)",
+            Choice(tuple(VARIANT_TABLES)),
             group="controller",
         ),
         Setting(
@@ -243,6 +262,16 @@ HEXAPOD_SETTINGS = Settings(
             "so a foot lagging its reference in z still lands on time (0: the lift spans the "
             "swing)",
             Number(0.0, False, 0.5),
+            group="walk",
+        ),
+        Setting(
+            "landing",
+            "plan",
+            'where a swing foot comes down: `"plan"` on the walk plan\'s flat ground, '
+            '`"sensed"` on the ground its proximity and force sensors find (it holds where it '
+            "touched, extends if the ground is lower, and carries its planned load once landed; "
+            "`hexapod_env.landing`)",
+            Choice(LANDINGS),
             group="walk",
         ),
         Setting(
@@ -358,37 +387,62 @@ class HexapodEnv(HybridControlEnv):
     | `"torque"` | 18 | raw joint torques, no controller (the body layer still plans the references the observation shows) | a x torque limit |
 
     ## Observation Space
-    ``Box(low, high, (145,), float32)``, physical units, each entry clipped to its range;
-    ``env.observation_structure`` maps each name to its shape and ``env.observation_slices``
-    to its slice. Entries 0-125 are six blocks of 21, one per leg (leg i at ``21 i``), each
-    HexapodLeg-v1's observation for that leg in its own paper frame (origin at its hip, z down):
+    ``Box(low, high, (n,), float32)``, physical units, each entry clipped to its range: the six
+    per-leg blocks (126 entries), the body's 19 (15 with `policy_observation="proprioceptive"`)
+    and, with `observe_last_action`, the last action (as many entries as the action): n = 154
+    at the defaults (`gains`), 145 in Hexapod-v0. ``env.observation_structure`` maps each name
+    to its number of entries (Gymnasium v5's convention: the sizes sum to n),
+    ``env.observation_shapes`` to its shape ((6, size) for a per-leg entry),
+    ``env.observation_slices`` to its indices (of that shape: the per-leg entries interleave,
+    one block per leg) and ``env.observation_groups`` to its group: *proprioceptive* (what the
+    robot's own sensors and controller give) or *privileged* (what only a simulator knows;
+    docs/observation.md). Entries 0-125 are six blocks of 21, one per leg (leg i at ``21 i``),
+    each HexapodLeg-v1's observation for that leg in its own paper frame (origin at its hip, z
+    down):
 
-    | Offset in the block | Observation | Min | Max | Unit |
+    | Offset in the block | Observation | Min | Max | Unit | Group |
+    |---|---|---|---|---|---|
+    | 0-2 | joint angles q1 (coxa), q2 (femur), q3 (tibia) | -pi | pi | rad | proprioceptive |
+    | 3-5 | joint speeds | -100 | 100 | rad/s | proprioceptive |
+    | 6-7 | foot reference x, z (with yaw or lateral speed the reference also has a y, seen in the error) | -2 | 2 | m | proprioceptive |
+    | 8-10 | foot error x, y, z = reference - foot (the foot from the joint angles and the link lengths: forward kinematics) | -3 | 3 | m | proprioceptive |
+    | 11-12 | sin, cos of the leg's gait-cycle phase (0 at lift-off) | -1 | 1 | - | proprioceptive |
+    | 13 | foot force sensor | -2000 | 2000 | N | proprioceptive |
+    | 14 | foot proximity sensor (gap, with the paper's sinusoidal error and noise) | -0.5 | 2.5 | m | proprioceptive |
+    | 15-18 | fused DSmT masses m(D), m(C), m(D u C), m(D n C) | 0 | 1 | - | proprioceptive |
+    | 19 | law the built-in decision selects (0 kinematic, 1 dynamic) | 0 | 1 | - | proprioceptive |
+    | 20 | applied dynamic-law weight | 0 | 1 | - | proprioceptive |
+
+    then the body (``hexapod_env.envs.hexapod_v0.BODY_OBSERVATION``) and the last action:
+
+    | Num | Observation | Min | Max | Unit | Group |
+    |---|---|---|---|---|---|
+    | 126 | `body_height`: torso height, its origin's world z above the ground under its six hips (mean terrain height there, `height_reference="terrain"`; z = 0 with `"world"`); 1.15 at home | 0 | 3 | m | privileged |
+    | 127-129 | `gravity`: unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1) upright) | -1 | 1 | - | proprioceptive |
+    | 130-132 | `body_linear_velocity`: torso velocity in the body frame (x forward, y left, z up), from the free joint (an ideal state estimate: no IMU measures it) | -10 | 10 | m/s | privileged |
+    | 133-135 | `body_angular_velocity`: the IMU gyro, body frame | -50 | 50 | rad/s | proprioceptive |
+    | 136-138 | `command`: the body layer's commanded (vx, vy, yaw rate) at the last tick (0 while standing, then ramped to the episode's command, or to each new draw of the changing command; the time to the next change is not observed) | -1 | 1 | m/s, rad/s | proprioceptive |
+    | 139-144 | `foot_contact` per leg: 1 while the foot's touch sensor reads a force (a contact switch) | 0 | 1 | - | proprioceptive |
+    | 145-153 | `last_action` (`observe_last_action`): the last step's action as the env applied it, clipped to [-1, 1] (zeros after a reset); 9 entries in `gains` mode, 54 with `per_leg_gains`, 18 in `residual` and `torque`, 6 in `switch` | -1 | 1 | - | proprioceptive |
+
+    With `policy_observation="proprioceptive"` the two privileged entries are left out and the
+    others move up (`gravity` at 126-128, `body_angular_velocity` 129-131, `command` 132-134,
+    `foot_contact` 135-140, `last_action` from 141). Sensor readings are those of the last tick
+    (MuJoCo computes sensors inside the step: one 1 ms tick old); joint angles and speeds what
+    the controller reads next, as in HexapodLeg-v1.
+
+    The privileged vector, for an asymmetric critic: ``info["privileged_observation"]`` at
+    every reset and step (`privileged_info`), ``Box(low, high, (40,), float32)``
+    (``env.privileged_observation_space``; names and sizes in
+    ``env.privileged_observation_structure``, shapes in ``env.privileged_observation_shapes``),
+    whatever `policy_observation` is:
+
+    | Num | Entry | Min | Max | Unit |
     |---|---|---|---|---|
-    | 0-2 | joint angles q1 (coxa), q2 (femur), q3 (tibia) | -pi | pi | rad |
-    | 3-5 | joint speeds | -100 | 100 | rad/s |
-    | 6-7 | foot reference x, z (with yaw or lateral speed the reference also has a y, seen in the error) | -2 | 2 | m |
-    | 8-10 | foot error x, y, z = reference - foot | -3 | 3 | m |
-    | 11-12 | sin, cos of the leg's gait-cycle phase (0 at lift-off) | -1 | 1 | - |
-    | 13 | foot force sensor | -2000 | 2000 | N |
-    | 14 | foot proximity sensor (gap, with the paper's sinusoidal error and noise) | -0.5 | 2.5 | m |
-    | 15-18 | fused DSmT masses m(D), m(C), m(D u C), m(D n C) | 0 | 1 | - |
-    | 19 | law the built-in decision selects (0 kinematic, 1 dynamic) | 0 | 1 | - |
-    | 20 | applied dynamic-law weight | 0 | 1 | - |
-
-    then the body (``hexapod_env.envs.hexapod_v0.BODY_OBSERVATION``):
-
-    | Num | Observation | Min | Max | Unit |
-    |---|---|---|---|---|
-    | 126 | `body_height`: torso height, its origin's world z above the ground under its six hips (mean terrain height there, `height_reference="terrain"`; z = 0 with `"world"`); 1.15 at home | 0 | 3 | m |
-    | 127-129 | `gravity`: unit gravity direction in the body frame, from the IMU quaternion ((0, 0, -1) upright) | -1 | 1 | - |
-    | 130-132 | `body_linear_velocity`: torso velocity in the body frame (x forward, y left, z up), from the free joint (an ideal state estimate: no IMU measures it) | -10 | 10 | m/s |
-    | 133-135 | `body_angular_velocity`: the IMU gyro, body frame | -50 | 50 | rad/s |
-    | 136-138 | `command`: the body layer's commanded (vx, vy, yaw rate) at the last tick (0 while standing, then ramped to the episode's command, or to each new draw of the changing command; the time to the next change is not observed) | -1 | 1 | m/s, rad/s |
-    | 139-144 | `foot_contact` per leg: 1 while the foot's touch sensor reads a force | 0 | 1 | - |
-
-    Sensor readings are those of the last tick (MuJoCo computes sensors inside the step: one
-    1 ms tick old); joint angles and speeds what the controller reads next, as in HexapodLeg-v1.
+    | 0 | `body_height`, as the observation's | 0 | 3 | m |
+    | 1-3 | `body_linear_velocity`, as the observation's | -10 | 10 | m/s |
+    | 4-9 | `contact_force` per leg: the true contact force (MuJoCo's touch sensor before the sensor model: no noise, bias or latency) | 0 | 1e4 | N |
+    | 10-39 | `terrain_heights` (6, 5), leg after leg: the ground's world z (`hexapod_env.terrain.terrain_height`) under the foot's centre and 10 cm forward, back, left and right of it in the heading frame (the torso's yaw; ``hexapod_env.envs.base.TERRAIN_SCAN``), minus the foot centre's world z (-0.02, the foot's radius, for a foot on flat ground) | -3 | 3 | m |
 
     ## Rewards
     ``reward = reward_velocity + reward_height + reward_attitude + reward_tracking +
@@ -442,7 +496,8 @@ class HexapodEnv(HybridControlEnv):
     limits), ``joint_out_of_range``, ``contact_chatter`` and ``glide`` (bool: the rules of
     Episode End that are on, True on the step a rule ends the episode), and the body layer's
     ``height_estimate`` (m, from the stance feet), ``posture_shift`` (6,) m and
-    ``planned_load`` (6,) N. ``body_height`` is measured as in the observation.
+    ``planned_load`` (6,) N. ``body_height`` is measured as in the observation. With
+    `privileged_info`: ``privileged_observation`` (Observation Space).
 
     ## Starting State
     The ``home`` keyframe (torso level at 1.15 m; every foot on the ground under its hip, or,
@@ -486,7 +541,10 @@ class HexapodEnv(HybridControlEnv):
     range; the default tripod walks e.g. vx in [-0.2, 0.3] m/s, vy in [-0.1, 0.1] m/s, yaw
     rate in [-0.2, 0.2] rad/s with |vx| + |vy| + 0.6 m x |yaw rate| <= 0.36 m/s,
     docs/hexapod_walking.md section 6); with `command_check="stroke"` (v0) it must fit the
-    legs' stroke: (|vx| + |vy| + 0.6 m x |yaw rate|) x support time <= 0.4 m. ``reset(options=...)`` takes no options.
+    legs' stroke: (|vx| + |vy| + 0.6 m x |yaw rate|) x support time <= 0.4 m. ``reset(options=...)`` takes the curriculum's `terrain_level`,
+    `command_range_vx`, `command_range_vy` and `command_range_yaw` for the episodes from that
+    reset on (:meth:`set_curriculum`, checked as the kwargs; docs/terrain.md); any other key
+    raises, naming these.
 
     ## Usage notes
     As HexapodLeg-v1: stepping before ``reset()`` raises ``ResetNeeded``; ``copy.deepcopy``
@@ -523,8 +581,22 @@ class HexapodEnv(HybridControlEnv):
         horizontal return, so a foot that lags its reference in z (the `paper` legs by 26-39
         mm in mid-swing) is down by the planned touchdown (measured, `paper`, 0.2 m/s, seed
         20000: the front feet's touchdowns per cycle 9.8 -> 1.8, the rear's 6.5 -> 3.4).
+      * `variant_defaults` (v0: `"v0"`): the improved variant feeds the planned load forward
+        (`load_feed_forward="plan"`) instead of its measured foot force: on flat ground its
+        stance loads are within 10 % of plan and its feet down 0.55-0.63 of the cycle in every
+        cell of the walk matrix (v0: up to 38 % off, middle feet down 0.37-0.44 against 0.6);
+        docs/hexapod_walking.md section 7.
+      * new, off by default: `landing="sensed"`, swing feet that come down on the ground their
+        proximity and force sensors find (`hexapod_env.landing`; measured in
+        docs/hexapod_walking.md section 7).
       * new, off by default: the changing command (`command_resample_s`, `command_range_vx`,
         `command_range_vy`, `command_range_yaw`, `command_standing_probability`).
+      * new, off by default: the terrain menu's slope and stairs (`terrain` `"slope"`,
+        `"stairs"`; `slope_deg`, `stair_height`, `stair_depth`) and `"mixed"` (one of rough,
+        step, slope and stairs drawn per episode, ``env.episode_terrain``), the curriculum level
+        `terrain_level` (0 flat ... 1 each kind's hardest documented setting) and its change
+        between episodes of a live env, vector envs included (``reset(options=...)``,
+        ``set_curriculum``; docs/terrain.md); the defaults' trajectories are unchanged.
       * `shank_collision` (v0: False): the femur and tibia collide with the terrain
         (capsules, `hexapod_env.assets.add_shank_collision`); in v0 only the feet did, and
         the tibia passed up to 7 mm into the step box (measured with ``mj_geomDistance``);
@@ -548,11 +620,27 @@ class HexapodEnv(HybridControlEnv):
         at every accepted value unchanged): below, the ground gives way (a pure damper at
         1e-9: the feet sink for the whole episode), above, the 1 ms step cannot resolve it;
         inside, a load sinks the foot (1 - d) F / (m_eff k) as documented.
+      * `observe_last_action` (v0: False): the observation ends with the last action as
+        applied (clipped; zeros after a reset), what legged-robot policies are usually given
+        to smooth their actions and to know what the legs were told (Observation Space).
+      * `privileged_info` (v0: False, no such key): ``info["privileged_observation"]``, the
+        true body velocity and height, contact forces and terrain heights around the feet,
+        for an asymmetric critic; new, off by default: `policy_observation="proprioceptive"`
+        leaves the privileged entries out of the policy's observation (docs/observation.md).
+        ``observation_structure`` maps each name to its number of entries in both versions
+        (Gymnasium v5's convention; the shapes in ``observation_shapes``).
     * v0: first version.
     """
 
     PUSH_TARGETS: ClassVar[dict[str, str]] = {"torso": "torso"}
     PUSH_AXES: ClassVar[tuple[int, int]] = (0, 1)  # horizontal pushes
+    # the changing command's ranges: rows of command_box
+    _BOX_ROWS: ClassVar[dict[str, int]] = {
+        "command_range_vx": 0,
+        "command_range_vy": 1,
+        "command_range_yaw": 2,
+    }
+    RESET_OPTIONS: ClassVar[tuple[str, ...]] = ("terrain_level", *_BOX_ROWS)
     TASK: ClassVar[type[Task]] = WalkingTask
     task: WalkingTask
     physics: HexapodPhysics
@@ -561,7 +649,9 @@ class HexapodEnv(HybridControlEnv):
         "terrain": {
             "note": "the heightfield covers the whole walk; the step is a 0.5 m box "
             "across the walkway, its near edge drawn in x = 0.7-0.9 m (plus a positive "
-            "`foothold_offset`: 0.15-0.35 m ahead of the front feet)"
+            "`foothold_offset`: 0.15-0.35 m ahead of the front feet); the slope and the "
+            "stairs start at the step's near edge and climb to the end of the walk (the "
+            "stairs' landing at least 0.5 m long)"
         },
         "roughness": {"note": f"at most {MAX_TERRAIN_HEIGHT:g} m (the swing lifts 0.08 m)"},
         "step_height": {"note": f"at most {MAX_TERRAIN_HEIGHT:g} m"},
@@ -577,6 +667,7 @@ class HexapodEnv(HybridControlEnv):
         SETTINGS["variant"],
         HEXAPOD_SETTINGS["gain_scale"],
         HEXAPOD_SETTINGS["load_feed_forward"],
+        HEXAPOD_SETTINGS["variant_defaults"],
         SETTINGS["switching_rule"],
         SETTINGS["law"],
         SETTINGS["contradiction_delay"],
@@ -597,6 +688,9 @@ class HexapodEnv(HybridControlEnv):
         SETTINGS["gain_range"],
         SETTINGS["residual_fraction"],
         HEXAPOD_SETTINGS["reset_noise_scale"],
+        SETTINGS["observe_last_action"],
+        SETTINGS["policy_observation"],
+        SETTINGS["privileged_info"],
         "terrain",
         "contact",
         "sensors",
@@ -613,7 +707,7 @@ class HexapodEnv(HybridControlEnv):
         variant = a.variant
         check_law(a.law, a.control_mode)
         self.per_leg_gains = a.per_leg_gains
-        defaults = VARIANT_DEFAULTS[variant]
+        defaults = VARIANT_TABLES[a.variant_defaults][variant]
         self.gain_scale = defaults["gain_scale"] if a.gain_scale is None else a.gain_scale
         load_feed_forward = a.load_feed_forward
         if load_feed_forward is None:
@@ -650,16 +744,30 @@ class HexapodEnv(HybridControlEnv):
         self.command_standing_probability = a.command_standing_probability
         self._check_command()
         self._check_schedule()
-        if self.scenario.terrain != "flat":
-            name = "roughness" if self.scenario.terrain == "rough" else "step_height"
-            check_number(name, getattr(self.scenario, name), 0.0, True, MAX_TERRAIN_HEIGHT)
+        # the curriculum's terrain level (None: the kind's kwargs), changed by set_curriculum
+        self._terrain_level = self.scenario.terrain_level
+        self._terrain_base = None  # the terrain's shape at construction (_terrain_params)
+        if self.terrain_level is not None and self.scenario.terrain == "flat":
+            raise ValueError(
+                "terrain_level scales the difficulty of the terrain kind (docs/terrain.md): "
+                "with terrain='flat' there is none; choose terrain 'rough', 'step', 'slope' "
+                "or 'stairs' (level 0 is flat ground for each)"
+            )
+        if self.terrain_level is None:  # the kwargs' heights (a level keeps them in range)
+            kinds = {"rough": ("roughness",), "step": ("step_height",)}
+            kinds["mixed"] = kinds["rough"] + kinds["step"]
+            for name in kinds.get(self.scenario.terrain, ()):
+                check_number(name, getattr(self.scenario, name), 0.0, True, MAX_TERRAIN_HEIGHT)
         self.body_params = BodyParams()
         self.leg_params = LegParams()
         self.nominal_height = nominal_body_height(self.walk.foot_depth, self.body_params)
         self.task = self.TASK(self, a, nominal_height=self.nominal_height)
         self._prefixes = HEXAPOD_LEG_PREFIXES
         self._body_layer = BodyLayer(
-            posture=PostureParams(), body=self.body_params, load_feed_forward=load_feed_forward
+            posture=PostureParams(),
+            body=self.body_params,
+            load_feed_forward=load_feed_forward,
+            landing=LandingParams() if a.landing == "sensed" else None,
         )
         self._plan = None
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
@@ -874,18 +982,115 @@ class HexapodEnv(HybridControlEnv):
         return x_min, x_max, y_half
 
     def _terrain_params(self) -> TerrainParams:
-        s = self.scenario
-        x_min, x_max, y_half = self._walk_extent()
-        extent = (x_max - x_min, 2.0 * y_half)
-        cell = max(0.025, math.sqrt(extent[0] * extent[1] / _HFIELD_CELLS))
-        return TerrainParams(
-            roughness=s.roughness,
-            step_height=s.step_height,
-            cell=cell,
-            extent=extent,
-            x_offset=0.5 * (x_min + x_max),
-            step_x_range=tuple(x + max(self.walk.foothold_offset, 0.0) for x in STEP_X_RANGE),
-        )
+        """The terrain's shape at the current `terrain_level` (the kwargs' without one),
+        covering the walk's extent at construction (kept when :meth:`set_curriculum` changes
+        the command's ranges). The slope and the stairs start where the step does."""
+        if self._terrain_base is None:
+            s = self.scenario
+            self._terrain_extent = x_min, x_max, y_half = self._walk_extent()
+            extent = (x_max - x_min, 2.0 * y_half)
+            cell = max(0.025, math.sqrt(extent[0] * extent[1] / _HFIELD_CELLS))
+            near = tuple(x + max(self.walk.foothold_offset, 0.0) for x in STEP_X_RANGE)
+            self._terrain_base = TerrainParams(
+                roughness=s.roughness,
+                step_height=s.step_height,
+                cell=cell,
+                extent=extent,
+                x_offset=0.5 * (x_min + x_max),
+                step_x_range=near,
+                slope_deg=s.slope_deg,
+                stair_height=s.stair_height,
+                stair_depth=s.stair_depth,
+                climb_x_range=near,
+            )
+        if self.terrain_level is None:
+            return self._terrain_base
+        return at_level(self._terrain_base, self.scenario.terrain, self.terrain_level)
+
+    # --- curriculum ------------------------------------------------------------------------------
+    def set_curriculum(self, **changes) -> None:
+        """Change the curriculum from the next reset on (``reset(options=...)`` calls this
+        with its options; through a vector env: Gymnasium's
+        ``envs.call("set_curriculum", terrain_level=0.5)``, SB3's
+        ``venv.env_method("set_curriculum", terrain_level=0.5)``, or ``set_attr`` of
+        ``terrain_level``, a property that calls this):
+
+        - ``terrain_level``, a number in [0, 1], of an env built with a `terrain_level` (its
+          model holds the hardest level's geometry; each reset shapes the level in place, no
+          rebuild: same seed and level, same episode);
+        - ``command_range_vx``, ``command_range_vy``, ``command_range_yaw``, pairs (lo, hi),
+          of an env built with `command_resample_s`, inside the workspace as at construction
+          and within the ground the terrain was built to cover (build with the widest ranges).
+
+        Checked as the kwargs are (the same errors); a refused change changes nothing. The
+        current values: ``env.terrain_level`` and ``env.command_box`` (3, 2).
+        """
+        unknown = sorted(set(changes) - set(self.RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"set_curriculum takes {self.RESET_OPTIONS}, got unknown {unknown}")
+        level = self.terrain_level
+        if "terrain_level" in changes:
+            if self.terrain_level is None:
+                raise ValueError(
+                    "terrain_level changes between episodes of an env built with one (its model "
+                    "holds the hardest level's geometry): build it with e.g. terrain_level=0.0"
+                )
+            level = self.ARGUMENTS["terrain_level"].check(changes["terrain_level"])
+            if level is None:
+                raise ValueError("terrain_level must be a number in [0, 1], got None")
+        box = self.command_box.copy()
+        for name, axis in self._BOX_ROWS.items():
+            if name in changes:
+                if self.command_resample_s is None:
+                    raise ValueError(
+                        f"{name} is the changing command's range: this env was built with a "
+                        "fixed command (command_resample_s=None)"
+                    )
+                box[axis] = self.ARGUMENTS[name].check(changes[name])
+        previous = self.command_box
+        self.command_box = box
+        try:
+            self._check_schedule()
+            self._check_terrain_extent()
+        except ValueError:
+            self.command_box = previous
+            raise
+        self._terrain_level = level
+        self.scenario_runtime.terrain_params = self._terrain_params()
+        # a pickle (which rebuilds from the constructor's kwargs) keeps the curriculum
+        for name in changes:
+            row = box[self._BOX_ROWS.get(name, 0)]
+            value = level if name == "terrain_level" else (float(row[0]), float(row[1]))
+            self._ezpickle_kwargs[name] = value
+
+    @property
+    def episode_terrain(self) -> str:
+        """The terrain kind of the current episode: `terrain`, or the one ``"mixed"`` drew at
+        the last reset (uniformly from ``hexapod_env.terrain.MIXED_KINDS``)."""
+        return self.scenario_runtime.episode_terrain
+
+    @property
+    def terrain_level(self) -> float | None:
+        """The curriculum's terrain level of the next episodes (None: the kind's kwargs);
+        setting it is :meth:`set_curriculum` with ``terrain_level``."""
+        return self._terrain_level
+
+    @terrain_level.setter
+    def terrain_level(self, value) -> None:
+        self.set_curriculum(terrain_level=value)
+
+    def _check_terrain_extent(self) -> None:
+        """The walk must stay on the terrain built at construction."""
+        if self.scenario.terrain == "flat":
+            return
+        (x_min, x_max, y_half), built = self._walk_extent(), self._terrain_extent
+        if x_min < built[0] - 1e-9 or x_max > built[1] + 1e-9 or y_half > built[2] + 1e-9:
+            raise ValueError(
+                f"these command ranges walk x in [{x_min:.2f}, {x_max:.2f}] m, |y| <= "
+                f"{y_half:.2f} m, beyond the {self.scenario.terrain} terrain built for the "
+                f"constructor's (x in [{built[0]:.2f}, {built[1]:.2f}], |y| <= {built[2]:.2f}): "
+                "build the env with the widest ranges the curriculum reaches"
+            )
 
     def _build_model(self) -> mujoco.MjModel:
         s = self.scenario
@@ -906,7 +1111,10 @@ class HexapodEnv(HybridControlEnv):
             slab.contype = slab.conaffinity = 0
             slab.density = 0.0
             slab.rgba = [0.8, 0.6, 0.2, 1.0]
-        add_terrain(spec, s.terrain, self._terrain_params())
+        params = self._terrain_params()
+        if self.terrain_level is not None:  # built at the hardest level, shaped at each reset
+            params = at_level(params, s.terrain, 1.0)
+        add_terrain(spec, s.terrain, params)
         return spec.compile()
 
     def _segment_bodies(self) -> list[int]:
@@ -924,30 +1132,13 @@ class HexapodEnv(HybridControlEnv):
         return self.walk.stand_time + self.walk_time
 
     # --- spaces and actions ----------------------------------------------------------------------
-    def _set_spaces(self) -> None:
-        super()._set_spaces()
+    def _agent_action_space(self) -> spaces.Box:
         if self.control_mode == "gains" and not self.per_leg_gains:
-            self.action_space = spaces.Box(-1.0, 1.0, (len(GAIN_NAMES),), np.float32)
-        legs = self.observation_space
-        assert isinstance(legs, spaces.Box)  # the legs' Box of HybridControlEnv._set_spaces
-        self.observation_space = spaces.Box(
-            np.concatenate([legs.low, _BODY_LOW]).astype(np.float32),
-            np.concatenate([legs.high, _BODY_HIGH]).astype(np.float32),
-        )
-        self.observation_structure.update({f.name: f.size for f in BODY_OBSERVATION})
-        slices = {
-            f.name: np.arange(N_LEGS)[:, None] * LEG_OBSERVATION_SIZE
-            + np.arange(f.offset, f.offset + f.size)
-            for f in layout.OBSERVATION
-        }
-        slices.update(
-            {
-                f.name: np.arange(BODY_OFFSET + f.offset, BODY_OFFSET + f.offset + f.size)
-                for f in BODY_OBSERVATION
-            }
-        )
-        # name -> indices into the observation ((6, size) for the per-leg entries)
-        self.observation_slices = slices
+            return spaces.Box(-1.0, 1.0, (len(GAIN_NAMES),), np.float32)
+        return super()._agent_action_space()
+
+    def _body_entries(self) -> tuple[Field, ...]:
+        return tuple(BODY_OBSERVATION)
 
     def _per_leg_action(self, action: np.ndarray) -> np.ndarray:
         if self.control_mode == "gains" and not self.per_leg_gains:
@@ -1018,8 +1209,10 @@ class HexapodEnv(HybridControlEnv):
         # paper z (down) of each foot with the drawn angles, against the nominal foot depth
         feet = forward_kinematics(qpos[joints].reshape(N_LEGS, 3), self.leg_params)
         drop = max(0.0, float(feet[:, 2].max() - self.walk.foot_depth))
-        if self.scenario.terrain == "rough":
-            drop += self.scenario.roughness
+        if self.episode_terrain == "rough":
+            drop += self.scenario_runtime.terrain_params.roughness  # the episode's level
+        if self.scenario.terrain == "mixed":  # its field may have changed (rendering)
+            upload_heightfield(self.model, self.mujoco_renderer)
         qpos[self.physics.root_qpos + 2] += drop
         return qpos, qvel, plan
 
@@ -1058,12 +1251,12 @@ class HexapodEnv(HybridControlEnv):
         hips = self.data.xpos[self._hip_bodies]
         return float(terrain_height(self.model, hips[:, 0], hips[:, 1]).mean())
 
-    def _new_observation(self) -> tuple[np.ndarray, np.ndarray]:
-        obs = np.empty(OBSERVATION_SIZE, dtype=np.float32)
-        return obs, obs[:BODY_OFFSET].reshape(N_LEGS, LEG_OBSERVATION_SIZE)
+    def _heading(self) -> float:
+        return self._torso[2][2]  # the torso's yaw, read by _finish_observation
 
     def _finish_observation(self, obs: np.ndarray) -> None:
-        """The torso's readings of the step (:meth:`_read_torso`) and the body's entries."""
+        """The torso's readings of the step (:meth:`_read_torso`), the body's entries (those
+        of ``policy_observation``) and the last action."""
         self._read_torso()
         p = self.physics
         body = self._body_obs  # float64, NaN -> 0 and clipped, then cast, as the legs' entries
@@ -1075,7 +1268,8 @@ class HexapodEnv(HybridControlEnv):
         body[_CONTACT] = p.foot_contact()
         np.copyto(body, 0.0, where=np.isnan(body))
         _clip(body, _BODY_LOW, _BODY_HIGH, out=body)
-        obs[BODY_OFFSET:] = body
+        obs[self._body_slot] = body if self._body_keep is None else body[self._body_keep]
+        super()._finish_observation(obs)
 
     # --- reward and termination ------------------------------------------------------------------
     @property

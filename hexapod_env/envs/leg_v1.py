@@ -147,8 +147,13 @@ class HexapodLegEnv(HybridControlEnv):
     | `"torque"` | 3 | raw joint torques, no controller | a x torque limit |
 
     ## Observation Space
-    ``Box(low, high, (21,), float32)``, physical units (wrap with ``VecNormalize`` for
-    learning), each entry clipped to its range; layout in ``env.observation_structure``:
+    ``Box(low, high, (n,), float32)``, physical units (wrap with ``VecNormalize`` for
+    learning), each entry clipped to its range: n = 21 + the action's size with
+    `observe_last_action` (30 at the defaults, `gains`; 21 in HexapodLeg-v1). Layout:
+    ``env.observation_structure`` (name -> number of entries, Gymnasium v5's convention),
+    ``env.observation_shapes``, ``env.observation_slices`` (name -> indices) and
+    ``env.observation_groups`` (every entry is *proprioceptive*, what the robot's own sensors
+    and controller give: `policy_observation` changes nothing here; docs/observation.md):
 
     | Num | Observation | Min | Max | Unit |
     |---|---|---|---|---|
@@ -162,6 +167,16 @@ class HexapodLegEnv(HybridControlEnv):
     | 15-18 | fused DSmT masses m(D), m(C), m(D u C), m(D n C) | 0 | 1 | - |
     | 19 | law the built-in decision selects (0 kinematic, 1 dynamic) | 0 | 1 | - |
     | 20 | applied dynamic-law weight (the decision, the forced `law`, or the `switch` action; the decision in `torque` mode) | 0 | 1 | - |
+    | 21-29 | `last_action` (`observe_last_action`): the last step's action as the env applied it, clipped to [-1, 1] (zeros after a reset); 9 entries in `gains` mode, 3 in `residual` and `torque`, 1 in `switch` | -1 | 1 | - |
+
+    The privileged vector, for an asymmetric critic: ``info["privileged_observation"]`` at
+    every reset and step (`privileged_info`), ``Box(low, high, (6,), float32)``
+    (``env.privileged_observation_space``, ``env.privileged_observation_structure``):
+    0 `contact_force`, the true contact force on the foot (MuJoCo's touch sensor before the
+    sensor model), N, in [0, 1e4]; 1-5 `terrain_heights`, the ground's world z
+    (`hexapod_env.terrain.terrain_height`) under the foot's centre and 10 cm along world +x,
+    -x, +y, -y of it (``hexapod_env.envs.base.TERRAIN_SCAN``), minus the foot centre's world
+    z, m, in [-3, 3].
 
     Sensor values are those the controller saw at the last tick; they lag the joints by one
     1 ms tick, as MuJoCo computes sensors inside the step. Joint angles and speeds are what the
@@ -270,6 +285,13 @@ class HexapodLegEnv(HybridControlEnv):
       * `ground_stiffness` outside [100, 1e6] 1/s^2 is refused (both versions; trajectories
         at every accepted value unchanged): below, the ground gives way, above, the 1 ms step
         cannot resolve it; inside it is the documented spring (docs/physics_integrity.md).
+      * `observe_last_action` (v1: False): the observation ends with the last action as
+        applied (clipped; zeros after a reset), as the hexapod's (Observation Space).
+      * `privileged_info` (v1: False, no such key): ``info["privileged_observation"]``, the
+        true contact force and the terrain heights around the foot, for an asymmetric critic
+        (docs/observation.md). ``observation_structure`` maps each name to its number of
+        entries in both versions (Gymnasium v5's convention; the shapes in
+        ``observation_shapes``).
     * v1: ending an episode early is penalised (``reward_termination``: the steps left at the
       tracking penalty of `max_tracking_error`); a divergence terminates (was: truncates) with
       that penalty and a bounded step reward (tracking at `max_tracking_error`, energy clipped
@@ -324,6 +346,11 @@ class HexapodLegEnv(HybridControlEnv):
         SETTINGS["switch_weight"],
         SETTINGS["gain_range"],
         SETTINGS["residual_fraction"],
+        SETTINGS["observe_last_action"],
+        SETTINGS["policy_observation"].but(
+            note="the leg's observation has no privileged entry: both give the same"
+        ),
+        SETTINGS["privileged_info"],
         SETTINGS["max_tracking_error"].but(
             note="a foot farther from its reference ends the episode"
         ),
