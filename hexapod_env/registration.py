@@ -54,8 +54,10 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "command_ramp": "axes",
         "command_check": "stroke",
         "touchdown_lead": 0.0,
-        # the improved variant's measured-force feed-forward (VARIANT_DEFAULTS_V0)
+        # the improved variant's measured-force feed-forward (VARIANT_DEFAULTS_V0), feet that
+        # land on the plan's flat ground on every terrain
         "variant_defaults": "v0",
+        "landing": "plan",
         # physics that cannot be cheated (issue 19 item 4): no shank collision, the torso's
         # height in world z, no episode end on unphysical states
         "shank_collision": False,

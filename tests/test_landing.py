@@ -22,6 +22,7 @@ from hexapod_env.landing import (
     store_state,
 )
 from hexapod_env.robot import LegParams
+from hexapod_env.terrain import terrain_height
 
 DT = 1e-3
 DEPTH = 1.1
@@ -264,3 +265,32 @@ def test_the_front_feet_find_the_top_of_a_step():
     _, plan_info, plan_tilt = _step_walk("plan")
     assert not plan_info["fell"]
     assert plan_tilt > 2.0 * tilt
+
+
+def test_landing_defaults_to_the_sensors_on_every_terrain_but_flat_ground():
+    assert gym.make("Hexapod-v1").unwrapped.landing == "plan"
+    for terrain in ("rough", "step", "slope", "stairs", "mixed"):
+        assert gym.make("Hexapod-v1", terrain=terrain).unwrapped.landing == "sensed"
+    assert gym.make("Hexapod-v0", terrain="stairs").unwrapped.landing == "plan"
+    assert gym.make("Hexapod-v1", terrain="stairs", landing="plan").unwrapped.landing == "plan"
+    with pytest.raises(ValueError, match="landing"):
+        gym.make("Hexapod-v1", landing="guess")
+
+
+def _climbed(landing: str) -> float:
+    """Metres of stairs (5 cm steps) the paper variant's torso has climbed after 20 s."""
+    env = gym.make("Hexapod-v1", variant="paper", terrain="stairs", landing=landing).unwrapped
+    env.reset(seed=20000)
+    action = np.zeros(env.action_space.shape)
+    while True:
+        _, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    assert not info["fell"]
+    x, y = info["body_position"][:2]
+    return float(terrain_height(env.model, np.array([x]), np.array([y]))[0])
+
+
+def test_the_sensed_landing_climbs_stairs_the_plans_flat_ground_stalls_at():
+    assert _climbed("sensed") >= 0.1  # two steps
+    assert _climbed("plan") < 0.05  # not past the first riser

@@ -398,3 +398,15 @@ def test_mixed_is_deterministic_across_level_changes():
 def test_the_leg_refuses_mixed():
     with pytest.raises(ValueError, match=r"terrain 'mixed' needs a walkway"):
         gym.make("HexapodLeg-v2", terrain="mixed")
+
+
+def test_the_sensed_ground_study_writes_both_landings_of_both_cells(tmp_path):
+    from hexapod_env.eval.studies import terrain_menu
+
+    results = terrain_menu.main(["--sensed-ground", "--seeds", "1", "--out", str(tmp_path)])
+    assert len(results["cells"]) == 2 * 2 * 2
+    rough = results["cells"]["rough + 12 kg/sensed/paper"]
+    assert rough["payload_kg"] == 12.0 and rough["landing"] == "sensed"
+    assert not rough["summary"]["falls"]
+    text = (tmp_path / "sensed_ground.md").read_text()
+    assert text.count("| rough + 12 kg |") == 4 and text.count("| step |") == 4

@@ -4,7 +4,8 @@ training used; the reset cost of a level change; pictures of each kind.
 
     python -m hexapod_env.eval.studies.terrain_menu [--out docs/results/terrain_menu]
         [--seeds 10] [--kinds slope stairs rough step] [--levels 0.125 0.25 0.5 0.75 1.0]
-        [--variants paper improved] [--fresh]
+        [--variants paper improved] [--landing plan|sensed] [--fresh]
+    python -m hexapod_env.eval.studies.terrain_menu --sensed-ground [--seeds 10]
     MUJOCO_GL=egl python -m hexapod_env.eval.studies.terrain_menu --pictures docs/images
 
 Each cell (kind, level, variant) walks the default command (tripod, 0.1 m/s forward, 20 s
@@ -22,7 +23,7 @@ cell, over the seeds:
 * ``climbed_m``: the ground's height under the torso at the end (how far up the slope or the
   stairs it got), the mean;
 * ``walked``: every seed stayed up to the end with |speed error| <= 10 %, drift <= 10 cm and
-  tilt <= 5 degrees (issue 24's targets for rough and step ground).
+  tilt <= 5 degrees.
 
 Results go to ``--out``/terrain_menu.json (every seed's numbers, cell by cell: a rerun skips the
 cells already there unless ``--fresh``, so an interrupted run resumes) and terrain_menu.md (the
@@ -31,6 +32,12 @@ at the same level, and the construction) is measured once per run into the JSON'
 ``reset_cost``. CPU: about 1 s per 21 s episode; the default run (4 kinds x 5 levels x 2
 variants x 10 seeds, 400 episodes) took 8 minutes on the shared 2-core machine. After a
 controller change, ``--fresh`` reruns it all.
+
+``--landing`` sets the env's ``landing`` for every cell (default: the env's own, by the
+terrain: ``"sensed"`` on every kind here); a run records it and resumes only the same.
+``--sensed-ground`` runs the ground-sensing cells instead (:data:`SENSED_GROUND_CELLS`: rough
+ground with 12 kg and the step, at their default heights, both variants, both landings) into
+``--out``/sensed_ground.json and .md.
 
 ``--pictures DIR`` renders each kind (flat, rough, step, slope, stairs at level 0.5) with the
 robot on it into DIR/terrain_<kind>.png (480 x 320, off-screen: ``MUJOCO_GL=egl``).
@@ -49,9 +56,18 @@ import numpy as np
 
 import hexapod_env  # noqa: F401  (registers the envs)
 from hexapod_env.eval.protocol import TEST_SEED
+from hexapod_env.landing import LANDINGS
 from hexapod_env.terrain import LEVEL_SCALE, terrain_height
 
-__all__ = ["cell_summary", "main", "measure_reset_cost", "render_pictures", "run_episode"]
+__all__ = [
+    "SENSED_GROUND_CELLS",
+    "cell_summary",
+    "main",
+    "measure_reset_cost",
+    "render_pictures",
+    "run_episode",
+    "run_sensed_ground",
+]
 
 ENV_ID = "Hexapod-v1"
 KINDS = ("slope", "stairs", "rough", "step")
@@ -65,8 +81,18 @@ PICTURE_TIME = {"flat": 6.0, "rough": 6.0, "step": 5.0, "slope": 14.0, "stairs":
 PICTURE_LEVEL = 0.5
 
 
-def _kwargs(kind: str, level: float | None, variant: str) -> dict:
+def _kwargs(
+    kind: str,
+    level: float | None,
+    variant: str,
+    landing: str | None = None,
+    payload_kg: float = 0.0,
+) -> dict:
     out = {"variant": variant}
+    if landing is not None:
+        out["landing"] = landing
+    if payload_kg:
+        out["payload_kg"] = payload_kg
     if kind != "flat":
         out["terrain"] = kind
         if level is not None:
@@ -74,9 +100,18 @@ def _kwargs(kind: str, level: float | None, variant: str) -> dict:
     return out
 
 
-def run_episode(kind: str, level: float, variant: str, seed: int) -> dict:
-    """One episode of the built-in controller on ``kind`` at ``level``: its numbers."""
-    env = gym.make(ENV_ID, **_kwargs(kind, level, variant)).unwrapped
+def run_episode(
+    kind: str,
+    level: float | None,
+    variant: str,
+    seed: int,
+    landing: str | None = None,
+    payload_kg: float = 0.0,
+) -> dict:
+    """One episode of the built-in controller on ``kind`` at ``level`` (None: the kind's own
+    kwargs' defaults; ``landing``: the env's ``landing`` kwarg, None its default; a payload):
+    its numbers."""
+    env = gym.make(ENV_ID, **_kwargs(kind, level, variant, landing, payload_kg)).unwrapped
     _, info = env.reset(seed=seed)
     zero = np.zeros(env.action_space.shape, np.float32)
     start = info["body_position"].copy()
@@ -165,12 +200,17 @@ def measure_reset_cost(repeats: int = 20) -> dict:
     return out
 
 
+def _landing_text(landing: str | None) -> str:
+    return "by the terrain (the env's default: sensed)" if landing is None else f"`{landing}`"
+
+
 def _markdown(results: dict) -> str:
     lines = [
         "# Terrain menu: the built-in controller at curriculum levels",
         "",
         "Hexapod-v1, zero action (the built-in controller), tripod, 0.1 m/s forward, 20 s walk, "
-        f"seeds TEST_SEED + 0..{results['seeds'] - 1}. Written by "
+        f"seeds TEST_SEED + 0..{results['seeds'] - 1}, landing "
+        f"{_landing_text(results.get('landing'))}. Written by "
         "`python -m hexapod_env.eval.studies.terrain_menu` (module docstring: the metrics). "
         "*walked*: every seed up to the end with |speed error| <= 10 %, drift <= 10 cm, tilt "
         "<= 5 deg.",
@@ -220,15 +260,21 @@ def run_study(
     levels=LEVELS,
     variants=VARIANTS,
     fresh: bool = False,
+    landing: str | None = None,
 ) -> dict:
-    """Run (or resume) the study into ``out``; returns the results."""
+    """Run (or resume) the study into ``out``; returns the results. ``landing``: the env's
+    ``landing`` kwarg for every cell (None: its default, by the terrain)."""
     out.mkdir(parents=True, exist_ok=True)
     path = out / "terrain_menu.json"
-    results = {"seeds": seeds, "cells": {}}
+    results = {"seeds": seeds, "landing": landing, "cells": {}}
     if path.exists() and not fresh:
         results = json.loads(path.read_text())
         if results.get("seeds") != seeds:
             raise ValueError(f"{path} has {results.get('seeds')} seeds: pass --fresh to redo it")
+        if results.get("landing") != landing:
+            raise ValueError(
+                f"{path} ran landing={results.get('landing')!r}: pass --fresh to redo it"
+            )
     for kind in kinds:
         for level in levels:
             for variant in variants:
@@ -236,7 +282,9 @@ def run_study(
                 if key in results["cells"]:
                     continue
                 t0 = time.perf_counter()
-                episodes = [run_episode(kind, level, variant, TEST_SEED + k) for k in range(seeds)]
+                episodes = [
+                    run_episode(kind, level, variant, TEST_SEED + k, landing) for k in range(seeds)
+                ]
                 summary = cell_summary(episodes)
                 results["cells"][key] = {
                     "kind": kind,
@@ -256,6 +304,61 @@ def run_study(
         results["reset_cost"] = measure_reset_cost()
     path.write_text(json.dumps(results, indent=1) + "\n")
     (out / "terrain_menu.md").write_text(_markdown(results))
+    return results
+
+
+# the ground-sensing cells: (name, kind, payload kg), each at the kind's default height
+# (roughness 1.5 cm, a step of up to 3 cm), both variants, both landings
+SENSED_GROUND_CELLS = (("rough + 12 kg", "rough", 12.0), ("step", "step", 0.0))
+
+
+def run_sensed_ground(out: Path, seeds: int = 10) -> dict:
+    """The ground-sensing cells (:data:`SENSED_GROUND_CELLS`) with ``landing="sensed"`` (the
+    env's default there) and ``"plan"`` (the plan's flat ground): ``sensed_ground.json`` and
+    ``sensed_ground.md`` in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    cells = {}
+    for name, kind, payload in SENSED_GROUND_CELLS:
+        for landing in ("sensed", "plan"):
+            for variant in VARIANTS:
+                episodes = [
+                    run_episode(kind, None, variant, TEST_SEED + k, landing, payload)
+                    for k in range(seeds)
+                ]
+                cells[f"{name}/{landing}/{variant}"] = {
+                    "kind": kind,
+                    "payload_kg": payload,
+                    "landing": landing,
+                    "variant": variant,
+                    "summary": cell_summary(episodes),
+                    "episodes": episodes,
+                }
+                s = cells[f"{name}/{landing}/{variant}"]["summary"]
+                print(f"{name}/{landing}/{variant}: walked {s['walked']}", flush=True)
+    results = {"seeds": seeds, "cells": cells}
+    (out / "sensed_ground.json").write_text(json.dumps(results, indent=1) + "\n")
+    lines = [
+        "# Ground it can feel: rough ground with 12 kg, and a step",
+        "",
+        "Hexapod-v1, zero action, tripod, 0.1 m/s forward, 20 s walk, seeds TEST_SEED + "
+        f"0..{seeds - 1}; the kinds' default heights (roughness 1.5 cm, a step of up to 3 cm). "
+        "Written by `python -m hexapod_env.eval.studies.terrain_menu --sensed-ground`. "
+        "*walked*: every seed up to the end with |speed error| <= 10 %, drift <= 10 cm, tilt "
+        "<= 5 deg.",
+        "",
+        "| cell | landing | variant | falls | speed error mean / worst | tilt mean / worst (deg) "
+        "| drift worst (cm) | walked |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for key, cell in cells.items():
+        s = cell["summary"]
+        lines.append(
+            f"| {key.split('/')[0]} | `{cell['landing']}` | {cell['variant']} | {s['falls']} | "
+            f"{100 * s['speed_error_mean']:+.0f} % / {100 * s['speed_error_worst']:+.0f} % | "
+            f"{s['tilt_deg_mean']:.1f} / {s['tilt_deg_worst']:.1f} | {s['drift_cm_worst']:.1f} | "
+            f"{'yes' if s['walked'] else 'no'} |"
+        )
+    (out / "sensed_ground.md").write_text("\n".join(lines) + "\n")
     return results
 
 
@@ -304,14 +407,26 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     parser.add_argument("--fresh", action="store_true", help="redo every cell")
     parser.add_argument("--pictures", type=Path, default=None, help="render into this folder")
+    parser.add_argument(
+        "--landing", choices=LANDINGS, default=None, help="the env's landing (default: its own)"
+    )
+    parser.add_argument(
+        "--sensed-ground",
+        action="store_true",
+        help="run the ground-sensing cells (rough + 12 kg, step) instead",
+    )
     args = parser.parse_args(argv)
+    if args.sensed_ground:
+        return run_sensed_ground(args.out, args.seeds)
     if args.pictures is not None:
         return {"pictures": [str(p) for p in render_pictures(args.pictures)]}
     if args.seeds < 1:
         parser.error("--seeds must be at least 1")
     if not all(0.0 <= v <= 1.0 for v in args.levels):
         parser.error("--levels must be in [0, 1]")
-    return run_study(args.out, args.seeds, args.kinds, args.levels, args.variants, args.fresh)
+    return run_study(
+        args.out, args.seeds, args.kinds, args.levels, args.variants, args.fresh, args.landing
+    )
 
 
 if __name__ == "__main__":

@@ -266,12 +266,13 @@ HEXAPOD_SETTINGS = Settings(
         ),
         Setting(
             "landing",
-            "plan",
+            None,
             'where a swing foot comes down: `"plan"` on the walk plan\'s flat ground, '
             '`"sensed"` on the ground its proximity and force sensors find (it holds where it '
             "touched, extends if the ground is lower, and carries its planned load once landed; "
-            "`hexapod_env.landing`)",
-            Choice(LANDINGS),
+            '`hexapod_env.landing`); None: by the terrain, `"plan"` on `"flat"` and `"sensed"` '
+            "on every other kind",
+            Optional(Choice(LANDINGS)),
             group="walk",
         ),
         Setting(
@@ -586,9 +587,11 @@ class HexapodEnv(HybridControlEnv):
         stance loads are within 10 % of plan and its feet down 0.55-0.63 of the cycle in every
         cell of the walk matrix (v0: up to 38 % off, middle feet down 0.37-0.44 against 0.6);
         docs/hexapod_walking.md section 7.
-      * new, off by default: `landing="sensed"`, swing feet that come down on the ground their
-        proximity and force sensors find (`hexapod_env.landing`; measured in
-        docs/hexapod_walking.md section 7).
+      * `landing` (v0: `"plan"`): on any terrain but flat ground each swing foot comes down on
+        the ground its proximity and force sensors find (`hexapod_env.landing`), holds where it
+        touched, extends where the ground is lower, and takes its planned load once landed:
+        the 5 cm stairs are climbed (v0: stalled at the first riser, -74 % speed) and a 10 deg
+        slope walked at -15 % (v0: -63 %); docs/hexapod_walking.md section 7.
       * new, off by default: the changing command (`command_resample_s`, `command_range_vx`,
         `command_range_vy`, `command_range_yaw`, `command_standing_probability`).
       * new, off by default: the terrain menu's slope and stairs (`terrain` `"slope"`,
@@ -763,11 +766,14 @@ class HexapodEnv(HybridControlEnv):
         self.nominal_height = nominal_body_height(self.walk.foot_depth, self.body_params)
         self.task = self.TASK(self, a, nominal_height=self.nominal_height)
         self._prefixes = HEXAPOD_LEG_PREFIXES
+        self.landing = a.landing
+        if self.landing is None:
+            self.landing = "plan" if self.scenario.terrain == "flat" else "sensed"
         self._body_layer = BodyLayer(
             posture=PostureParams(),
             body=self.body_params,
             load_feed_forward=load_feed_forward,
-            landing=LandingParams() if a.landing == "sensed" else None,
+            landing=LandingParams() if self.landing == "sensed" else None,
         )
         self._plan = None
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use

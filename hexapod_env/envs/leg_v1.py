@@ -321,6 +321,10 @@ class HexapodLegEnv(HybridControlEnv):
         },
         "step_height": {"note": "below the foot's lowest start, as `roughness`"},
         "push_target": {"note": '`"foot"` (the tibia) or `"platform"` (rail mount)'},
+        "terrain_level": {"note": "the walking robot's (`Hexapod-v1`); the leg refuses it"},
+        "slope_deg": {"note": "the walking robot's `slope` terrain; unused by the leg"},
+        "stair_height": {"note": "the walking robot's `stairs` terrain; unused by the leg"},
+        "stair_depth": {"note": "the walking robot's `stairs` terrain; unused by the leg"},
     }
     ARGUMENT_LAYOUT: ClassVar[tuple] = (
         SETTINGS["control_mode"],
