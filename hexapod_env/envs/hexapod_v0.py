@@ -918,13 +918,14 @@ class HexapodEnv(HybridControlEnv):
             )
         names = ("command_range_vx", "command_range_vy", "command_range_yaw")
         for axis, name in enumerate(names):
-            for end in self.command_box[axis]:
+            lo, hi = (float(v) for v in self.command_box[axis])
+            for end in (lo, hi):
                 command = np.zeros(3)
                 command[axis] = end
                 reason = self._workspace_error(command)
                 if reason is not None:
                     raise ValueError(
-                        f"{name} = {tuple(self.command_box[axis])}: the legs cannot walk "
+                        f"{name} = ({lo:g}, {hi:g}): the legs cannot walk "
                         f"{end:g} alone: {reason}; feasible {self._feasible_ranges()}"
                     )
 
