@@ -62,6 +62,7 @@ __all__ = [
     "BodyLayer",
     "LegSimulation",
     "RailSupport",
+    "check_plan_reach",
     "load_share",
     "reference_table",
 ]
@@ -100,7 +101,7 @@ def _data_arrays(model: mujoco.MjModel, data: mujoco.MjData) -> tuple:
     )
 
 
-def _check_reach(plan: BodyPlan, hips: np.ndarray, max_shift: float, params: LegParams) -> None:
+def check_plan_reach(plan: BodyPlan, hips: np.ndarray, max_shift: float, params: LegParams) -> None:
     """Every planned foot, shifted along its leg's z by up to ``max_shift``, is reachable."""
     pos = (np.asarray(plan.position) - hips) * np.array([1.0, -1.0, -1.0])  # paper frames
     rho = np.hypot(pos[..., 0], pos[..., 1])
@@ -442,7 +443,7 @@ class LegSimulation:
             raise ValueError(f"the plan ticks every {plan.dt} s but the simulation {self.dt} s")
         if plan.position.shape[1:] != (N_LEGS, 3):
             raise ValueError(f"plan.position must be (T, 6, 3), got {plan.position.shape}")
-        _check_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
+        check_plan_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
         n = plan.n_ticks
         packed = np.empty((n, N_LEGS, layout.PLAN_SIZE))
         packed[..., layout.PL_POS : layout.PL_POS + 3] = plan.position

@@ -300,3 +300,12 @@ def test_walk_matrix_refuses_bad_arguments(argv, tmp_path):
 
     with pytest.raises(SystemExit):
         wm.main(["--out", str(tmp_path), *argv])
+
+
+def test_a_command_whose_start_up_leaves_the_reach_is_refused_at_construction():
+    """The wave gait's steady diagonal strokes pass the workspace check, but its start-up takes
+    a rear foot out of reach: refused when the env is built, with the plan's tick and foot,
+    not at the first reset."""
+    with pytest.raises(ValueError, match=r"cannot walk the command .*plan tick \d+, leg \d"):
+        gym.make("Hexapod-v1", gait="wave", forward_speed=0.1, lateral_speed=0.05)
+    gym.make("Hexapod-v1", gait="wave", forward_speed=0.0, lateral_speed=0.1).reset(seed=0)

@@ -4,6 +4,7 @@ locomotion user asks for, on test seeds no tuning or training used.
     python -m hexapod_env.eval.studies.walk_matrix --out docs/results/walk_matrix [--seeds 10]
         [--variants paper improved] [--cells forward lateral ...] [--walk-time 12]
         [--landing plan|sensed] [--load-feed-forward plan|measured|none]
+        [--gait tripod|ripple|wave]
 
 Cells (tripod, flat ground): forward, backward, lateral, diagonal, yaw in place, forward + yaw,
 the corners of the documented command set, standing (the zero command) and a changing-command
@@ -47,6 +48,7 @@ import hexapod_env  # noqa: F401  (registers the envs)
 from hexapod_env.envs.hexapod_v0 import LOAD_FEED_FORWARDS
 from hexapod_env.eval.contact_metrics import gait_contact_metrics
 from hexapod_env.eval.protocol import TEST_SEED
+from hexapod_env.gait import GAITS
 from hexapod_env.landing import LANDINGS
 
 __all__ = ["CELLS", "main", "run_cell", "run_episode"]
@@ -288,6 +290,12 @@ def markdown(results: dict) -> str:
                 if command is None
                 else ", ".join(f"{c:g}" for c in command)
             )
+            if "refused" in s:
+                lines.append(
+                    f"| {variant} | {name} | {shown} | - | - | - | refused at construction: "
+                    "outside the gait's workspace | - | - | - | - | - |"
+                )
+                continue
             drift = s.get("drift_cm_per_m", math.nan)
             drift_text = _num(drift, 1)
             if "drift_cm" in s:
@@ -322,8 +330,13 @@ def main(argv: list[str] | None = None) -> dict:
         default=None,
         help="the env's load_feed_forward (default: the variant's own)",
     )
+    parser.add_argument(
+        "--gait", choices=GAITS, default=None, help="the gait (default: the env's, tripod)"
+    )
     args = parser.parse_args(argv)
     env_kwargs = {} if args.landing is None else {"landing": args.landing}
+    if args.gait is not None:
+        env_kwargs["gait"] = args.gait
     if args.load_feed_forward is not None:
         env_kwargs["load_feed_forward"] = args.load_feed_forward
     if not 1 <= args.seeds <= 1000:
@@ -335,7 +348,12 @@ def main(argv: list[str] | None = None) -> dict:
     per_seed: dict = {}
     for variant in args.variants:
         for name in args.cells:
-            rows = run_cell(variant, name, seeds, args.walk_time, env_kwargs)
+            try:
+                rows = run_cell(variant, name, seeds, args.walk_time, env_kwargs)
+            except ValueError as error:  # outside this gait's workspace: refused at construction
+                results.setdefault(variant, {})[name] = {"refused": str(error)}
+                print(f"{variant:9s} {name:22s} refused: {error}", flush=True)
+                continue
             per_seed.setdefault(variant, {})[name] = rows
             results.setdefault(variant, {})[name] = summarise(rows)
             s = results[variant][name]
@@ -364,6 +382,8 @@ def main(argv: list[str] | None = None) -> dict:
         "summary": results,
         "per_seed": per_seed,
     }
+    if args.gait is not None:
+        payload["gait"] = args.gait
     (args.out / "walk_matrix.json").write_text(json.dumps(payload, indent=1, default=float))
     (args.out / "walk_matrix.md").write_text(markdown(results))
     return payload

@@ -28,7 +28,7 @@ from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import LEG_OBSERVATION_SIZE, HybridControlEnv, check_law
 from hexapod_env.envs.tasks import HEXAPOD_REWARD_TERMS, Task, WalkingTask
 from hexapod_env.gait import COMMAND_RAMPS, FOOTHOLD_SIGNS, GAIT_SHAPES, GAITS, WalkParams
-from hexapod_env.kinematics import forward_kinematics, inverse_kinematics
+from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.landing import LANDINGS, LandingParams
 from hexapod_env.layout import Field, Layout
 from hexapod_env.load_sharing import model_com_xy
@@ -37,7 +37,7 @@ from hexapod_env.posture import PostureParams
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.scenario import check_number, upload_heightfield
 from hexapod_env.settings import Choice, Flag, Number, Optional, Setting, Settings, Span
-from hexapod_env.simulation import BodyLayer
+from hexapod_env.simulation import BodyLayer, check_plan_reach
 from hexapod_env.terrain import TerrainParams, add_terrain, at_level, terrain_height
 
 __all__ = [
@@ -803,6 +803,26 @@ class HexapodEnv(HybridControlEnv):
         self._terrain_reference = (
             self.task.height_reference == "terrain" and self.scenario.terrain != "flat"
         )
+        if self.command_check == "workspace" and self.command_resample_s is None:
+            self._check_plan_reach()
+
+    def _check_plan_reach(self) -> None:
+        """The fixed command's whole plan (the start-up and the speed ramp included, which the
+        steady strokes of the workspace check do not cover) within every leg's reach, with the
+        posture loop's largest shift: refused here, at construction, rather than at reset."""
+        dt = self.model.opt.timestep
+        n_ticks = round(self._episode_duration() / dt) + 1
+        plan = _plan(self.walk, n_ticks, dt, self.body_params, self.leg_params, self.payload_kg)
+        try:
+            check_plan_reach(
+                plan, self.sim._hips, self._body_layer.posture.max_shift, self.controller.params
+            )
+        except UnreachableTargetError as error:
+            raise ValueError(
+                f"the legs cannot walk the command (vx, vy, yaw rate) = "
+                f"{tuple(round(float(c), 4) for c in self.walk.command)}: {error}; feasible "
+                f"{self._feasible_ranges()} (docs/hexapod_walking.md, the workspace)"
+            ) from None
 
     def __deepcopy__(self, memo):
         # the episode's plan is read-only: the copy shares it
