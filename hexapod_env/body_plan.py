@@ -165,6 +165,7 @@ def plan_walk(
                 com[1],
                 1.0 if walk.ramp == "line" else 0.0,
                 walk.touchdown_lead,
+                1.0 if walk.stand_still else 0.0,
             ]
         ),
         gait_phase_offsets(walk.gait),

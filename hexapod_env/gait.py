@@ -135,6 +135,11 @@ class WalkParams:
     ``ramp``: :data:`COMMAND_RAMPS`. ``touchdown_lead``: fraction of the swing by which the
     lift (z) ends before the horizontal return: the foot is planned back at ground level that
     much before its touchdown, so a foot that lags its reference in z still lands on time.
+    ``stand_still``: on a zero command, once the body has stopped, each leg entering the end
+    of its support (where its load would ramp out) stays down, carrying its share (a swing in
+    progress lands first), so the robot stands on six feet instead of stepping in place; when a
+    command comes, each held leg lets go at its next such point (within a cycle) and the body
+    speeds up once none is held.
     """
 
     gait: str = "tripod"
@@ -153,8 +158,11 @@ class WalkParams:
     foothold_offset: float = 0.0  # m, along body x (FOOTHOLD_SIGNS)
     ramp: str = "axes"
     touchdown_lead: float = 0.0
+    stand_still: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.stand_still, bool):
+            raise TypeError(f"WalkParams.stand_still must be a bool, got {self.stand_still!r}")
         if self.gait not in GAITS:
             raise ValueError(f"WalkParams.gait must be one of {GAITS}, got {self.gait!r}")
         if self.shape not in GAIT_SHAPES:

@@ -144,6 +144,7 @@ class GaitGenerator:
         self._target = np.zeros((3, N_LEGS, 3))  # touchdown position, velocity, acceleration
         self._z_level = self.foot[:, 2].copy()  # body z of the ground under each swing
         self._walking = False
+        self.holding = np.zeros(N_LEGS, dtype=bool)  # stand_still: legs kept down
 
     def set_command(
         self,
@@ -197,7 +198,8 @@ class GaitGenerator:
         p = self.params
         self.time += dt
         walking = self.time > p.stand_time + 1e-12
-        if walking:
+        self._held = p.stand_still and bool(np.any(self.holding))
+        if walking and not self._held:
             self.speed = self._ramped(self.speed, dt)
         v_b, w_b = self.speed[:2], self.speed[2]
         before = self.foot.copy()
@@ -212,7 +214,18 @@ class GaitGenerator:
         swing_end = 1.0 - p.duty
         # lift-off: the phase wrapped past 0 during this tick (or starts at 0 with the first step)
         wrapped = (self.offsets == 0.0) if start else (new_phase < self.phase - 0.5)
-        lift = wrapped & ~self.swinging
+        if p.stand_still and not start:
+            idle = bool(np.all(self.command == 0.0) and np.all(self.speed == 0.0))
+            if p.load_ramp > 0.0:  # entering the end of its support
+                hold_from = 1.0 - p.load_ramp
+                sigma0 = (self.phase - swing_end) / p.duty
+                sigma1 = (new_phase - swing_end) / p.duty
+                crossing = (sigma0 < hold_from) & (hold_from <= sigma1)
+            else:
+                crossing = wrapped
+            crossing &= ~self.swinging
+            self.holding = np.where(crossing, idle, self.holding)
+        lift = wrapped & ~self.swinging & ~self.holding
         if np.any(lift):
             # the foot's state at the lift-off instant, a fraction of this tick ago
             since = np.minimum(new_phase * p.cycle, dt)
@@ -264,7 +277,10 @@ class GaitGenerator:
         # a steady command, so the target does not move while the speed ramps); frozen over the
         # last FREEZE of the swing, where chasing a moved target would need large accelerations
         t_left = (1.0 - s0) * T
-        at_touchdown = np.stack([self._ramped(self.speed, t) for t in t_left])
+        if getattr(self, "_held", False):  # the body waits for the held legs: no ramp yet
+            at_touchdown = np.stack([self.speed for _ in t_left])
+        else:
+            at_touchdown = np.stack([self._ramped(self.speed, t) for t in t_left])
         replan = legs & (s0 <= 1.0 - SWING_FREEZE)
         if np.any(replan):
             self._target[:, replan] = np.stack(self._touchdown(at_touchdown))[:, replan]
@@ -320,7 +336,7 @@ class GaitGenerator:
         ramp_in = np.clip(sigma / p.load_ramp, 0.0, 1.0)
         ramp_out = np.clip((1.0 - sigma) / p.load_ramp, 0.0, 1.0)
         ramp = np.where(self.has_swung, ramp_in, 1.0) * ramp_out
-        in_window = sigma >= 0.0
+        in_window = (sigma >= 0.0) & ~self.holding
         return np.where(self.swinging, 0.0, np.where(in_window, ramp, 1.0))
 
     def _targets(self) -> FootTargets:

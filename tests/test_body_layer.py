@@ -137,6 +137,60 @@ def test_a_command_schedule_plans_as_the_generator_told_the_changes(walk):
     )
 
 
+@pytest.mark.parametrize(
+    "walk",
+    [
+        WalkParams(foothold_offset=0.25, ramp="line", stand_time=0.2, stand_still=True),
+        WalkParams(shape="paper", foothold_offset=0.2, stand_still=True, touchdown_lead=0.1),
+        WalkParams("ripple", foothold_offset=0.25, stand_time=0.0, stand_still=True),
+        WalkParams("wave", load_ramp=0.0, stand_time=0.0, stand_still=True),
+    ],
+)
+def test_standing_still_plans_as_the_generator(walk):
+    """A schedule that stops, stands, walks again and starts standing: the compiled plan with
+    ``stand_still`` equals the generator's, every foot is down within two cycles of the stop,
+    the load weights never jump, and the body only speeds up again once no leg is held."""
+    n = 16000
+    stop, go = 3000, 9000
+    changes = {0: (0.1, 0.0, 0.0), stop: (0.0, 0.0, 0.0), go: (0.05, 0.03, 0.05)}
+    schedule = np.empty((n, 3))
+    for start, command in changes.items():
+        schedule[start:] = command
+    plan = plan_walk(walk, n, DT, commands=schedule)
+    gen = GaitGenerator(walk)
+    weight = robot_weight()
+    weights = []
+    for k in range(n):
+        if k in changes:
+            vx, vy, w = changes[k]
+            gen.set_command(forward_speed=vx, yaw_rate=w, lateral_speed=vy)
+        if k:
+            gen.step(DT)
+        weights.append(gen.load_weight())
+        if k % 7 == 0 or stop - 5 < k < stop + 5 or go - 5 < k < go + 5:
+            _assert_row_is_the_generators(plan, k, gen, weight)
+    cycle = walk.cycle
+    standing = slice(stop + round((2 * cycle + 2.0) / DT), go)  # the speed ramps down first
+    assert plan.stance[standing].all()
+    np.testing.assert_allclose(plan.load[standing].sum(axis=1), weight, rtol=1e-12)
+    assert np.all(plan.command[standing] == 0.0)
+    if walk.load_ramp > 0.0:
+        assert np.max(np.abs(np.diff(np.array(weights), axis=0))) < 0.01  # ramps, no jump
+    walked = plan.command[go:, 0] > 0.0
+    assert walked.any() and not walked[0]  # the command waits for the held legs
+    first = go + int(np.argmax(walked))
+    assert first - go <= round(1.01 * cycle / DT)  # within a cycle
+    assert (~plan.stance[go:]).any()  # stepping again
+
+
+def test_standing_still_from_the_start_never_lifts_a_held_leg():
+    walk = WalkParams(forward_speed=0.0, foothold_offset=0.25, stand_still=True)
+    plan = plan_walk(walk, 8000, DT)
+    lifted = (~plan.stance).any(axis=0)
+    # only the first lifters (phase 0 at the end of the stand) swing once
+    assert lifted.sum() == 3 and plan.stance[-3000:].all()
+
+
 def test_the_line_ramp_moves_every_component_together_and_axes_each_at_its_limit():
     """From standing to (0.2, 0.1, 0.2): "line" keeps the twist on the segment to the command
     (its components in the command's proportions), "axes" brings vy first."""

@@ -99,7 +99,7 @@ DEFAULT_DIRECTIONS = ("sideways", "forward", "backward")
 # env kwargs of each gait state; "stance" is built per run (its stand covers the window)
 GAIT_STATES: dict[str, dict] = {
     "walking": {"forward_speed": 0.1},  # the env's default command
-    "standing": {"forward_speed": 0.0},  # the zero command: the tripod steps in place
+    "standing": {"forward_speed": 0.0, "stand_still": False},  # the tripod steps in place
     "stance": {"forward_speed": 0.0},  # on six feet: stand_time past the window
 }
 DEFAULT_STATES = ("walking", "standing", "stance")

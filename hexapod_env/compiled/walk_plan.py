@@ -144,12 +144,14 @@ def plan_into(
     """GaitGenerator reset + step per row, its load weights and share_load; see plan_walk.
 
     ``p``: stand_time, period, duty, acceleration, yaw_acceleration, lift_height, smooth (1/0),
-    load_ramp, weight, dt, com_x, com_y, line ramp (1/0), touchdown_lead. ``command`` (T, 3):
+    load_ramp, weight, dt, com_x, com_y, line ramp (1/0), touchdown_lead, stand_still (1/0).
+    ``command`` (T, 3):
     the commanded (vx, vy, yaw rate) in force during the step to row k
     (``GaitGenerator.set_command`` before its step k)."""
     stand, period, duty = p[0], p[1], p[2]
     lim_xy, lim_w, lift, smooth, load_ramp, weight, dt = p[3], p[4], p[5], p[6], p[7], p[8], p[9]
     com_x, com_y, line, lead = p[10], p[11], p[12] > 0.5, p[13]
+    still = p[14] > 0.5
     swing_time = (1.0 - duty) * period
     lift_time = swing_time * (1.0 - lead)  # the lift ends this long after lift-off
     support_time = duty * period
@@ -161,6 +163,7 @@ def plan_into(
     before = np.empty((n_legs, 3))
     swinging = np.zeros(n_legs, dtype=np.bool_)
     has_swung = np.zeros(n_legs, dtype=np.bool_)
+    holding = np.zeros(n_legs, dtype=np.bool_)
     phase = offsets.copy()
     new_phase = np.empty(n_legs)
     s_prog = np.zeros(n_legs)
@@ -181,7 +184,11 @@ def plan_into(
         if k > 0:  # GaitGenerator.step(dt)
             time += dt
             walk_now = time > stand + 1e-12
-            if walk_now:
+            held = False
+            if still:
+                for leg in range(n_legs):
+                    held = held or holding[leg]
+            if walk_now and not held:
                 _ramp(speed, target_k, limits, dt, line, ramped)
                 for j in range(3):
                     speed[j] = ramped[j]
@@ -195,13 +202,26 @@ def plan_into(
                 start = not walking
                 walking = True
                 any_swing = False
+                idle = still
+                for j in range(3):
+                    idle = idle and target_k[j] == 0.0 and speed[j] == 0.0
+                hold_from = 1.0 - load_ramp  # the support progress where the load ramps out
                 for leg in range(n_legs):
                     new_phase[leg] = ((time - stand) / period + offsets[leg]) % 1.0
                     if start:
                         wrapped = offsets[leg] == 0.0
                     else:
                         wrapped = new_phase[leg] < phase[leg] - 0.5
-                    if wrapped and not swinging[leg]:  # lift-off, a fraction of this tick ago
+                    if still and not swinging[leg] and not start:
+                        if load_ramp > 0.0:  # entering the end of its support
+                            sigma0 = (phase[leg] - swing_end) / duty
+                            sigma1 = (new_phase[leg] - swing_end) / duty
+                            crossing = sigma0 < hold_from <= sigma1
+                        else:
+                            crossing = wrapped
+                        if crossing:
+                            holding[leg] = idle
+                    if wrapped and not swinging[leg] and not holding[leg]:  # lift-off
                         since = min(new_phase[leg] * period, dt)
                         x, y = _flow_xy(before[leg, 0], before[leg, 1], vx, vy, w, dt - since)
                         _set_ground_point(foot, fvel, facc, leg, x, y, before[leg, 2], vx, vy, w)
@@ -221,6 +241,9 @@ def plan_into(
                         t_left = (1.0 - s0) * swing_time
                         if s0 <= 1.0 - SWING_FREEZE:
                             _ramp(speed, target_k, limits, t_left, line, at)
+                            if held:  # the body waits for the held legs: no ramp yet
+                                for j in range(3):
+                                    at[j] = speed[j]
                             x, y = _flow_xy(
                                 neutral[leg, 0],
                                 neutral[leg, 1],
@@ -288,6 +311,8 @@ def plan_into(
                     wts[leg] = min(max((stand - time) / ramp_time, 0.0), 1.0)
                 else:
                     wts[leg] = 1.0
+            elif holding[leg]:
+                wts[leg] = 1.0
             elif load_ramp == 0.0:
                 wts[leg] = 0.0 if swinging[leg] else 1.0
             elif swinging[leg]:

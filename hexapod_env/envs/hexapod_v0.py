@@ -265,6 +265,16 @@ HEXAPOD_SETTINGS = Settings(
             group="walk",
         ),
         Setting(
+            "stand_still",
+            True,
+            "on a zero command the robot stops stepping: once the body has stopped, each leg "
+            "entering the end of its support stays down (a swing in progress lands first) and "
+            "it stands on six feet; a new command releases each leg within a cycle, and the body "
+            "speeds up once none is held (False: it steps in place)",
+            Flag(),
+            group="walk",
+        ),
+        Setting(
             "landing",
             None,
             'where a swing foot comes down: `"plan"` on the walk plan\'s flat ground, '
@@ -582,6 +592,9 @@ class HexapodEnv(HybridControlEnv):
         horizontal return, so a foot that lags its reference in z (the `paper` legs by 26-39
         mm in mid-swing) is down by the planned touchdown (measured, `paper`, 0.2 m/s, seed
         20000: the front feet's touchdowns per cycle 9.8 -> 1.8, the rear's 6.5 -> 3.4).
+      * `stand_still` (v0: False): on a zero command the robot stops stepping and stands on
+        six feet (v0 stepped in place: the `improved` torso drifted 5.4 cm in 12 s, `paper`
+        0.8 cm); a new command releases each leg within a cycle.
       * `variant_defaults` (v0: `"v0"`): the improved variant feeds the planned load forward
         (`load_feed_forward="plan"`) instead of its measured foot force: on flat ground its
         stance loads are within 10 % of plan and its feet down 0.55-0.63 of the cycle in every
@@ -734,6 +747,7 @@ class HexapodEnv(HybridControlEnv):
             foothold_offset=a.foothold_offset,
             ramp=a.command_ramp,
             touchdown_lead=a.touchdown_lead,
+            stand_still=a.stand_still,
         )
         self._command_ranges = {
             name: getattr(a, f"{name}_range")
