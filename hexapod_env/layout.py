@@ -555,6 +555,10 @@ BODY_CONFIG = Layout(
         ("hand_over", 1, "1: the planned loads go to the landed feet"),
         ("press_depth", 1, "m, how far below its first touch a landed foot is held"),
         ("load_ramp", 1, "s, the time a landed foot's planned load takes to come in"),
+        ("force_loop", 1, "1: the stance force loop runs (hexapod_env.stance_force)"),
+        ("force_gain", 1, "m/(N s), the stance force loop's z rate per newton of load error"),
+        ("force_limit", 1, "m, the stance force loop's largest offset"),
+        ("force_decay", 1, "per-tick decay of the offset of a foot that does not carry"),
     ),
 )
 BC_ENABLED = BODY_CONFIG.offset("enabled")
@@ -589,6 +593,10 @@ BC_APPROACH_GAP = BODY_CONFIG.offset("approach_gap")
 BC_HAND_OVER = BODY_CONFIG.offset("hand_over")
 BC_PRESS_DEPTH = BODY_CONFIG.offset("press_depth")
 BC_LOAD_RAMP = BODY_CONFIG.offset("load_ramp")
+BC_FORCE_LOOP = BODY_CONFIG.offset("force_loop")
+BC_FORCE_GAIN = BODY_CONFIG.offset("force_gain")
+BC_FORCE_LIMIT = BODY_CONFIG.offset("force_limit")
+BC_FORCE_DECAY = BODY_CONFIG.offset("force_decay")
 BODY_CONFIG_SIZE = BODY_CONFIG.size
 BODY_STATE = Layout(
     "body state",
@@ -605,6 +613,7 @@ BODY_STATE = Layout(
         ("was_stance", 6, "per leg, 1: planned in stance at the tick before"),
         ("cap", 6, "per leg, the deepest paper z less the shift an approaching foot is sent to"),
         ("since", 6, "per leg, s since the foot landed"),
+        ("force_offset", 6, "per leg, the stance force loop's paper-z offset (m)"),
     ),
 )
 BS_INTEGRAL = BODY_STATE.offset("integral")
@@ -619,6 +628,7 @@ BS_SEARCH = BODY_STATE.offset("search")
 BS_WAS_STANCE = BODY_STATE.offset("was_stance")
 BS_CAP = BODY_STATE.offset("cap")
 BS_SINCE = BODY_STATE.offset("since")
+BS_FORCE_OFFSET = BODY_STATE.offset("force_offset")
 BODY_STATE_SIZE = BODY_STATE.size
 
 LAYOUTS = (

@@ -56,6 +56,8 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "touchdown_lead": 0.0,
         # on a zero command, stepping in place rather than standing on six feet
         "stand_still": False,
+        # the legs' position loops alone split the weight among the feet on the ground
+        "stance_force_loop": False,
         # the improved variant's measured-force feed-forward (VARIANT_DEFAULTS_V0), feet that
         # land on the plan's flat ground on every terrain
         "variant_defaults": "v0",

@@ -56,6 +56,7 @@ from hexapod_env.reference import FootReference, Phase
 from hexapod_env.reference_table import reference_table
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
+from hexapod_env.stance_force import StanceForceLoop, StanceForceParams
 
 __all__ = [
     "SIM_BACKENDS",
@@ -149,12 +150,15 @@ class BodyLayer:
         landing: the swing feet land on the sensed ground (:mod:`hexapod_env.landing`: the
             foot force and proximity readings place each foot's z and hand the planned loads
             to the landed feet), or None: the feet follow the plan's flat ground.
+        stance_force: the stance force loop (:mod:`hexapod_env.stance_force`: each carrying
+            foot's z moves against its load error), or None.
     """
 
     posture: PostureParams = field(default_factory=PostureParams)
     body: BodyParams = field(default_factory=BodyParams)
     load_feed_forward: str = "plan"
     landing: LandingParams | None = None
+    stance_force: StanceForceParams | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.posture, PostureParams):
@@ -164,6 +168,11 @@ class BodyLayer:
         if self.load_feed_forward not in FEED_FORWARDS:
             raise ValueError(
                 f"load_feed_forward must be one of {FEED_FORWARDS}, got {self.load_feed_forward!r}"
+            )
+        if self.stance_force is not None and not isinstance(self.stance_force, StanceForceParams):
+            raise TypeError(
+                "stance_force must be a StanceForceParams or None, got "
+                f"{type(self.stance_force).__name__}"
             )
         if self.landing is not None and not isinstance(self.landing, LandingParams):
             raise TypeError(
@@ -300,6 +309,7 @@ class LegSimulation:
         self._plan = np.zeros((1, self.n_legs, layout.PLAN_SIZE))
         self.plan: BodyPlan | None = None
         self._landing: SensedLanding | None = None
+        self._force_loop: StanceForceLoop | None = None
         if body is None:
             return
         if not isinstance(body, BodyLayer):
@@ -340,6 +350,12 @@ class LegSimulation:
         self._posture = PostureController(p, self._hips, 0.0)
         if body.landing is not None:
             landing.pack_config(cfg, body.landing)
+        if body.stance_force is not None:
+            fp = body.stance_force
+            cfg[layout.BC_FORCE_LOOP] = 1.0
+            cfg[layout.BC_FORCE_GAIN] = fp.gain
+            cfg[layout.BC_FORCE_LIMIT] = fp.limit
+            cfg[layout.BC_FORCE_DECAY] = math.exp(-self.dt / fp.decay_time)
 
     def set_signal_chain(
         self,
@@ -461,6 +477,8 @@ class LegSimulation:
         self.rail_schedule = np.zeros((n, layout.SCHEDULE_SIZE))
         state = self._body_state
         state[:] = 0.0
+        if self.body.stance_force is not None:
+            self._force_loop = StanceForceLoop(self.body.stance_force, self.dt, N_LEGS)
         if self.body.landing is not None:
             walk = plan.walk
             swing_fraction = 1.0 - walk.duty
@@ -496,6 +514,22 @@ class LegSimulation:
         """The body state's landing columns into the numpy landing (after compiled ticks)."""
         assert self._landing is not None
         landing.load_state(self._landing, self._body_state)
+
+    def _stance_force_numpy(self, force, plan_row, shift) -> None:
+        """The numpy oracle of :func:`hexapod_env.compiled.body_layer.stance_force_tick`."""
+        loop = self._force_loop
+        assert loop is not None and self.body is not None
+        state = self._body_state
+        load = plan_row[:, layout.PL_LOAD].copy()
+        carrying = (plan_row[:, layout.PL_STANCE] > 0.5) & (load > 0.0)
+        if self.body.landing is not None:
+            carrying &= state[layout.BODY_STATE.slice("landed")] > 0.5
+            ramp = self.body.landing.load_ramp
+            if ramp > 0.0:
+                load *= np.minimum(state[layout.BODY_STATE.slice("since")] / ramp, 1.0)
+        loop.offset = state[layout.BODY_STATE.slice("force_offset")].copy()
+        shift += loop.update(carrying, force, load)
+        state[layout.BODY_STATE.slice("force_offset")] = loop.offset
 
     def _landing_update_numpy(self, q, force, gap, plan_row, shift) -> None:
         """The numpy oracle of :func:`hexapod_env.compiled.body_layer.landing_update`."""
@@ -822,6 +856,9 @@ class LegSimulation:
         def landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p):
             self._landing_update_numpy(q, force, gap, plan_row, shift)
 
+        def stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift):
+            self._stance_force_numpy(force, plan_row, shift)
+
         def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
             self._landing_row_numpy(plan_row, shift, ref)
 
@@ -831,4 +868,5 @@ class LegSimulation:
             body_row=body_row,
             landing_update=landing_update,
             landing_row=landing_row,
+            stance_force_tick=stance_force_tick,
         )

@@ -21,6 +21,9 @@ from hexapod_env.layout import (
     BC_APPROACH_LEAD,
     BC_FOOT_DEPTH,
     BC_FOOT_RADIUS,
+    BC_FORCE_DECAY,
+    BC_FORCE_GAIN,
+    BC_FORCE_LIMIT,
     BC_GYRO,
     BC_HAND_OVER,
     BC_HIPS,
@@ -34,6 +37,7 @@ from hexapod_env.layout import (
     BC_KP_ROLL,
     BC_LAND_FORCE,
     BC_LAND_FROM,
+    BC_LANDING,
     BC_LOAD_RAMP,
     BC_MAX_SHIFT,
     BC_NOMINAL_HEIGHT,
@@ -48,6 +52,7 @@ from hexapod_env.layout import (
     BC_SWING_FREEZE,
     BC_SWING_TIME,
     BS_CAP,
+    BS_FORCE_OFFSET,
     BS_GROUND,
     BS_HEIGHT,
     BS_INTEGRAL,
@@ -76,7 +81,7 @@ from hexapod_env.layout import (
     R_SHIFT,
 )
 
-__all__ = ["body_row", "landing_row", "landing_update", "posture_tick"]
+__all__ = ["body_row", "landing_row", "landing_update", "posture_tick", "stance_force_tick"]
 
 _SUPPORT, _SWING = 2.0, 1.0  # hexapod_env.reference.Phase
 NO_CAP = 1.0e9  # m, hexapod_env.landing.NO_CAP
@@ -185,6 +190,48 @@ def posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p):
     body_state[BS_HEIGHT] = height
     body_state[BS_ROLL] = roll
     body_state[BS_PITCH] = pitch
+
+
+@jit
+def stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift):
+    """hexapod_env.stance_force.StanceForceLoop.update on the feet that carry (planned in
+    support with a planned load; landed, with the sensed landing, their load ramped in as
+    :func:`landing_row` does), their measured ``force`` and planned loads; the offsets are
+    added to the posture ``shift`` in place."""
+    n = shift.shape[0]
+    gain, limit = body_cfg[BC_FORCE_GAIN], body_cfg[BC_FORCE_LIMIT]
+    landing = body_cfg[BC_LANDING] > 0.5
+    ramp = body_cfg[BC_LOAD_RAMP]
+    dt = cfg[C_DT]
+    total = 0.0
+    count = 0
+    for leg in range(n):
+        load = plan_row[leg, PL_LOAD]
+        carrying = plan_row[leg, PL_STANCE] > 0.5 and load > 0.0
+        if landing:
+            carrying = carrying and body_state[BS_LANDED + leg] > 0.5
+            if ramp > 0.0:
+                load *= min(body_state[BS_SINCE + leg] / ramp, 1.0)
+        dz = body_state[BS_FORCE_OFFSET + leg]
+        if carrying:
+            dz = dz - gain * (force[leg] - load) * dt
+            total += dz
+            count += 1
+        else:
+            dz = dz * body_cfg[BC_FORCE_DECAY]
+        body_state[BS_FORCE_OFFSET + leg] = dz
+    mean = total / count if count > 0 else 0.0
+    for leg in range(n):
+        load = plan_row[leg, PL_LOAD]
+        carrying = plan_row[leg, PL_STANCE] > 0.5 and load > 0.0
+        if landing:
+            carrying = carrying and body_state[BS_LANDED + leg] > 0.5
+        dz = body_state[BS_FORCE_OFFSET + leg]
+        if carrying:
+            dz -= mean
+        dz = min(max(dz, -limit), limit)
+        body_state[BS_FORCE_OFFSET + leg] = dz
+        shift[leg] += dz
 
 
 @jit

@@ -23,7 +23,13 @@ from llvmlite import ir
 from numba.core import types as nb_types
 from numba.extending import intrinsic, overload
 
-from hexapod_env.compiled.body_layer import body_row, landing_row, landing_update, posture_tick
+from hexapod_env.compiled.body_layer import (
+    body_row,
+    landing_row,
+    landing_update,
+    posture_tick,
+    stance_force_tick,
+)
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
 from hexapod_env.compiled.controller_tick import controller_tick
 from hexapod_env.compiled.leg_model import foot_position
@@ -36,6 +42,7 @@ from hexapod_env.layout import (
     B_Q,
     B_QD,
     BC_ENABLED,
+    BC_FORCE_LOOP,
     BC_LANDING,
     C_DT,
     C_G,
@@ -234,7 +241,9 @@ def simulate(
     controller's joint readings of the planned stance legs; state ``body_state``) and
     :func:`body_row` from the plan row ``plan[tick0 + k]`` (the last one after its end); with
     ``body_cfg[BC_LANDING]`` 1 also :func:`landing_update` (the controller's force and proximity
-    readings) before the row and :func:`landing_row` on it (hexapod_env.landing).
+    readings) before the row and :func:`landing_row` on it (hexapod_env.landing); with
+    ``body_cfg[BC_FORCE_LOOP]`` 1, :func:`stance_force_tick` adds the stance force loop's
+    offsets to the posture shift first (hexapod_env.stance_force).
     """
     n_legs = state.shape[0]
     q = np.empty((n_legs, 3))
@@ -254,6 +263,7 @@ def simulate(
     pl1, pl2, pl3 = chain[X_PLANT], chain[X_PLANT + 1], chain[X_PLANT + 2]
     body_on = body_cfg[BC_ENABLED] > 0.5
     landing_on = body_on and body_cfg[BC_LANDING] > 0.5
+    force_loop_on = body_on and body_cfg[BC_FORCE_LOOP] > 0.5
     last_plan = plan.shape[0] - 1
     shift = np.zeros(n_legs)
     ticks, status = n_ticks, STATUS_OK
@@ -298,6 +308,8 @@ def simulate(
         if body_on:
             plan_row = plan[min(tick, last_plan)]
             posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p)
+            if force_loop_on:
+                stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift)
             if landing_on:
                 landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p)
             body_row(cfg, body_cfg, plan_row, shift, ref_table[row])

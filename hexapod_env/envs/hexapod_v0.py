@@ -38,6 +38,7 @@ from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.scenario import check_number, upload_heightfield
 from hexapod_env.settings import Choice, Flag, Number, Optional, Setting, Settings, Span
 from hexapod_env.simulation import BodyLayer, check_plan_reach
+from hexapod_env.stance_force import StanceForceParams
 from hexapod_env.terrain import TerrainParams, add_terrain, at_level, terrain_height
 
 __all__ = [
@@ -262,6 +263,17 @@ HEXAPOD_SETTINGS = Settings(
             "so a foot lagging its reference in z still lands on time (0: the lift spans the "
             "swing)",
             Number(0.0, False, 0.5),
+            group="walk",
+        ),
+        Setting(
+            "stance_force_loop",
+            None,
+            "each carrying foot's z moves against its load error (measured foot force - planned "
+            "share), redistributing the weight among the feet on the ground as planned "
+            '(`hexapod_env.stance_force`); None: by the terrain, on on `"flat"` and off on '
+            "every other kind (there the touch sensor's normal force is not the vertical load "
+            "the plan shares)",
+            Optional(Flag()),
             group="walk",
         ),
         Setting(
@@ -592,6 +604,11 @@ class HexapodEnv(HybridControlEnv):
         horizontal return, so a foot that lags its reference in z (the `paper` legs by 26-39
         mm in mid-swing) is down by the planned touchdown (measured, `paper`, 0.2 m/s, seed
         20000: the front feet's touchdowns per cycle 9.8 -> 1.8, the rear's 6.5 -> 3.4).
+      * `stance_force_loop` (v0: False): on flat ground each carrying foot's z moves against
+        its load error (`hexapod_env.stance_force`), so the feet share the weight as planned:
+        every walk-matrix cell's loads are within 10 % of plan, standing on six feet within
+        3.3 % (without it 16-45 %: the split is statically indeterminate); off on other
+        terrain.
       * `stand_still` (v0: False): on a zero command the robot stops stepping and stands on
         six feet (v0 stepped in place: the `improved` torso drifted 5.4 cm in 12 s, `paper`
         0.8 cm); a new command releases each leg within a cycle.
@@ -783,11 +800,15 @@ class HexapodEnv(HybridControlEnv):
         self.landing = a.landing
         if self.landing is None:
             self.landing = "plan" if self.scenario.terrain == "flat" else "sensed"
+        self.stance_force_loop = a.stance_force_loop
+        if self.stance_force_loop is None:
+            self.stance_force_loop = self.scenario.terrain == "flat"
         self._body_layer = BodyLayer(
             posture=PostureParams(),
             body=self.body_params,
             load_feed_forward=load_feed_forward,
             landing=LandingParams() if self.landing == "sensed" else None,
+            stance_force=StanceForceParams() if self.stance_force_loop else None,
         )
         self._plan = None
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
