@@ -821,11 +821,12 @@ class LegSimulation:
         plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
         row = self.table[self.tick]
         if self.backend == "numba":
-            body_row(self.controller.config, self._body_cfg, plan_row, shift, row)
             if self._landing is not None:
                 landing_row(
                     self.controller.config, self._body_cfg, self._body_state, plan_row, shift, row
                 )
+            else:
+                body_row(self.controller.config, self._body_cfg, plan_row, shift, row)
         else:
             self._body_row_numpy(plan_row, shift, row)
             if self._landing is not None:
@@ -860,6 +861,7 @@ class LegSimulation:
             self._stance_force_numpy(force, plan_row, shift)
 
         def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
+            self._body_row_numpy(plan_row, shift, ref)
             self._landing_row_numpy(plan_row, shift, ref)
 
         return world_loop.python_simulate(

@@ -194,8 +194,11 @@ def test_the_compiled_landing_equals_the_numpy_oracle_on_a_random_walk(approach_
                 state[layout.BODY_STATE.slice(name)], getattr(land, name), atol=1e-12, err_msg=name
             )
         ref = np.zeros((6, layout.REF_SIZE))
-        body_row(cfg, body_cfg, plan_row, shift, ref)
         landing_row(cfg, body_cfg, state, plan_row, shift, ref)
+        plain = np.zeros((6, layout.REF_SIZE))
+        body_row(cfg, body_cfg, plan_row, shift, plain)  # the same row but z, its IK, the loads
+        for col in (layout.R_POS, layout.R_POS + 1, layout.R_PHASE, layout.R_CYCLE, layout.R_SHIFT):
+            np.testing.assert_array_equal(ref[:, col], plain[:, col])
         z, _, _ = land.z_rows(
             stance,
             cycle,

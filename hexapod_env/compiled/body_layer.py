@@ -193,6 +193,22 @@ def posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p):
 
 
 @jit
+def _carried_load(body_cfg, body_state, plan_row, leg):
+    """The planned load of a foot that carries (planned in support with a planned load;
+    landed, its load ramped in as :func:`landing_row` does, with the sensed landing), or -1."""
+    load = plan_row[leg, PL_LOAD]
+    if not (plan_row[leg, PL_STANCE] > 0.5 and load > 0.0):
+        return -1.0
+    if body_cfg[BC_LANDING] > 0.5:
+        if not body_state[BS_LANDED + leg] > 0.5:
+            return -1.0
+        ramp = body_cfg[BC_LOAD_RAMP]
+        if ramp > 0.0:
+            load *= min(body_state[BS_SINCE + leg] / ramp, 1.0)
+    return load
+
+
+@jit
 def stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift):
     """hexapod_env.stance_force.StanceForceLoop.update on the feet that carry (planned in
     support with a planned load; landed, with the sensed landing, their load ramped in as
@@ -200,20 +216,13 @@ def stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift):
     added to the posture ``shift`` in place."""
     n = shift.shape[0]
     gain, limit = body_cfg[BC_FORCE_GAIN], body_cfg[BC_FORCE_LIMIT]
-    landing = body_cfg[BC_LANDING] > 0.5
-    ramp = body_cfg[BC_LOAD_RAMP]
     dt = cfg[C_DT]
     total = 0.0
     count = 0
     for leg in range(n):
-        load = plan_row[leg, PL_LOAD]
-        carrying = plan_row[leg, PL_STANCE] > 0.5 and load > 0.0
-        if landing:
-            carrying = carrying and body_state[BS_LANDED + leg] > 0.5
-            if ramp > 0.0:
-                load *= min(body_state[BS_SINCE + leg] / ramp, 1.0)
+        load = _carried_load(body_cfg, body_state, plan_row, leg)
         dz = body_state[BS_FORCE_OFFSET + leg]
-        if carrying:
+        if load >= 0.0:
             dz = dz - gain * (force[leg] - load) * dt
             total += dz
             count += 1
@@ -222,12 +231,8 @@ def stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift):
         body_state[BS_FORCE_OFFSET + leg] = dz
     mean = total / count if count > 0 else 0.0
     for leg in range(n):
-        load = plan_row[leg, PL_LOAD]
-        carrying = plan_row[leg, PL_STANCE] > 0.5 and load > 0.0
-        if landing:
-            carrying = carrying and body_state[BS_LANDED + leg] > 0.5
         dz = body_state[BS_FORCE_OFFSET + leg]
-        if carrying:
+        if _carried_load(body_cfg, body_state, plan_row, leg) >= 0.0:
             dz -= mean
         dz = min(max(dz, -limit), limit)
         body_state[BS_FORCE_OFFSET + leg] = dz
@@ -292,9 +297,9 @@ def landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p)
 
 @jit
 def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
-    """hexapod_env.landing.SensedLanding.z_rows and .loads on the reference row ``ref`` that
-    :func:`body_row` wrote: each leg's paper z (with its rates, and the IK redone) from the
-    landing state, and the planned loads handed to the landed feet."""
+    """:func:`body_row` with the sensed landing (hexapod_env.landing.SensedLanding.z_rows and
+    .loads): the same row, each leg's paper z (with its rates, so one IK) from the landing state,
+    and the planned loads of the landed feet only."""
     l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
     depth = body_cfg[BC_FOOT_DEPTH]
     swing_time = body_cfg[BC_SWING_TIME]
@@ -309,10 +314,16 @@ def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
         stance = pr[PL_STANCE] > 0.5
         landed = body_state[BS_LANDED + leg] > 0.5
         share = min(body_state[BS_SINCE + leg] / ramp, 1.0) if ramp > 0.0 else 1.0
-        total += pr[PL_LOAD] * share
+        load = pr[PL_LOAD] * share
+        total += load
         if stance and landed:
-            carried += pr[PL_LOAD] * share
+            carried += load
+            r[R_LOAD] = load
+        else:
+            r[R_LOAD] = 0.0
         hip = BC_HIPS + 3 * leg
+        px = pr[PL_POS] - body_cfg[hip]
+        py = (pr[PL_POS + 1] - body_cfg[hip + 1]) * -1.0
         if landed:
             z, vz, az = body_state[BS_GROUND + leg], 0.0, 0.0
         elif stance:
@@ -334,15 +345,15 @@ def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
             z, vz, az = body_state[BS_CAP + leg], 0.0, 0.0
         pz = z + shift[leg]
         # inside the leg's reach: 99.5 % of l2 + l3 from joint 2
-        deepest = l1 + math.sqrt(max(reach * reach - r[R_POS] ** 2 - r[R_POS + 1] ** 2, 0.0))
+        deepest = l1 + math.sqrt(max(reach * reach - px * px - py * py, 0.0))
         if pz > deepest:
             pz, vz, az = deepest, 0.0, 0.0
         joint_space_reference(
             l1,
             l2,
             l3,
-            r[R_POS],
-            r[R_POS + 1],
+            px,
+            py,
             pz,
             pr[PL_VEL],
             pr[PL_VEL + 1] * -1.0,
@@ -352,17 +363,16 @@ def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
             az,
             r,
         )
-        r[R_POS + 2] = pz
-    hand_over = body_cfg[BC_HAND_OVER] > 0.5
-    if carried > 0.0 or not hand_over:
-        scale = total / carried if hand_over else 1.0
+        r[R_POS], r[R_POS + 1], r[R_POS + 2] = px, py, pz
+        r[R_PHASE] = _SUPPORT if stance else _SWING
+        r[R_CYCLE] = pr[PL_CYCLE]
+        r[R_SHIFT] = shift[leg]
+    if body_cfg[BC_HAND_OVER] > 0.5:  # the shares of the feet not down go to the landed ones
         for leg in range(ref.shape[0]):
-            pr = plan_row[leg]
-            if pr[PL_STANCE] > 0.5 and body_state[BS_LANDED + leg] > 0.5:
-                share = min(body_state[BS_SINCE + leg] / ramp, 1.0) if ramp > 0.0 else 1.0
-                ref[leg, R_LOAD] = pr[PL_LOAD] * share * scale
-            else:
-                ref[leg, R_LOAD] = 0.0
+            if carried > 0.0:
+                ref[leg, R_LOAD] *= total / carried
+            else:  # none landed: as planned
+                ref[leg, R_LOAD] = plan_row[leg, PL_LOAD]
 
 
 # --- the cache guard (hexapod_env.compiled.cache_guard) -----------------------------------------

@@ -241,7 +241,8 @@ def simulate(
     controller's joint readings of the planned stance legs; state ``body_state``) and
     :func:`body_row` from the plan row ``plan[tick0 + k]`` (the last one after its end); with
     ``body_cfg[BC_LANDING]`` 1 also :func:`landing_update` (the controller's force and proximity
-    readings) before the row and :func:`landing_row` on it (hexapod_env.landing); with
+    readings) before the row and :func:`landing_row` in place of :func:`body_row`
+    (hexapod_env.landing); with
     ``body_cfg[BC_FORCE_LOOP]`` 1, :func:`stance_force_tick` adds the stance force loop's
     offsets to the posture shift first (hexapod_env.stance_force).
     """
@@ -312,9 +313,10 @@ def simulate(
                 stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift)
             if landing_on:
                 landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p)
-            body_row(cfg, body_cfg, plan_row, shift, ref_table[row])
             if landing_on:
                 landing_row(cfg, body_cfg, body_state, plan_row, shift, ref_table[row])
+            else:
+                body_row(cfg, body_cfg, plan_row, shift, ref_table[row])
         controller_tick(
             cfg, gains, state, q, qd, force, gap, ref_table[row], mode, blend, command, tau, work
         )

@@ -850,7 +850,10 @@ class HexapodEnv(HybridControlEnv):
         plan = _plan(self.walk, n_ticks, dt, self.body_params, self.leg_params, self.payload_kg)
         try:
             check_plan_reach(
-                plan, self.sim._hips, self._body_layer.posture.max_shift, self.controller.params
+                plan,
+                hip_positions(self.body_params),
+                self._body_layer.posture.max_shift,
+                self.controller.params,
             )
         except UnreachableTargetError as error:
             raise ValueError(
