@@ -559,6 +559,13 @@ BODY_CONFIG = Layout(
         ("force_gain", 1, "m/(N s), the stance force loop's z rate per newton of load error"),
         ("force_limit", 1, "m, the stance force loop's largest offset"),
         ("force_decay", 1, "per-tick decay of the offset of a foot that does not carry"),
+        ("velocity_feedback", 1, "1: the walk tracks its twist (hexapod_env.velocity_feedback)"),
+        ("vf_gain", 1, "1/s, the velocity feedback's correction rate per unit of twist error"),
+        ("vf_limit_linear", 1, "m/s, the largest correction of vx and of vy"),
+        ("vf_limit_yaw", 1, "rad/s, the largest correction of the yaw rate"),
+        ("vf_offset_limit", 1, "m, the largest offset of a support foot from its plan"),
+        ("vf_contact_force", 1, "N, the force reading from which a support foot counts"),
+        ("vf_decay", 1, "per-tick decay of the correction while the plan stands still"),
     ),
 )
 BC_ENABLED = BODY_CONFIG.offset("enabled")
@@ -597,6 +604,13 @@ BC_FORCE_LOOP = BODY_CONFIG.offset("force_loop")
 BC_FORCE_GAIN = BODY_CONFIG.offset("force_gain")
 BC_FORCE_LIMIT = BODY_CONFIG.offset("force_limit")
 BC_FORCE_DECAY = BODY_CONFIG.offset("force_decay")
+BC_VELOCITY_FEEDBACK = BODY_CONFIG.offset("velocity_feedback")
+BC_VF_GAIN = BODY_CONFIG.offset("vf_gain")
+BC_VF_LIMIT_LINEAR = BODY_CONFIG.offset("vf_limit_linear")
+BC_VF_LIMIT_YAW = BODY_CONFIG.offset("vf_limit_yaw")
+BC_VF_OFFSET_LIMIT = BODY_CONFIG.offset("vf_offset_limit")
+BC_VF_CONTACT_FORCE = BODY_CONFIG.offset("vf_contact_force")
+BC_VF_DECAY = BODY_CONFIG.offset("vf_decay")
 BODY_CONFIG_SIZE = BODY_CONFIG.size
 BODY_STATE = Layout(
     "body state",
@@ -614,6 +628,9 @@ BODY_STATE = Layout(
         ("cap", 6, "per leg, the deepest paper z less the shift an approaching foot is sent to"),
         ("since", 6, "per leg, s since the foot landed"),
         ("force_offset", 6, "per leg, the stance force loop's paper-z offset (m)"),
+        ("vf_correction", 3, "the velocity feedback's twist correction (m/s, m/s, rad/s)"),
+        ("vf_offset", 12, "per leg, the support foot's (x, y) offset from its plan (m)"),
+        ("vf_lift", 12, "per leg, the (x, y) offset at its last support tick (m)"),
     ),
 )
 BS_INTEGRAL = BODY_STATE.offset("integral")
@@ -629,6 +646,9 @@ BS_WAS_STANCE = BODY_STATE.offset("was_stance")
 BS_CAP = BODY_STATE.offset("cap")
 BS_SINCE = BODY_STATE.offset("since")
 BS_FORCE_OFFSET = BODY_STATE.offset("force_offset")
+BS_VF_CORRECTION = BODY_STATE.offset("vf_correction")
+BS_VF_OFFSET = BODY_STATE.offset("vf_offset")
+BS_VF_LIFT = BODY_STATE.offset("vf_lift")
 BODY_STATE_SIZE = BODY_STATE.size
 
 LAYOUTS = (

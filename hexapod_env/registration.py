@@ -54,10 +54,14 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "command_ramp": "axes",
         "command_check": "stroke",
         "touchdown_lead": 0.0,
+        # the paper variant's kinematic law without the reference's joint speed fed forward
+        "kinematic_feed_forward": None,
         # on a zero command, stepping in place rather than standing on six feet
         "stand_still": False,
         # the legs' position loops alone split the weight among the feet on the ground
         "stance_force_loop": False,
+        # the strokes of the plan alone, no twist tracking on leg odometry
+        "velocity_feedback": False,
         # the improved variant's measured-force feed-forward (VARIANT_DEFAULTS_V0), feet that
         # land on the plan's flat ground on every terrain
         "variant_defaults": "v0",

@@ -46,6 +46,7 @@ from hexapod_env.controllers.hybrid import (
 from hexapod_env.kinematics import (
     UnreachableTargetError,
     forward_kinematics,
+    jacobian,
     joint_space_reference,
 )
 from hexapod_env.landing import LandingParams, SensedLanding
@@ -57,6 +58,7 @@ from hexapod_env.reference_table import reference_table
 from hexapod_env.robot import BodyParams, LegParams
 from hexapod_env.sensors import ForceSensorModel, ProximitySensorModel
 from hexapod_env.stance_force import StanceForceLoop, StanceForceParams
+from hexapod_env.velocity_feedback import VelocityFeedback, VelocityFeedbackParams
 
 __all__ = [
     "SIM_BACKENDS",
@@ -152,6 +154,9 @@ class BodyLayer:
             to the landed feet), or None: the feet follow the plan's flat ground.
         stance_force: the stance force loop (:mod:`hexapod_env.stance_force`: each carrying
             foot's z moves against its load error), or None.
+        velocity_feedback: the walk tracks its twist on leg odometry
+            (:mod:`hexapod_env.velocity_feedback`: the support feet's x and y correct what the
+            legs' tracking errors add to the stroke), or None.
     """
 
     posture: PostureParams = field(default_factory=PostureParams)
@@ -159,6 +164,7 @@ class BodyLayer:
     load_feed_forward: str = "plan"
     landing: LandingParams | None = None
     stance_force: StanceForceParams | None = None
+    velocity_feedback: VelocityFeedbackParams | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.posture, PostureParams):
@@ -173,6 +179,13 @@ class BodyLayer:
             raise TypeError(
                 "stance_force must be a StanceForceParams or None, got "
                 f"{type(self.stance_force).__name__}"
+            )
+        if self.velocity_feedback is not None and not isinstance(
+            self.velocity_feedback, VelocityFeedbackParams
+        ):
+            raise TypeError(
+                "velocity_feedback must be a VelocityFeedbackParams or None, got "
+                f"{type(self.velocity_feedback).__name__}"
             )
         if self.landing is not None and not isinstance(self.landing, LandingParams):
             raise TypeError(
@@ -310,6 +323,7 @@ class LegSimulation:
         self.plan: BodyPlan | None = None
         self._landing: SensedLanding | None = None
         self._force_loop: StanceForceLoop | None = None
+        self._feedback: VelocityFeedback | None = None
         if body is None:
             return
         if not isinstance(body, BodyLayer):
@@ -356,6 +370,15 @@ class LegSimulation:
             cfg[layout.BC_FORCE_GAIN] = fp.gain
             cfg[layout.BC_FORCE_LIMIT] = fp.limit
             cfg[layout.BC_FORCE_DECAY] = math.exp(-self.dt / fp.decay_time)
+        if body.velocity_feedback is not None:
+            vp = body.velocity_feedback
+            cfg[layout.BC_VELOCITY_FEEDBACK] = 1.0
+            cfg[layout.BC_VF_GAIN] = vp.gain
+            cfg[layout.BC_VF_LIMIT_LINEAR] = vp.limit_linear
+            cfg[layout.BC_VF_LIMIT_YAW] = vp.limit_yaw
+            cfg[layout.BC_VF_OFFSET_LIMIT] = vp.offset_limit
+            cfg[layout.BC_VF_CONTACT_FORCE] = vp.contact_force
+            cfg[layout.BC_VF_DECAY] = math.exp(-self.dt / vp.decay_time)
 
     def set_signal_chain(
         self,
@@ -479,6 +502,19 @@ class LegSimulation:
         state[:] = 0.0
         if self.body.stance_force is not None:
             self._force_loop = StanceForceLoop(self.body.stance_force, self.dt, N_LEGS)
+        if self.body.landing is not None or self.body.velocity_feedback is not None:
+            swing_fraction = 1.0 - plan.walk.duty
+            self._body_cfg[layout.BC_SWING_FRACTION] = swing_fraction
+            self._body_cfg[layout.BC_SWING_TIME] = plan.walk.cycle * swing_fraction
+        if self.body.velocity_feedback is not None:
+            swing_fraction = 1.0 - plan.walk.duty
+            self._feedback = VelocityFeedback(
+                self.body.velocity_feedback,
+                self.dt,
+                swing_fraction,
+                plan.walk.cycle * swing_fraction,
+                N_LEGS,
+            )
         if self.body.landing is not None:
             walk = plan.walk
             swing_fraction = 1.0 - walk.duty
@@ -530,6 +566,45 @@ class LegSimulation:
         loop.offset = state[layout.BODY_STATE.slice("force_offset")].copy()
         shift += loop.update(carrying, force, load)
         state[layout.BODY_STATE.slice("force_offset")] = loop.offset
+
+    def _velocity_feedback_numpy(self, q, qd, force, plan_row, out_row) -> None:
+        """The numpy oracle of :func:`hexapod_env.compiled.body_layer.velocity_feedback_tick`:
+        ``out_row`` is ``plan_row`` with the velocity feedback's offsets (x, y) and rates."""
+        loop = self._feedback
+        assert loop is not None
+        state = self._body_state
+        loop.correction = state[layout.BODY_STATE.slice("vf_correction")].copy()
+        loop.offset = state[layout.BODY_STATE.slice("vf_offset")].reshape(N_LEGS, 2).copy()
+        loop.lift = state[layout.BODY_STATE.slice("vf_lift")].reshape(N_LEGS, 2).copy()
+        flip = np.array([1.0, -1.0])
+        jac = jacobian(q, self.controller.params)  # (6, 3, 3), paper frame
+        foot_vel = np.einsum("lij,lj->li", jac, qd)[:, :2] * flip
+        pos = plan_row[:, layout.PL_POS : layout.PL_POS + 2]
+        vel = plan_row[:, layout.PL_VEL : layout.PL_VEL + 2]
+        offset, rate = loop.update(
+            plan_row[:, layout.PL_STANCE] > 0.5,
+            plan_row[:, layout.PL_CYCLE],
+            force,
+            pos,
+            vel,
+            foot_vel,
+        )
+        out_row[:] = plan_row
+        out_row[:, layout.PL_POS : layout.PL_POS + 2] += offset
+        out_row[:, layout.PL_VEL : layout.PL_VEL + 2] += rate
+        state[layout.BODY_STATE.slice("vf_correction")] = loop.correction
+        state[layout.BODY_STATE.slice("vf_offset")] = loop.offset.ravel()
+        state[layout.BODY_STATE.slice("vf_lift")] = loop.lift.ravel()
+
+    def _corrected_plan_row(self, plan_row: np.ndarray) -> np.ndarray:
+        """``plan_row`` with the velocity feedback's current offsets on x and y (the plan row
+        itself without velocity feedback): what a preview between steps reads."""
+        if self._feedback is None:
+            return plan_row
+        row = plan_row.copy()
+        offset = self._body_state[layout.BODY_STATE.slice("vf_offset")].reshape(N_LEGS, 2)
+        row[:, layout.PL_POS : layout.PL_POS + 2] += offset
+        return row
 
     def _landing_update_numpy(self, q, force, gap, plan_row, shift) -> None:
         """The numpy oracle of :func:`hexapod_env.compiled.body_layer.landing_update`."""
@@ -818,7 +893,7 @@ class LegSimulation:
         if self.body is None or self.tick >= self.n_ticks:
             return
         shift = self.table[self.tick - 1, :, layout.R_SHIFT].copy()
-        plan_row = self._plan[min(self.tick, self._plan.shape[0] - 1)]
+        plan_row = self._corrected_plan_row(self._plan[min(self.tick, self._plan.shape[0] - 1)])
         row = self.table[self.tick]
         if self.backend == "numba":
             if self._landing is not None:
@@ -860,6 +935,11 @@ class LegSimulation:
         def stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift):
             self._stance_force_numpy(force, plan_row, shift)
 
+        def velocity_feedback_tick(
+            cfg, body_cfg, body_state, plan_row, q, qd, force, out_row, p, jac
+        ):
+            self._velocity_feedback_numpy(q, qd, force, plan_row, out_row)
+
         def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
             self._body_row_numpy(plan_row, shift, ref)
             self._landing_row_numpy(plan_row, shift, ref)
@@ -871,4 +951,5 @@ class LegSimulation:
             landing_update=landing_update,
             landing_row=landing_row,
             stance_force_tick=stance_force_tick,
+            velocity_feedback_tick=velocity_feedback_tick,
         )

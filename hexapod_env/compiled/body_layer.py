@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
-from hexapod_env.compiled.leg_model import foot_position, joint_space_reference
+from hexapod_env.compiled.leg_model import fk_jacobian, foot_position, joint_space_reference
 from hexapod_env.layout import (
     BC_APPROACH_GAP,
     BC_APPROACH_LEAD,
@@ -51,6 +51,12 @@ from hexapod_env.layout import (
     BC_SWING_FRACTION,
     BC_SWING_FREEZE,
     BC_SWING_TIME,
+    BC_VF_CONTACT_FORCE,
+    BC_VF_DECAY,
+    BC_VF_GAIN,
+    BC_VF_LIMIT_LINEAR,
+    BC_VF_LIMIT_YAW,
+    BC_VF_OFFSET_LIMIT,
     BS_CAP,
     BS_FORCE_OFFSET,
     BS_GROUND,
@@ -63,6 +69,9 @@ from hexapod_env.layout import (
     BS_SEARCH,
     BS_SINCE,
     BS_TARGET,
+    BS_VF_CORRECTION,
+    BS_VF_LIFT,
+    BS_VF_OFFSET,
     BS_WAS_STANCE,
     C_DT,
     C_L1,
@@ -81,10 +90,18 @@ from hexapod_env.layout import (
     R_SHIFT,
 )
 
-__all__ = ["body_row", "landing_row", "landing_update", "posture_tick", "stance_force_tick"]
+__all__ = [
+    "body_row",
+    "landing_row",
+    "landing_update",
+    "posture_tick",
+    "stance_force_tick",
+    "velocity_feedback_tick",
+]
 
 _SUPPORT, _SWING = 2.0, 1.0  # hexapod_env.reference.Phase
 NO_CAP = 1.0e9  # m, hexapod_env.landing.NO_CAP
+MIN_SPREAD = 1e-4  # m^2, hexapod_env.velocity_feedback.MIN_SPREAD
 REACH_SHARE = 0.995  # a landing reference stays within this share of l2 + l3 from joint 2
 
 
@@ -373,6 +390,106 @@ def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
                 ref[leg, R_LOAD] *= total / carried
             else:  # none landed: as planned
                 ref[leg, R_LOAD] = plan_row[leg, PL_LOAD]
+
+
+@jit
+def velocity_feedback_tick(cfg, body_cfg, body_state, plan_row, q, qd, force, out_row, p, jac):
+    """hexapod_env.velocity_feedback.VelocityFeedback.update: the twist error on leg odometry
+    (the support feet in contact, their body-frame velocity ``J(q) qd`` of the joint readings
+    against the plan), the correction, the feet's offsets; ``out_row`` (n_legs, PLAN_SIZE) is
+    ``plan_row`` with the offsets added to the x and y positions and their rates to the x and y
+    velocities."""
+    n = plan_row.shape[0]
+    dt = cfg[C_DT]
+    # the fit's sums over the support feet in contact (mismatch m, planned position p)
+    count = 0
+    sm0 = sm1 = sp0 = sp1 = 0.0
+    walking = True
+    any_stance = False
+    moving = False
+    for leg in range(n):
+        pr = plan_row[leg]
+        if pr[PL_STANCE] > 0.5:
+            any_stance = True
+            if abs(pr[PL_VEL]) > 1e-9 or abs(pr[PL_VEL + 1]) > 1e-9:
+                moving = True
+    if any_stance:
+        walking = moving
+    u0 = body_state[BS_VF_CORRECTION]
+    u1 = body_state[BS_VF_CORRECTION + 1]
+    u2 = body_state[BS_VF_CORRECTION + 2]
+    if walking:
+        for leg in range(n):
+            pr = plan_row[leg]
+            if pr[PL_STANCE] > 0.5 and force[leg] > body_cfg[BC_VF_CONTACT_FORCE]:
+                fk_jacobian(cfg, q[leg], p, jac)
+                v0 = jac[0, 0] * qd[leg, 0] + jac[0, 1] * qd[leg, 1] + jac[0, 2] * qd[leg, 2]
+                v1 = jac[1, 0] * qd[leg, 0] + jac[1, 1] * qd[leg, 1] + jac[1, 2] * qd[leg, 2]
+                sm0 += v0 - pr[PL_VEL]
+                sm1 += -v1 - pr[PL_VEL + 1]
+                sp0 += pr[PL_POS]
+                sp1 += pr[PL_POS + 1]
+                count += 1
+        if count >= 2:
+            mm0, mm1, mp0, mp1 = sm0 / count, sm1 / count, sp0 / count, sp1 / count
+            num = 0.0
+            spread = 0.0
+            for leg in range(n):
+                pr = plan_row[leg]
+                if pr[PL_STANCE] > 0.5 and force[leg] > body_cfg[BC_VF_CONTACT_FORCE]:
+                    fk_jacobian(cfg, q[leg], p, jac)
+                    v0 = jac[0, 0] * qd[leg, 0] + jac[0, 1] * qd[leg, 1] + jac[0, 2] * qd[leg, 2]
+                    v1 = jac[1, 0] * qd[leg, 0] + jac[1, 1] * qd[leg, 1] + jac[1, 2] * qd[leg, 2]
+                    dm0 = v0 - pr[PL_VEL] - mm0
+                    dm1 = -v1 - pr[PL_VEL + 1] - mm1
+                    dp0 = pr[PL_POS] - mp0
+                    dp1 = pr[PL_POS + 1] - mp1
+                    num += dm0 * dp1 - dm1 * dp0
+                    spread += dp0 * dp0 + dp1 * dp1
+            dw = num / spread if spread > MIN_SPREAD else 0.0
+            e0 = -mm0 + dw * mp1
+            e1 = -mm1 - dw * mp0
+            gain = body_cfg[BC_VF_GAIN]
+            lin, yaw = body_cfg[BC_VF_LIMIT_LINEAR], body_cfg[BC_VF_LIMIT_YAW]
+            u0 = min(max(u0 - gain * e0 * dt, -lin), lin)
+            u1 = min(max(u1 - gain * e1 * dt, -lin), lin)
+            u2 = min(max(u2 - gain * dw * dt, -yaw), yaw)
+    else:
+        decay = body_cfg[BC_VF_DECAY]
+        u0, u1, u2 = u0 * decay, u1 * decay, u2 * decay
+    body_state[BS_VF_CORRECTION] = u0
+    body_state[BS_VF_CORRECTION + 1] = u1
+    body_state[BS_VF_CORRECTION + 2] = u2
+    limit = body_cfg[BC_VF_OFFSET_LIMIT]
+    swing_time = body_cfg[BC_SWING_TIME]
+    for leg in range(n):
+        pr = plan_row[leg]
+        out = out_row[leg]
+        for c in range(out.shape[0]):
+            out[c] = pr[c]
+        o = BS_VF_OFFSET + 2 * leg
+        lift = BS_VF_LIFT + 2 * leg
+        if pr[PL_STANCE] > 0.5:
+            x = pr[PL_POS] + body_state[o]
+            y = pr[PL_POS + 1] + body_state[o + 1]
+            r0 = -u0 + u2 * y
+            r1 = -u1 - u2 * x
+            o0 = min(max(body_state[o] + r0 * dt, -limit), limit)
+            o1 = min(max(body_state[o + 1] + r1 * dt, -limit), limit)
+            body_state[lift], body_state[lift + 1] = o0, o1
+        else:
+            s = min(pr[PL_CYCLE] / body_cfg[BC_SWING_FRACTION], 1.0)
+            b = 3.0 * s * s - 2.0 * s * s * s
+            db = 6.0 * s * (1.0 - s)
+            o0 = body_state[lift] * (1.0 - b)
+            o1 = body_state[lift + 1] * (1.0 - b)
+            r0 = -body_state[lift] * db / swing_time
+            r1 = -body_state[lift + 1] * db / swing_time
+        body_state[o], body_state[o + 1] = o0, o1
+        out[PL_POS] += o0
+        out[PL_POS + 1] += o1
+        out[PL_VEL] += r0
+        out[PL_VEL + 1] += r1
 
 
 # --- the cache guard (hexapod_env.compiled.cache_guard) -----------------------------------------

@@ -29,6 +29,7 @@ from hexapod_env.compiled.body_layer import (
     landing_update,
     posture_tick,
     stance_force_tick,
+    velocity_feedback_tick,
 )
 from hexapod_env.compiled.cache_guard import FINGERPRINT, drop_stale_cache, jit
 from hexapod_env.compiled.controller_tick import controller_tick
@@ -44,6 +45,7 @@ from hexapod_env.layout import (
     BC_ENABLED,
     BC_FORCE_LOOP,
     BC_LANDING,
+    BC_VELOCITY_FEEDBACK,
     C_DT,
     C_G,
     K_FOOT_RADIUS,
@@ -244,7 +246,10 @@ def simulate(
     readings) before the row and :func:`landing_row` in place of :func:`body_row`
     (hexapod_env.landing); with
     ``body_cfg[BC_FORCE_LOOP]`` 1, :func:`stance_force_tick` adds the stance force loop's
-    offsets to the posture shift first (hexapod_env.stance_force).
+    offsets to the posture shift first (hexapod_env.stance_force); with
+    ``body_cfg[BC_VELOCITY_FEEDBACK]`` 1, :func:`velocity_feedback_tick` first corrects the plan
+    row (the support feet's x and y, on leg odometry: hexapod_env.velocity_feedback), and the
+    corrected row is what the rest reads.
     """
     n_legs = state.shape[0]
     q = np.empty((n_legs, 3))
@@ -265,6 +270,9 @@ def simulate(
     body_on = body_cfg[BC_ENABLED] > 0.5
     landing_on = body_on and body_cfg[BC_LANDING] > 0.5
     force_loop_on = body_on and body_cfg[BC_FORCE_LOOP] > 0.5
+    feedback_on = body_on and body_cfg[BC_VELOCITY_FEEDBACK] > 0.5
+    feedback_row = np.empty((n_legs, plan.shape[2]))
+    jac = np.empty((3, 3))
     last_plan = plan.shape[0] - 1
     shift = np.zeros(n_legs)
     ticks, status = n_ticks, STATUS_OK
@@ -308,6 +316,11 @@ def simulate(
                 gap[leg] = b[B_GAP]
         if body_on:
             plan_row = plan[min(tick, last_plan)]
+            if feedback_on:
+                velocity_feedback_tick(
+                    cfg, body_cfg, body_state, plan_row, q, qd, force, feedback_row, p, jac
+                )
+                plan_row = feedback_row
             posture_tick(cfg, body_cfg, body_state, plan_row, q, sensordata, shift, p)
             if force_loop_on:
                 stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift)

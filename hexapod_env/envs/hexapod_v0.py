@@ -40,6 +40,7 @@ from hexapod_env.settings import Choice, Flag, Number, Optional, Setting, Settin
 from hexapod_env.simulation import BodyLayer, check_plan_reach
 from hexapod_env.stance_force import StanceForceParams
 from hexapod_env.terrain import TerrainParams, add_terrain, at_level, terrain_height
+from hexapod_env.velocity_feedback import VelocityFeedbackParams
 
 __all__ = [
     "BODY_OBSERVATION",
@@ -148,6 +149,16 @@ HEXAPOD_SETTINGS = Settings(
             'of the weight), `"measured"` (the measured foot force) or `"none"`; None: the '
             'variant\'s (`"plan"` for both; `variant_defaults="v0"`: `improved` `"measured"`)',
             Optional(Choice(LOAD_FEED_FORWARDS)),
+            group="controller",
+        ),
+        Setting(
+            "kinematic_feed_forward",
+            True,
+            "the kinematic law adds the reference's joint speed to its speed reference, in both "
+            "variants, so a swing foot follows its reference and lands on time; None: the "
+            "variant's own (on for `improved`, off for `paper`, whose feet then lag their swing "
+            "and land late)",
+            Optional(Flag()),
             group="controller",
         ),
         Setting(
@@ -274,6 +285,17 @@ HEXAPOD_SETTINGS = Settings(
             "every other kind (there the touch sensor's normal force is not the vertical load "
             "the plan shares)",
             Optional(Flag()),
+            group="walk",
+        ),
+        Setting(
+            "velocity_feedback",
+            True,
+            "the walk tracks its commanded twist on leg odometry: the support feet's measured "
+            "velocity (joint speed readings, on the feet whose force reading shows contact) "
+            "against the plan gives the body's twist error, integrated into a correction of the "
+            "support feet's x and y that each swing takes back (`hexapod_env.velocity_feedback`; "
+            "False: the plan's strokes alone, open loop)",
+            Flag(),
             group="walk",
         ),
         Setting(
@@ -609,6 +631,13 @@ class HexapodEnv(HybridControlEnv):
         every walk-matrix cell's loads are within 10 % of plan, standing on six feet within
         3.3 % (without it 16-45 %: the split is statically indeterminate); off on other
         terrain.
+      * `velocity_feedback` (v0: False): the walk tracks its commanded twist on leg
+        odometry (`hexapod_env.velocity_feedback`): the support feet's measured velocity
+        against the plan gives the body's twist error, integrated into a correction of the
+        support feet's x and y that each swing takes back. Open loop, a foot that touches down
+        behind its reference catches up while it carries and the body walks faster (`paper`
+        backward 12 % fast); with it every fixed cell of the walk matrix is within 5 % of its
+        command and drifts under 3 cm per metre (docs/hexapod_walking.md section 7).
       * `stand_still` (v0: False): on a zero command the robot stops stepping and stands on
         six feet (v0 stepped in place: the `improved` torso drifted 5.4 cm in 12 s, `paper`
         0.8 cm); a new command releases each leg within a cycle.
@@ -700,6 +729,7 @@ class HexapodEnv(HybridControlEnv):
         SETTINGS["variant"],
         HEXAPOD_SETTINGS["gain_scale"],
         HEXAPOD_SETTINGS["load_feed_forward"],
+        HEXAPOD_SETTINGS["kinematic_feed_forward"],
         HEXAPOD_SETTINGS["variant_defaults"],
         SETTINGS["switching_rule"],
         SETTINGS["law"],
@@ -809,6 +839,7 @@ class HexapodEnv(HybridControlEnv):
             load_feed_forward=load_feed_forward,
             landing=LandingParams() if self.landing == "sensed" else None,
             stance_force=StanceForceParams() if self.stance_force_loop else None,
+            velocity_feedback=VelocityFeedbackParams() if a.velocity_feedback else None,
         )
         self._plan = None
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
@@ -827,6 +858,7 @@ class HexapodEnv(HybridControlEnv):
                 # the feet carry the body: the force belief of a loaded foot (X = 5 N)
                 "force_profile": FORCE_PROFILE,
                 "law": a.law,
+                "speed_feed_forward": a.kinematic_feed_forward,
             },
             default_camera_config=a.default_camera_config,
             camera_name=a.camera_name,
