@@ -26,7 +26,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from hexapod_env import landing, layout
+from hexapod_env import landing, layout, velocity_feedback
 from hexapod_env.body_frames import (
     N_LEGS,
     attitude_from_quaternion,
@@ -371,14 +371,7 @@ class LegSimulation:
             cfg[layout.BC_FORCE_LIMIT] = fp.limit
             cfg[layout.BC_FORCE_DECAY] = math.exp(-self.dt / fp.decay_time)
         if body.velocity_feedback is not None:
-            vp = body.velocity_feedback
-            cfg[layout.BC_VELOCITY_FEEDBACK] = 1.0
-            cfg[layout.BC_VF_GAIN] = vp.gain
-            cfg[layout.BC_VF_LIMIT_LINEAR] = vp.limit_linear
-            cfg[layout.BC_VF_LIMIT_YAW] = vp.limit_yaw
-            cfg[layout.BC_VF_OFFSET_LIMIT] = vp.offset_limit
-            cfg[layout.BC_VF_CONTACT_FORCE] = vp.contact_force
-            cfg[layout.BC_VF_DECAY] = math.exp(-self.dt / vp.decay_time)
+            velocity_feedback.pack_config(cfg, body.velocity_feedback, self.dt)
 
     def set_signal_chain(
         self,
@@ -572,10 +565,7 @@ class LegSimulation:
         ``out_row`` is ``plan_row`` with the velocity feedback's offsets (x, y) and rates."""
         loop = self._feedback
         assert loop is not None
-        state = self._body_state
-        loop.correction = state[layout.BODY_STATE.slice("vf_correction")].copy()
-        loop.offset = state[layout.BODY_STATE.slice("vf_offset")].reshape(N_LEGS, 2).copy()
-        loop.lift = state[layout.BODY_STATE.slice("vf_lift")].reshape(N_LEGS, 2).copy()
+        velocity_feedback.load_state(loop, self._body_state)
         flip = np.array([1.0, -1.0])
         jac = jacobian(q, self.controller.params)  # (6, 3, 3), paper frame
         foot_vel = np.einsum("lij,lj->li", jac, qd)[:, :2] * flip
@@ -592,9 +582,7 @@ class LegSimulation:
         out_row[:] = plan_row
         out_row[:, layout.PL_POS : layout.PL_POS + 2] += offset
         out_row[:, layout.PL_VEL : layout.PL_VEL + 2] += rate
-        state[layout.BODY_STATE.slice("vf_correction")] = loop.correction
-        state[layout.BODY_STATE.slice("vf_offset")] = loop.offset.ravel()
-        state[layout.BODY_STATE.slice("vf_lift")] = loop.lift.ravel()
+        velocity_feedback.store_state(loop, self._body_state)
 
     def _corrected_plan_row(self, plan_row: np.ndarray) -> np.ndarray:
         """``plan_row`` with the velocity feedback's current offsets on x and y (the plan row

@@ -33,7 +33,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["VelocityFeedback", "VelocityFeedbackParams", "twist_error"]
+from hexapod_env import layout
+
+__all__ = [
+    "VELOCITY_FEEDBACK_STATE",
+    "VelocityFeedback",
+    "VelocityFeedbackParams",
+    "load_state",
+    "pack_config",
+    "store_state",
+    "twist_error",
+]
 
 MIN_SPREAD = 1e-4  # m^2: the feet's spread below which the yaw part is not fitted
 
@@ -167,3 +177,35 @@ class VelocityFeedback:
         self.lift = np.where(stance[:, None], offset, self.lift)
         self.offset = offset
         return offset, rate
+
+
+# VelocityFeedback attribute -> its body state columns (``BS_VF_*``)
+VELOCITY_FEEDBACK_STATE = {"correction": "vf_correction", "offset": "vf_offset", "lift": "vf_lift"}
+
+
+def pack_config(body_cfg: np.ndarray, params: VelocityFeedbackParams, dt: float) -> None:
+    """Write ``params`` into the compiled loop's body config (``BC_*``) and switch it on; the
+    walk's own columns (``BC_SWING_FRACTION``, ``BC_SWING_TIME``) are set per plan."""
+    body_cfg[layout.BC_VELOCITY_FEEDBACK] = 1.0
+    for col, value in (
+        (layout.BC_VF_GAIN, params.gain),
+        (layout.BC_VF_LIMIT_LINEAR, params.limit_linear),
+        (layout.BC_VF_LIMIT_YAW, params.limit_yaw),
+        (layout.BC_VF_OFFSET_LIMIT, params.offset_limit),
+        (layout.BC_VF_CONTACT_FORCE, params.contact_force),
+        (layout.BC_VF_DECAY, math.exp(-dt / params.decay_time)),
+    ):
+        body_cfg[col] = value
+
+
+def store_state(loop: VelocityFeedback, body_state: np.ndarray) -> None:
+    """``loop``'s arrays into the body state's columns."""
+    for name, column in VELOCITY_FEEDBACK_STATE.items():
+        body_state[layout.BODY_STATE.slice(column)] = getattr(loop, name).ravel()
+
+
+def load_state(loop: VelocityFeedback, body_state: np.ndarray) -> None:
+    """The body state's columns into ``loop``'s arrays (after compiled ticks)."""
+    for name, column in VELOCITY_FEEDBACK_STATE.items():
+        shape = getattr(loop, name).shape
+        setattr(loop, name, body_state[layout.BODY_STATE.slice(column)].reshape(shape).copy())

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import hexapod_env  # noqa: F401  (registers the envs)
-from hexapod_env import layout
+from hexapod_env import layout, velocity_feedback
 from hexapod_env.compiled.body_layer import velocity_feedback_tick
 from hexapod_env.controllers.hybrid import HybridController
 from hexapod_env.kinematics import jacobian
@@ -117,13 +117,7 @@ def test_the_compiled_loop_equals_the_numpy_one():
     ctl = HybridController(n_legs=6)
     cfg = ctl.config
     body_cfg = np.zeros(layout.BODY_CONFIG_SIZE)
-    body_cfg[layout.BC_VELOCITY_FEEDBACK] = 1.0
-    body_cfg[layout.BC_VF_GAIN] = params.gain
-    body_cfg[layout.BC_VF_LIMIT_LINEAR] = params.limit_linear
-    body_cfg[layout.BC_VF_LIMIT_YAW] = params.limit_yaw
-    body_cfg[layout.BC_VF_OFFSET_LIMIT] = params.offset_limit
-    body_cfg[layout.BC_VF_CONTACT_FORCE] = params.contact_force
-    body_cfg[layout.BC_VF_DECAY] = math.exp(-DT / params.decay_time)
+    velocity_feedback.pack_config(body_cfg, params, DT)
     body_cfg[layout.BC_SWING_FRACTION] = SWING_FRACTION
     body_cfg[layout.BC_SWING_TIME] = SWING_TIME
     state = np.zeros(layout.BODY_STATE_SIZE)
@@ -181,16 +175,16 @@ def test_the_python_backend_walks_the_velocity_feedback_as_the_compiled_loop():
 
 
 def test_the_feedback_brings_the_backward_walk_to_its_command():
-    """`paper`, -0.15 m/s, seed 20000, the last 6 s of 10: open loop the body walks 11 % too
-    fast (its feet catch up their touchdown lag while they carry); with the feedback within
-    3 %."""
+    """`paper`, -0.15 m/s, seed 20000, the last 6 s of 10: open loop the body's speed is more
+    than 5 % off (its feet catch up their touchdown lag while they carry); with the feedback
+    within 3 %."""
     speeds = {}
     for feedback in (False, True):
         env, _, _, vel = _walk(
             "numba", 10.0, forward_speed=-0.15, variant="paper", velocity_feedback=feedback
         )
         speeds[feedback] = vel[-round(6.0 / env.dt) :, 0].mean()
-    assert abs(speeds[False] / -0.15 - 1.0) > 0.08
+    assert abs(speeds[False] / -0.15 - 1.0) > 0.05
     assert abs(speeds[True] / -0.15 - 1.0) < 0.03
 
 

@@ -419,14 +419,18 @@ def velocity_feedback_tick(cfg, body_cfg, body_state, plan_row, q, qd, force, ou
     u1 = body_state[BS_VF_CORRECTION + 1]
     u2 = body_state[BS_VF_CORRECTION + 2]
     if walking:
-        for leg in range(n):
+        for leg in range(n):  # the mismatch of each support foot in contact, into out_row
             pr = plan_row[leg]
+            out_row[leg, PL_STANCE] = 0.0
             if pr[PL_STANCE] > 0.5 and force[leg] > body_cfg[BC_VF_CONTACT_FORCE]:
                 fk_jacobian(cfg, q[leg], p, jac)
                 v0 = jac[0, 0] * qd[leg, 0] + jac[0, 1] * qd[leg, 1] + jac[0, 2] * qd[leg, 2]
                 v1 = jac[1, 0] * qd[leg, 0] + jac[1, 1] * qd[leg, 1] + jac[1, 2] * qd[leg, 2]
-                sm0 += v0 - pr[PL_VEL]
-                sm1 += -v1 - pr[PL_VEL + 1]
+                out_row[leg, PL_STANCE] = 1.0
+                out_row[leg, PL_VEL] = v0 - pr[PL_VEL]
+                out_row[leg, PL_VEL + 1] = -v1 - pr[PL_VEL + 1]
+                sm0 += out_row[leg, PL_VEL]
+                sm1 += out_row[leg, PL_VEL + 1]
                 sp0 += pr[PL_POS]
                 sp1 += pr[PL_POS + 1]
                 count += 1
@@ -435,13 +439,10 @@ def velocity_feedback_tick(cfg, body_cfg, body_state, plan_row, q, qd, force, ou
             num = 0.0
             spread = 0.0
             for leg in range(n):
-                pr = plan_row[leg]
-                if pr[PL_STANCE] > 0.5 and force[leg] > body_cfg[BC_VF_CONTACT_FORCE]:
-                    fk_jacobian(cfg, q[leg], p, jac)
-                    v0 = jac[0, 0] * qd[leg, 0] + jac[0, 1] * qd[leg, 1] + jac[0, 2] * qd[leg, 2]
-                    v1 = jac[1, 0] * qd[leg, 0] + jac[1, 1] * qd[leg, 1] + jac[1, 2] * qd[leg, 2]
-                    dm0 = v0 - pr[PL_VEL] - mm0
-                    dm1 = -v1 - pr[PL_VEL + 1] - mm1
+                if out_row[leg, PL_STANCE] > 0.5:
+                    pr = plan_row[leg]
+                    dm0 = out_row[leg, PL_VEL] - mm0
+                    dm1 = out_row[leg, PL_VEL + 1] - mm1
                     dp0 = pr[PL_POS] - mp0
                     dp1 = pr[PL_POS + 1] - mp1
                     num += dm0 * dp1 - dm1 * dp0
