@@ -28,7 +28,13 @@ penalty, when one fires, and the env reports each in ``info`` (docs/physics_inte
     (a robot stumbling under 100 N pushes 25 %) with its stance feet sliding at 3-30 mm/s (70
     mm/s stumbling); the glide (gains +1) touches 11 % of the time, undamped ground
     (``ground_damping_range=(1e-9, 1e-9)``) slides the feet at 0.5-1.3 m/s, the lateral skate
-    at 0.1 m/s and more.
+    at 0.1 m/s and more. For ``glide_push_grace`` (:data:`PUSH_GRACE_S`, 2 s) after an agent
+    step in which an external force acted on the robot (a push: MuJoCo's ``xfrc_applied``, the
+    env's ``push_force`` or a study's own) the rule does not fire: feet that slide and stumble
+    under a shove are physics. Measured (`improved`, walking, seed 20000, 48 N s forward for
+    0.1 s): in the window that ends 1.1 s after the push the feet touch 17.9 % of the
+    foot-ticks while the torso travels 23 cm, and a second later 60 % with 11 cm: the robot
+    recovers, which a 1 s grace (the window alone) would have ended as a glide.
 
 The rules look at whole windows: none fires in the first :data:`WINDOW_S` of an episode. Each
 threshold is a kwarg (None: the rule is off, as in Hexapod-v0). ``height_reference`` (also
@@ -56,6 +62,7 @@ __all__ = [
     "INTEGRITY_SETTINGS",
     "MAX_FOOT_SLIP",
     "MIN_SUPPORT_FRACTION",
+    "PUSH_GRACE_S",
     "WINDOW_S",
     "PhysicsIntegrity",
 ]
@@ -64,6 +71,7 @@ WINDOW_S = 1.0  # s, the window every rule looks at
 MIN_SUPPORT_FRACTION = 0.18  # of the foot-ticks in the window: "feet mostly off the ground"
 MAX_FOOT_SLIP = 0.1  # m/s, mean horizontal speed of the feet in contact: "feet skating"
 IMPACT_FORCE_N = 200.0  # N, contact force on a touchdown's first tick that makes it a strike
+PUSH_GRACE_S = 2.0  # s after a pushed step without the glide rule: the window and a recovery
 HEIGHT_REFERENCES = ("terrain", "world")
 INTEGRITY_FLAGS = ("joint_out_of_range", "contact_chatter", "glide")
 
@@ -107,6 +115,17 @@ INTEGRITY_SETTINGS = Settings(
             "m",
             "episode end",
         ),
+        Setting(
+            "glide_push_grace",
+            PUSH_GRACE_S,
+            "seconds after the last agent step with an external force on the robot (a push) "
+            "during which the glide rule does not fire: feet that slide and stumble under a "
+            f"shove are physics (the {WINDOW_S:g} s window and a second to recover); 0: pushed "
+            "windows are judged too",
+            Number(0.0, False, 100.0),
+            "s",
+            "episode end",
+        ),
     )
 )
 
@@ -127,6 +146,7 @@ class PhysicsIntegrity:
         self.joint_range_tolerance = arguments.joint_range_tolerance
         self.max_impact_rate = arguments.max_impact_rate
         self.max_glide = arguments.max_glide
+        self.glide_push_grace = arguments.glide_push_grace
         thresholds = (self.joint_range_tolerance, self.max_impact_rate, self.max_glide)
         self.rules = tuple(
             f for f, v in zip(INTEGRITY_FLAGS, thresholds, strict=True) if v is not None
@@ -156,6 +176,8 @@ class PhysicsIntegrity:
         # their running sums over the window
         self._window: collections.deque[tuple] = collections.deque()
         self._window_ticks = 0
+        self._ticks = 0  # ticks since the reset
+        self._pushed_until = -1  # the tick up to which the glide rule waits after a push
         self._contact = 0
         self.strikes: np.ndarray | None = None  # (legs,) strikes per foot in the window
         self._slip = 0.0
@@ -269,6 +291,9 @@ class PhysicsIntegrity:
         else:
             record = self._numpy_record(log, x0, y0)
         self._add(record, 1)
+        self._ticks += ticks
+        if self.max_glide is not None and np.any(env.data.xfrc_applied):
+            self._pushed_until = self._ticks + round(self.glide_push_grace / env.sim.dt)
         limit = round(WINDOW_S / env.sim.dt)
         window = self._window
         while self._window_ticks - window[0][0] >= limit:
@@ -289,7 +314,8 @@ class PhysicsIntegrity:
             slip_ticks = self._slip_ticks
             slip_speed = self._slip / (slip_ticks * env.sim.dt) if slip_ticks else 0.0
             unsupported = support < MIN_SUPPORT_FRACTION or slip_speed > MAX_FOOT_SLIP
-            flags["glide"] = travel > self.max_glide and unsupported
+            pushed = self._ticks < self._pushed_until
+            flags["glide"] = travel > self.max_glide and unsupported and not pushed
             self.last_window = {"travel": travel, "support": support, "slip_speed": slip_speed}
         return flags
 
@@ -307,7 +333,9 @@ def measure(env_id: str, seed: int = 0, action: float = 0.0, steps: int | None =
     u: Any = env.unwrapped  # the project's env (episode_steps)
     # a watcher whose rules never fire: it only records the windows
     watch = PhysicsIntegrity(
-        types.SimpleNamespace(joint_range_tolerance=1e9, max_impact_rate=1e9, max_glide=1e9)
+        types.SimpleNamespace(
+            joint_range_tolerance=1e9, max_impact_rate=1e9, max_glide=1e9, glide_push_grace=0.0
+        )
     )
     shape = env.action_space.shape
     assert shape is not None  # a Box

@@ -20,12 +20,21 @@ from hexapod_env.assets import (
     load_hexapod,
     load_leg,
 )
-from hexapod_env.physics_integrity import INTEGRITY_FLAGS, INTEGRITY_SETTINGS, PhysicsIntegrity
+from hexapod_env.physics_integrity import (
+    INTEGRITY_FLAGS,
+    INTEGRITY_SETTINGS,
+    PUSH_GRACE_S,
+    PhysicsIntegrity,
+)
 from hexapod_env.robot import ContactParams
 from hexapod_env.scenario import MAX_GROUND_STIFFNESS, MIN_GROUND_STIFFNESS, Scenario
 
 # the current versions' rules, to put on Hexapod-v0's locomotion (whose cheats are known)
-RULES = {s.name: s.default for s in INTEGRITY_SETTINGS if s.name != "height_reference"}
+RULES = {
+    s.name: s.default
+    for s in INTEGRITY_SETTINGS
+    if s.name not in ("height_reference", "glide_push_grace")
+}
 NO_RULES = dict.fromkeys(RULES)
 GAINS_UP = 1.0  # every gain x gain_range ** 1
 
@@ -304,6 +313,28 @@ def test_rules_look_at_whole_windows():
     assert not any(u.task.integrity.flags.values()) and u.task.integrity.last_window is None
 
 
+def _pushed(grace: float, force_n: float = 480.0):
+    """`improved` walking, seed 20000, pushed forward on the torso for 0.1 s at t = 3 s (the
+    push study's trial), then 5 s of observation."""
+    from hexapod_env.eval.studies.push_tolerance import push_and_observe
+
+    env = gym.make("Hexapod-v1", variant="improved", glide_push_grace=grace).unwrapped
+    env.reset(seed=20000)
+    action = np.zeros(env.action_space.shape)
+    for _ in range(round(3.0 / env.dt)):
+        env.step(action)
+    steps = round(0.1 / env.dt)
+    return push_and_observe(env, np.array([force_n, 0.0]), steps, round(5.0 / env.dt))
+
+
+def test_the_glide_rule_waits_while_a_pushed_robot_recovers():
+    """A 48 N s shove: the robot stumbles (its feet touch under 18 % of the foot-ticks in the
+    window that ends 1.1 s after the push) and recovers. Judged at once the glide rule ends it;
+    with the default grace (2 s after the last pushed step) it walks on."""
+    assert _pushed(0.0).end == "glide"
+    assert _pushed(PUSH_GRACE_S).survived
+
+
 def test_compiled_step_record_is_the_numpy_oracle_bit_for_bit():
     """The numba backend's window record (compiled/integrity_step.py) and joint excess are the
     numpy's, exactly: random logs with touchdowns, strikes, slides and a NaN force, step
@@ -311,7 +342,7 @@ def test_compiled_step_record_is_the_numpy_oracle_bit_for_bit():
     from hexapod_env import layout
     from hexapod_env.compiled.integrity_step import joint_excess
 
-    arguments = types.SimpleNamespace(**RULES)
+    arguments = types.SimpleNamespace(**RULES, glide_push_grace=PUSH_GRACE_S)
     rng = np.random.default_rng(3)
     for _ in range(40):
         oracle, twin = PhysicsIntegrity(arguments), PhysicsIntegrity(arguments)

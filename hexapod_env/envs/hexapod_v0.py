@@ -573,7 +573,9 @@ class HexapodEnv(HybridControlEnv):
         `max_impact_rate` (40) times a second (``info["contact_chatter"]``); the torso
         travelling more than `max_glide` (5 cm) in a second while its feet touch the ground
         less than 18 % of the time or the feet in contact slide at more than 0.1 m/s
-        (``info["glide"]``). A rule set to None is off (Hexapod-v0) and has no info key.
+        (``info["glide"]``), not judged for `glide_push_grace` (2 s) after a step with an
+        external force on the robot (a push). A rule set to None is off (Hexapod-v0) and has no
+        info key.
 
     ## Arguments
     {arguments}
