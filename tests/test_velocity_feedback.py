@@ -188,6 +188,13 @@ def test_the_feedback_brings_the_backward_walk_to_its_command():
     assert abs(speeds[True] / -0.15 - 1.0) < 0.03
 
 
+def test_the_feedback_is_on_on_flat_ground_only_by_default():
+    assert gym.make("Hexapod-v1").unwrapped.velocity_feedback is True
+    assert gym.make("Hexapod-v1", terrain="stairs").unwrapped.velocity_feedback is False
+    forced = gym.make("Hexapod-v1", terrain="rough", velocity_feedback=True).unwrapped
+    assert forced.velocity_feedback is True
+
+
 def test_the_feedback_is_on_in_v1_and_off_in_v0():
     on = gym.make("Hexapod-v1").unwrapped
     on.reset(seed=20000)

@@ -289,13 +289,15 @@ HEXAPOD_SETTINGS = Settings(
         ),
         Setting(
             "velocity_feedback",
-            True,
+            None,
             "the walk tracks its commanded twist on leg odometry: the support feet's measured "
             "velocity (joint speed readings, on the feet whose force reading shows contact) "
             "against the plan gives the body's twist error, integrated into a correction of the "
             "support feet's x and y that each swing takes back (`hexapod_env.velocity_feedback`; "
-            "False: the plan's strokes alone, open loop)",
-            Flag(),
+            "False: the plan's strokes alone, open loop); None: by the terrain, on on "
+            '`"flat"` and off on every other kind (on stairs and rough ground a foot held back '
+            "by the ground reads as a slow body, and the correction lengthens the strokes)",
+            Optional(Flag()),
             group="walk",
         ),
         Setting(
@@ -639,7 +641,8 @@ class HexapodEnv(HybridControlEnv):
         support feet's x and y that each swing takes back. Open loop, a foot that touches down
         behind its reference catches up while it carries and the body walks faster (`paper`
         backward 12 % fast); with it every fixed cell of the walk matrix is within 5 % of its
-        command and drifts under 3 cm per metre (docs/hexapod_walking.md section 7).
+        command and drifts under 3 cm per metre (docs/hexapod_walking.md section 7). On flat
+        ground only by default: on 5 cm stairs it took `improved` from -29 % to -89 % speed.
       * `stand_still` (v0: False): on a zero command the robot stops stepping and stands on
         six feet (v0 stepped in place: the `improved` torso drifted 5.4 cm in 12 s, `paper`
         0.8 cm); a new command releases each leg within a cycle.
@@ -835,13 +838,16 @@ class HexapodEnv(HybridControlEnv):
         self.stance_force_loop = a.stance_force_loop
         if self.stance_force_loop is None:
             self.stance_force_loop = self.scenario.terrain == "flat"
+        self.velocity_feedback = a.velocity_feedback
+        if self.velocity_feedback is None:
+            self.velocity_feedback = self.scenario.terrain == "flat"
         self._body_layer = BodyLayer(
             posture=PostureParams(),
             body=self.body_params,
             load_feed_forward=load_feed_forward,
             landing=LandingParams() if self.landing == "sensed" else None,
             stance_force=StanceForceParams() if self.stance_force_loop else None,
-            velocity_feedback=VelocityFeedbackParams() if a.velocity_feedback else None,
+            velocity_feedback=VelocityFeedbackParams() if self.velocity_feedback else None,
         )
         self._plan = None
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
