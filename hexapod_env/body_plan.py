@@ -25,7 +25,7 @@ from hexapod_env.body_frames import (
     planar_flow,
 )
 from hexapod_env.compiled.walk_plan import plan_into
-from hexapod_env.gait import FOOTHOLD_SIGNS, WalkParams, gait_phase_offsets
+from hexapod_env.gait import FOOTHOLD_SIGNS, WalkParams, gait_phase_offsets, lift_bump
 from hexapod_env.gait_generator import _quintic, _quintic_eval
 from hexapod_env.kinematics import UnreachableTargetError, inverse_kinematics
 from hexapod_env.load_sharing import robot_weight
@@ -166,6 +166,7 @@ def plan_walk(
                 1.0 if walk.ramp == "line" else 0.0,
                 walk.touchdown_lead,
                 1.0 if walk.stand_still else 0.0,
+                1.0 if walk.lift_profile == "steep_landing" else 0.0,
             ]
         ),
         gait_phase_offsets(walk.gait),
@@ -217,10 +218,9 @@ def stroke_paths(
         v1, a1 = ground_point_rates(touchdown, v, w)
         coef = _quintic(lift_off, v0, a0, touchdown, v1, a1, walk.swing_time)
         swing = _quintic_eval(coef, u[:, None, None], walk.swing_time)[0]
-        bump = 64.0 * uz**3 * (1.0 - uz) ** 3
     else:
         swing = lift_off + u[:, None, None] * (touchdown - lift_off)
-        bump = np.sin(np.pi * uz)
+    bump = lift_bump(uz, walk.shape, walk.lift_profile)[0]
     swing[..., 2] = neutral[:, 2] + walk.lift_height * bump[:, None]
     return support, swing
 

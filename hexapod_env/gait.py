@@ -50,6 +50,7 @@ __all__ = [  # and, for one release, the names that moved out (see _MOVED below)
     "FOOTHOLD_SIGNS",
     "GAITS",
     "GAIT_SHAPES",
+    "LIFT_PROFILES",
     "MIN_DUTY_FACTOR",
     "SWING_FREEZE",
     "WalkParams",
@@ -58,6 +59,13 @@ __all__ = [  # and, for one release, the names that moved out (see _MOVED below)
 
 GAITS = ("tripod", "wave", "ripple")
 GAIT_SHAPES = ("paper", "smooth")
+LIFT_PROFILES = ("symmetric", "steep_landing")
+"""The lift of a ``"smooth"`` swing over its progress s in [0, 1] (1 at the top):
+``"symmetric"`` ``64 s^3 (1 - s)^3`` (C2 at both ends, the top at mid-swing; the foot spends
+the last 30 ms of a 0.8 s swing within 0.3 mm of the ground, so a ground a millimetre off the
+plan is grazed, left and touched again), ``"steep_landing"`` ``s^3 (1 - s)^2 / 0.03456`` (the
+top at 60 % of the swing, the foot still arriving with no vertical speed but 3 mm up 30 ms
+before touchdown: it lands once, at the planned time). See :func:`lift_bump`."""
 COMMAND_RAMPS = ("axes", "line")
 """How the planned body twist approaches a new command: ``"axes"`` each of (vx, vy, yaw rate)
 at its own acceleration limit (the components arrive at different times), ``"line"`` along the
@@ -135,11 +143,12 @@ class WalkParams:
     ``ramp``: :data:`COMMAND_RAMPS`. ``touchdown_lead``: fraction of the swing by which the
     lift (z) ends before the horizontal return: the foot is planned back at ground level that
     much before its touchdown, so a foot that lags its reference in z still lands on time.
-    ``stand_still``: on a zero command, once the body has stopped, each leg entering the end
-    of its support (where its load would ramp out) stays down, carrying its share (a swing in
-    progress lands first), so the robot stands on six feet instead of stepping in place; when a
-    command comes, each held leg lets go at its next such point (within a cycle) and the body
-    speeds up once none is held.
+    ``lift_profile``: :data:`LIFT_PROFILES`, the ``"smooth"`` swing's lift (the ``"paper"``
+    shape's is a half sine either way). ``stand_still``: on a zero command, once the body has
+    stopped, each leg entering the end of its support (where its load would ramp out) stays
+    down, carrying its share (a swing in progress lands first), so the robot stands on six
+    feet instead of stepping in place; when a command comes, each held leg lets go at its next
+    such point (within a cycle) and the body speeds up once none is held.
     """
 
     gait: str = "tripod"
@@ -159,6 +168,7 @@ class WalkParams:
     ramp: str = "axes"
     touchdown_lead: float = 0.0
     stand_still: bool = False
+    lift_profile: str = "symmetric"
 
     def __post_init__(self) -> None:
         if not isinstance(self.stand_still, bool):
@@ -169,6 +179,10 @@ class WalkParams:
             raise ValueError(f"WalkParams.shape must be one of {GAIT_SHAPES}, got {self.shape!r}")
         if self.ramp not in COMMAND_RAMPS:
             raise ValueError(f"WalkParams.ramp must be one of {COMMAND_RAMPS}, got {self.ramp!r}")
+        if self.lift_profile not in LIFT_PROFILES:
+            raise ValueError(
+                f"WalkParams.lift_profile must be one of {LIFT_PROFILES}, got {self.lift_profile!r}"
+            )
         for name in ("forward_speed", "yaw_rate", "lateral_speed", "foothold_offset"):
             _check_finite(name, getattr(self, name))
         if self.period is not None:
@@ -221,6 +235,28 @@ class WalkParams:
     def stride(self) -> float:
         """Length of a support stroke at the commanded forward speed, m."""
         return abs(self.forward_speed) * self.support_time
+
+
+def lift_bump(s, shape: str = "smooth", lift_profile: str = "symmetric"):
+    """The swing's lift over the lift progress ``s`` in [0, 1] (scalar or array): (bump, its
+    first and second derivatives by s), the bump 0 at both ends and 1 at the top. ``shape``
+    ``"paper"``: ``sin(pi s)``; ``"smooth"``: :data:`LIFT_PROFILES` ``lift_profile``."""
+    if shape != "smooth":
+        return (
+            np.sin(math.pi * s),
+            math.pi * np.cos(math.pi * s),
+            -(math.pi**2) * np.sin(math.pi * s),
+        )
+    if lift_profile == "symmetric":
+        bump = 64.0 * s**3 * (1 - s) ** 3
+        dbump = 192.0 * s**2 * (1 - s) ** 2 * (1 - 2 * s)
+        ddbump = 384.0 * s * (1 - s) * (1 - 5 * s + 5 * s**2)
+        return bump, dbump, ddbump
+    k = 1.0 / 0.03456  # 1 / max of s^3 (1 - s)^2, at s = 0.6
+    bump = k * s**3 * (1 - s) ** 2
+    dbump = k * s**2 * (1 - s) * (3 - 5 * s)
+    ddbump = k * s * (6 - 24 * s + 20 * s**2)
+    return bump, dbump, ddbump
 
 
 # --- the names that moved out of this module ------------------------------------------------------

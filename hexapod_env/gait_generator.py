@@ -22,7 +22,13 @@ from hexapod_env.body_frames import (
     neutral_footholds,
     planar_flow,
 )
-from hexapod_env.gait import FOOTHOLD_SIGNS, SWING_FREEZE, WalkParams, gait_phase_offsets
+from hexapod_env.gait import (
+    FOOTHOLD_SIGNS,
+    SWING_FREEZE,
+    WalkParams,
+    gait_phase_offsets,
+    lift_bump,
+)
 from hexapod_env.robot import BodyParams, LegParams
 
 __all__ = ["FootTargets", "GaitGenerator"]
@@ -91,9 +97,9 @@ class GaitGenerator:
       position, velocity and acceleration at lift-off to the touchdown point, the point that a
       half support later flows onto the neutral point (so strokes are centred under the hip),
       arriving with the ground's velocity there (no slip at touchdown), with a lift of
-      ``lift_height``. ``"smooth"``: a quintic in x, y; ``"paper"``: constant speed. Re-planned
-      every tick from the current state (see :meth:`_swing_to`), so a changed command still
-      lands right.
+      ``lift_height`` (:func:`hexapod_env.gait.lift_bump`). ``"smooth"``: a quintic in x, y;
+      ``"paper"``: constant speed. Re-planned every tick from the current state (see
+      :meth:`_swing_to`), so a changed command still lands right.
 
     A leg whose phase is in its swing window when walking starts skips that swing (stays down
     until its next lift-off), so the robot never starts with a foot in mid-air.
@@ -297,14 +303,7 @@ class GaitGenerator:
             acc = np.zeros_like(pos)
         sz = np.minimum(s_new / (1.0 - p.touchdown_lead), 1.0)  # the lift ends first
         Tz = T * (1.0 - p.touchdown_lead)
-        if p.shape == "smooth":
-            bump = 64.0 * sz**3 * (1 - sz) ** 3
-            dbump = 192.0 * sz**2 * (1 - sz) ** 2 * (1 - 2 * sz)
-            ddbump = 384.0 * sz * (1 - sz) * (1 - 5 * sz + 5 * sz**2)
-        else:
-            bump = np.sin(math.pi * sz)
-            dbump = math.pi * np.cos(math.pi * sz)
-            ddbump = -(math.pi**2) * np.sin(math.pi * sz)
+        bump, dbump, ddbump = lift_bump(sz, p.shape, p.lift_profile)
         H = p.lift_height
         pos[:, 2] = self._z_level + H * bump
         vel[:, 2] = H * dbump / Tz

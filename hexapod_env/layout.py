@@ -245,6 +245,11 @@ CONFIG = Layout(
             "load the dynamic law feeds forward as J^T (0, 0, F): 0 none, 1 the measured foot "
             "force, 2 the reference's planned load R_LOAD",
         ),
+        (
+            "speed_feed_forward",
+            1,
+            "1: the kinematic law adds the reference's joint speed to its speed reference",
+        ),
     ),
 )
 C_L1, C_L2, C_L3 = (CONFIG.offset(n) for n in ("l1", "l2", "l3"))
@@ -268,6 +273,7 @@ C_DECAY = CONFIG.offset("decay")
 C_INERTIA = CONFIG.offset("inertia")
 C_FORCED_LAW = CONFIG.offset("forced_law")
 C_FEED_FORWARD = CONFIG.offset("feed_forward")
+C_SPEED_FEED_FORWARD = CONFIG.offset("speed_feed_forward")
 CONFIG_SIZE = CONFIG.size
 # offsets inside a belief profile (C_FORCE, C_PROX)
 P_THRESHOLD, P_BAND, P_ABOVE, P_MASSES = 0, 1, 2, 3

@@ -53,9 +53,10 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "load_share_com": "origin",
         "command_ramp": "axes",
         "command_check": "stroke",
-        "touchdown_lead": 0.0,
         # the paper variant's kinematic law without the reference's joint speed fed forward
         "kinematic_feed_forward": None,
+        # the smooth swing's symmetric lift, skimming the ground before touchdown
+        "lift_profile": "symmetric",
         # on a zero command, stepping in place rather than standing on six feet
         "stand_still": False,
         # the legs' position loops alone split the weight among the feet on the ground

@@ -314,11 +314,19 @@ def test_rules_look_at_whole_windows():
 
 
 def _pushed(grace: float, force_n: float = 480.0):
-    """`improved` walking, seed 20000, pushed forward on the torso for 0.1 s at t = 3 s (the
-    push study's trial), then 5 s of observation."""
+    """`improved` at its nominal gains with a symmetric lift and a 10 % touchdown lead (a walk
+    that stumbles under a shove and recovers), seed 20000, pushed forward on the torso for 0.1 s
+    at t = 3 s (the push study's trial), then 5 s of observation."""
     from hexapod_env.eval.studies.push_tolerance import push_and_observe
 
-    env = gym.make("Hexapod-v1", variant="improved", glide_push_grace=grace).unwrapped
+    env = gym.make(
+        "Hexapod-v1",
+        variant="improved",
+        gain_scale=1.0,
+        lift_profile="symmetric",
+        touchdown_lead=0.1,
+        glide_push_grace=grace,
+    ).unwrapped
     env.reset(seed=20000)
     action = np.zeros(env.action_space.shape)
     for _ in range(round(3.0 / env.dt)):

@@ -104,10 +104,10 @@ def _loads(loop: bool, seed: int = 20001):
 
 
 def test_standing_on_six_feet_the_loop_shares_the_weight_as_planned():
-    """Seed 20001, `improved`, standing on six feet (the zero command), the last 3 s: without
-    the loop a foot is 47 % off its planned share; with it every foot is within 10 %."""
-    assert np.max(_loads(False)) > 0.3
-    assert np.max(_loads(True)) < 0.1
+    """Seed 20002, `improved`, standing on six feet (the zero command), the last 3 s: without
+    the loop a foot is 26 % off its planned share; with it every foot is within 5 %."""
+    assert np.max(_loads(False, 20002)) > 0.2
+    assert np.max(_loads(True, 20002)) < 0.05
 
 
 def test_the_loop_is_on_on_flat_ground_only_by_default():

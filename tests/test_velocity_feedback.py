@@ -175,16 +175,23 @@ def test_the_python_backend_walks_the_velocity_feedback_as_the_compiled_loop():
 
 
 def test_the_feedback_brings_the_backward_walk_to_its_command():
-    """`paper`, -0.15 m/s, seed 20000, the last 6 s of 10: open loop the body's speed is more
-    than 5 % off (its feet catch up their touchdown lag while they carry); with the feedback
-    within 3 %."""
+    """`paper` without its kinematic speed feed-forward and with a 10 % touchdown lead (its feet
+    trail their swing and land late), -0.15 m/s, seed 20000, the last 6 s of 10: open loop the
+    body walks more than 8 % too fast (the feet catch up their touchdown lag while they carry);
+    with the feedback within 3 %."""
     speeds = {}
     for feedback in (False, True):
         env, _, _, vel = _walk(
-            "numba", 10.0, forward_speed=-0.15, variant="paper", velocity_feedback=feedback
+            "numba",
+            10.0,
+            forward_speed=-0.15,
+            variant="paper",
+            kinematic_feed_forward=None,
+            touchdown_lead=0.1,
+            velocity_feedback=feedback,
         )
         speeds[feedback] = vel[-round(6.0 / env.dt) :, 0].mean()
-    assert abs(speeds[False] / -0.15 - 1.0) > 0.05
+    assert abs(speeds[False] / -0.15 - 1.0) > 0.08
     assert abs(speeds[True] / -0.15 - 1.0) < 0.03
 
 

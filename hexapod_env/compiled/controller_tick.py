@@ -40,6 +40,7 @@ from hexapod_env.layout import (
     C_PROX,
     C_RULE,
     C_SDOT_FILTER,
+    C_SPEED_FEED_FORWARD,
     C_SPEED_LIMIT,
     C_TAU_LIMIT,
     CONFIG_SIZE,
@@ -143,6 +144,7 @@ def make_config(
     min_dwell=0.0,
     forced_law=-1,
     feed_forward=None,
+    speed_feed_forward=None,
 ) -> np.ndarray:
     """Pack the controller's constants into the ``config`` vector of :func:`controller_tick`.
 
@@ -153,7 +155,9 @@ def make_config(
     as ``J^T (0, 0, F)``: ``FEED_FORWARD_NONE`` (0), ``FEED_FORWARD_MEASURED`` (1, the measured
     foot force, inside the dynamic law) or ``FEED_FORWARD_PLAN`` (2, the reference row's planned
     load ``R_LOAD``, added to the output of whichever law runs); None: measured for the improved
-    variant, none for the paper's.
+    variant, none for the paper's. ``speed_feed_forward``: whether the kinematic law adds the
+    reference's joint speed to its speed reference; None: the variant's (on for the improved
+    variant, off for the paper's) (``C_SPEED_FEED_FORWARD``).
     """
     c = np.zeros(CONFIG_SIZE)
     c[C_L1 : C_G + 1] = [
@@ -176,7 +180,10 @@ def make_config(
     c[C_SDOT_FILTER] = sdot_filter
     c[C_DELAY] = contradiction_delay
     c[C_BLEND_TIME] = blend_time
-    c[C_IMPROVED] = float(improved)
+    if speed_feed_forward is None:
+        speed_feed_forward = bool(improved)
+    c[C_IMPROVED] = float(bool(improved))
+    c[C_SPEED_FEED_FORWARD] = float(bool(speed_feed_forward))
     c[C_RULE] = rule
     c[C_LAW_SUPPORT], c[C_LAW_SWING] = int(law_map[0]), int(law_map[1])
     c[C_MIN_DWELL] = min_dwell
@@ -279,9 +286,10 @@ def _decide(cfg, fused, current, timer, stable):
 
 # --- the two laws -------------------------------------------------------------------------------
 @jit
-def _kinematic_law(cfg, gains, st, q, qd, ref, update, improved, track, tau, work):
-    """KinematicLaw.step for one leg (state columns S_KIN_*); ``track``: back-calculate the
-    speed integrator so the output equals the last applied torque (bumpless takeover)."""
+def _kinematic_law(cfg, gains, st, q, qd, ref, update, speed_ff, track, tau, work):
+    """KinematicLaw.step for one leg (state columns S_KIN_*); ``speed_ff``: add the reference's
+    joint speed to the speed reference; ``track``: back-calculate the speed integrator so the
+    output equals the last applied torque (bumpless takeover)."""
     p = work[W_P : W_P + 3]
     jac = work[W_JAC : W_JAC + 9].reshape((3, 3))
     fk_jacobian(cfg, q, p, jac)
@@ -302,7 +310,7 @@ def _kinematic_law(cfg, gains, st, q, qd, ref, update, improved, track, tau, wor
     for i in range(3):
         dq = alpha * jt[i]
         w_raw = gains[G_POS_KP, i] * dq + gains[G_POS_KI, i] * st[S_KIN_POS + i]
-        if improved:
+        if speed_ff:
             w_raw += ref[R_QD + i]
         w_ref = min(max(w_raw, -limit), limit)
         pos_ok = (w_raw == w_ref) or (np.sign(dq) != np.sign(w_raw))
@@ -422,6 +430,7 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     kin_new = kin_on and not (had_prev and w_prev < 1.0)
     dyn_new = dyn_on and not (had_prev and w_prev > 0.0)
     improved = cfg[C_IMPROVED] > 0.5
+    speed_ff = cfg[C_SPEED_FEED_FORWARD] > 0.5
     # integrator handling of the improved variant (no reset at switch-in, back-calculation,
     # decaying offset); a forced law gets it whatever the variant, so a law run alone is never
     # restarted from zero integrators
@@ -439,7 +448,7 @@ def _leg_tick(cfg, gains, st, q, qd, force, gap, ref, mode, blend, command, tau,
     tau_dyn[:] = 0.0
     if kin_on:
         track = bumpless and kin_new and had_prev and w == 0.0
-        _kinematic_law(cfg, gains, st, q, qd, ref, True, improved, track, tau_kin, work)
+        _kinematic_law(cfg, gains, st, q, qd, ref, True, speed_ff, track, tau_kin, work)
     planned = cfg[C_FEED_FORWARD] == FEED_FORWARD_PLAN
     if dyn_on:
         foot_force = force if cfg[C_FEED_FORWARD] == FEED_FORWARD_MEASURED else 0.0

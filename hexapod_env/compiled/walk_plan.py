@@ -144,7 +144,8 @@ def plan_into(
     """GaitGenerator reset + step per row, its load weights and share_load; see plan_walk.
 
     ``p``: stand_time, period, duty, acceleration, yaw_acceleration, lift_height, smooth (1/0),
-    load_ramp, weight, dt, com_x, com_y, line ramp (1/0), touchdown_lead, stand_still (1/0).
+    load_ramp, weight, dt, com_x, com_y, line ramp (1/0), touchdown_lead, stand_still (1/0),
+    steep landing lift (1/0: ``WalkParams.lift_profile``).
     ``command`` (T, 3):
     the commanded (vx, vy, yaw rate) in force during the step to row k
     (``GaitGenerator.set_command`` before its step k)."""
@@ -152,6 +153,7 @@ def plan_into(
     lim_xy, lim_w, lift, smooth, load_ramp, weight, dt = p[3], p[4], p[5], p[6], p[7], p[8], p[9]
     com_x, com_y, line, lead = p[10], p[11], p[12] > 0.5, p[13]
     still = p[14] > 0.5
+    steep = p[15] > 0.5
     swing_time = (1.0 - duty) * period
     lift_time = swing_time * (1.0 - lead)  # the lift ends this long after lift-off
     support_time = duty * period
@@ -275,7 +277,12 @@ def plan_into(
                                 acc = 0.0
                             foot[leg, j], fvel[leg, j], facc[leg, j] = pos, vel, acc
                         sz = min(s_new / (1.0 - lead), 1.0)
-                        if smooth > 0.5:
+                        if smooth > 0.5 and steep:  # gait.lift_bump's "steep_landing"
+                            norm = 1.0 / 0.03456  # 1 / max of s^3 (1 - s)^2, at s = 0.6
+                            bump = norm * sz**3.0 * (1 - sz) ** 2.0
+                            dbump = norm * sz**2.0 * (1 - sz) * (3 - 5 * sz)
+                            ddbump = norm * sz * (6 - 24 * sz + 20 * sz**2.0)
+                        elif smooth > 0.5:
                             bump = 64.0 * sz**3.0 * (1 - sz) ** 3.0
                             dbump = 192.0 * sz**2.0 * (1 - sz) ** 2.0 * (1 - 2 * sz)
                             ddbump = 384.0 * sz * (1 - sz) * (1 - 5 * sz + 5 * sz**2.0)

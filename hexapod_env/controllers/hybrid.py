@@ -23,7 +23,8 @@ Variants:
   (back-calculation: it inherits the gravity load the dynamic law was carrying); a dynamic law
   that takes over keeps the integral it had when it last ran; any remaining torque jump is
   absorbed by an offset that decays with time constant ``blend_time``. The kinematic law gets
-  the reference's joint speed as feed-forward, the dynamic law the torque ``J^T (0, 0, F)`` that
+  the reference's joint speed as feed-forward (``speed_feed_forward``, which can give it to
+  ``paper`` too, or take it from ``improved``), the dynamic law the torque ``J^T (0, 0, F)`` that
   carries the measured foot force F (a payload), and a newly selected law is held for at least
   ``min_dwell`` (a debounce: a proximity reading hovering at its threshold, as when a smooth
   reference lands the foot slowly, would otherwise flip the decision back and forth). The
@@ -220,6 +221,11 @@ class HybridController:
             :data:`~hexapod_env.controllers.sliding_mode.MODELS`: ``"correct"`` (default),
             ``"printed"`` (the paper's printed Eq. 21-26) or ``"printed_gravity"`` (only its G);
             anything but ``"correct"`` needs ``backend="python"``.
+        speed_feed_forward: whether the kinematic law adds the reference's joint speed to its
+            speed reference (Fig. 6's speed loop then only corrects the error, instead of its
+            position PI building the speed up, which makes the foot lag a moving reference: the
+            ``paper`` legs' feet by 26-39 mm in mid-swing, landing 60-150 ms late); None
+            (default): the variant's, on for ``improved``, off for ``paper``.
 
     State lives in :attr:`state`, an array (n_legs, layout.STATE_SIZE) whose columns are named
     by the ``layout.S_*`` constants; :meth:`reset` zeroes it. :attr:`diagnostics` holds the
@@ -245,6 +251,7 @@ class HybridController:
         law: str = "decide",
         feed_forward: str | None = None,
         model: str = "correct",
+        speed_feed_forward: bool | None = None,
     ):
         if law not in LAWS:
             raise ValueError(f"law must be one of {LAWS}, got {law!r}")
@@ -295,6 +302,13 @@ class HybridController:
         self.model = model
         self.forced_law = law
         self._forced = LAWS.index(law) - 1  # -1 decide, 0 kinematic, 1 dynamic
+        if speed_feed_forward is None:
+            speed_feed_forward = variant == "improved"
+        if not isinstance(speed_feed_forward, (bool, np.bool_)):
+            raise ValueError(
+                f"speed_feed_forward must be a bool or None, got {speed_feed_forward!r}"
+            )
+        self.speed_feed_forward = bool(speed_feed_forward)
         if feed_forward is None:
             feed_forward = "measured" if variant == "improved" else "none"
         _check_feed_forward(feed_forward)
@@ -314,6 +328,7 @@ class HybridController:
             min_dwell=self.min_dwell,
             forced_law=self._forced,
             feed_forward=FEED_FORWARDS.index(feed_forward),
+            speed_feed_forward=self.speed_feed_forward,
         )
         self.config = make_config(params=params, **self._config_kwargs)
         self.nominal_gains = gains.as_array()  # (len(GAIN_NAMES), 3)
@@ -554,7 +569,7 @@ class HybridController:
             qd,
             p_ref,
             dt,
-            w_ff=qd_ref if improved else None,
+            w_ff=qd_ref if self.speed_feed_forward else None,
             scale=scale[:, 0:4, 0],
             update=kin_on,
             track=track,

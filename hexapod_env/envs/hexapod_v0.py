@@ -27,7 +27,14 @@ from hexapod_env.decision.neutrosophic import FORCE_PROFILE
 from hexapod_env.envs.arguments import SETTINGS
 from hexapod_env.envs.base import LEG_OBSERVATION_SIZE, HybridControlEnv, check_law
 from hexapod_env.envs.tasks import HEXAPOD_REWARD_TERMS, Task, WalkingTask
-from hexapod_env.gait import COMMAND_RAMPS, FOOTHOLD_SIGNS, GAIT_SHAPES, GAITS, WalkParams
+from hexapod_env.gait import (
+    COMMAND_RAMPS,
+    FOOTHOLD_SIGNS,
+    GAIT_SHAPES,
+    GAITS,
+    LIFT_PROFILES,
+    WalkParams,
+)
 from hexapod_env.kinematics import UnreachableTargetError, forward_kinematics, inverse_kinematics
 from hexapod_env.landing import LANDINGS, LandingParams
 from hexapod_env.layout import Field, Layout
@@ -70,7 +77,7 @@ FOOTHOLD_OFFSET = (
 # table (`variant_defaults="v0"`) keeps the measured force for the improved variant
 VARIANT_DEFAULTS = {
     "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
-    "improved": {"gain_scale": 1.0, "load_feed_forward": "plan"},
+    "improved": {"gain_scale": 2.0, "load_feed_forward": "plan"},
 }
 VARIANT_DEFAULTS_V0 = {
     "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
@@ -137,8 +144,8 @@ HEXAPOD_SETTINGS = Settings(
         Setting(
             "gain_scale",
             None,
-            "every gain of every leg x this factor; None: the variant's (`paper` 2, `improved` "
-            "1: `VARIANT_DEFAULTS`)",
+            "every gain of every leg x this factor; None: the variant's (2 for both: "
+            '`VARIANT_DEFAULTS`; `variant_defaults="v0"`: `improved` 1)',
             Optional(Number(0.25, False, 4.0)),
             group="controller",
         ),
@@ -269,11 +276,23 @@ HEXAPOD_SETTINGS = Settings(
         ),
         Setting(
             "touchdown_lead",
-            0.1,
+            0.0,
             "fraction of each swing by which the lift ends before the foot's horizontal return, "
-            "so a foot lagging its reference in z still lands on time (0: the lift spans the "
-            "swing)",
+            "for a foot that lags its reference in z (0: the lift spans the swing; with the "
+            "kinematic speed feed-forward the feet follow their z, and a lead plans them onto "
+            "the ground early, still moving horizontally)",
             Number(0.0, False, 0.5),
+            group="walk",
+        ),
+        Setting(
+            "lift_profile",
+            "steep_landing",
+            'the lift of a `"smooth"` swing (`hexapod_env.gait.LIFT_PROFILES`): '
+            '`"steep_landing"` peaks at 60 % of the swing and comes down steeper, arriving with no '
+            'vertical speed, so the foot lands once, on time; `"symmetric"` peaks at mid-swing and '
+            "skims the ground over its last 30 ms (within 0.3 mm), where a ground a millimetre "
+            "off the plan is grazed, left and touched again",
+            Choice(LIFT_PROFILES),
             group="walk",
         ),
         Setting(
@@ -626,10 +645,22 @@ class HexapodEnv(HybridControlEnv):
       * `command_ramp` (v0: `"axes"`): the body's velocity approaches a new command along the
         straight line, its components arriving together, so the ramp between two walkable
         commands stays inside the (convex part of the) workspace.
-      * `touchdown_lead` (v0: 0): the swing's lift ends 10 % of the swing before its
-        horizontal return, so a foot that lags its reference in z (the `paper` legs by 26-39
-        mm in mid-swing) is down by the planned touchdown (measured, `paper`, 0.2 m/s, seed
-        20000: the front feet's touchdowns per cycle 9.8 -> 1.8, the rear's 6.5 -> 3.4).
+      * new, off by default: `touchdown_lead`, a lift that ends before the swing's horizontal
+        return (for feet that lag their z; the kinematic feed-forward below made it
+        unnecessary: with it a 10 % lead plans the feet onto the ground 80 ms early and they
+        scuff).
+      * `kinematic_feed_forward` (v0: None, the variant's own: off for `paper`): the kinematic
+        law of both variants adds the reference's joint speed to its speed reference, so a
+        `paper` swing foot follows its reference instead of trailing it (v0: 26-39 mm behind in
+        mid-swing, landing 60-150 ms late: measured duty 0.41-0.52 against the planned 0.6).
+      * `variant_defaults` (v0: `"v0"`), the gains: the `improved` variant's gains are doubled
+        (`gain_scale` 2, as `paper`'s): at the nominal gains its feet still landed 1.0-1.9
+        times per cycle with 3-28 raw touchdowns; at 2, at most 1.25 and 1.2-11 (3 seeds, the
+        walk matrix).
+      * `lift_profile` (v0: `"symmetric"`): a `"smooth"` swing (the `improved` variant's) peaks
+        at 60 % of the swing and comes down steeper; the symmetric lift skimmed the ground over
+        its last 30 ms, so a foot grazed it, left and touched again (v0: 1.3-1.9 landings per
+        cycle in most cells of the walk matrix).
       * `stance_force_loop` (v0: False): on flat ground each carrying foot's z moves against
         its load error (`hexapod_env.stance_force`), so the feet share the weight as planned:
         every walk-matrix cell's loads are within 10 % of plan, standing on six feet within
@@ -800,6 +831,7 @@ class HexapodEnv(HybridControlEnv):
             ramp=a.command_ramp,
             touchdown_lead=a.touchdown_lead,
             stand_still=a.stand_still,
+            lift_profile=a.lift_profile,
         )
         self._command_ranges = {
             name: getattr(a, f"{name}_range")
