@@ -163,6 +163,27 @@ def test_the_changing_command_is_drawn_from_the_seed_inside_the_box_and_workspac
         assert np.any(target != 0.0)
 
 
+def test_a_drawn_schedule_that_leaves_the_reach_is_drawn_again():
+    """Seed 20005, `improved`, 6 s segments over 30 s: the first schedule's transition between
+    two walkable commands takes a rear foot out of reach with the posture loop's largest shift
+    (a swing replanned mid-change); the reset draws the schedule again from its own generator
+    instead of raising, and the seed still gives one episode."""
+    from hexapod_env.simulation import check_plan_reach
+
+    kwargs = {"variant": "improved", "command_resample_s": 6.0, "walk_time": 30.0}
+    env = gym.make("Hexapod-v1", **kwargs).unwrapped
+    draws = []
+    original = env._draw_schedule
+    env._draw_schedule = lambda *a: draws.append(1) or original(*a)
+    env.reset(seed=20005)
+    assert len(draws) == 2
+    hips = hip_positions(env.body_params)
+    check_plan_reach(env._plan, hips, env._body_layer.posture.max_shift, env.controller.params)
+    again = gym.make("Hexapod-v1", **kwargs).unwrapped
+    again.reset(seed=20005)
+    np.testing.assert_array_equal(again._plan.position, env._plan.position)
+
+
 def test_standing_segments_come_with_their_probability():
     env = _schedule_env(command_standing_probability=1.0)
     env.reset(seed=0)

@@ -64,6 +64,7 @@ __all__ = [
 N_LEGS = len(HEXAPOD_LEG_PREFIXES)
 LOAD_FEED_FORWARDS = ("plan", "measured", "none")
 COMMAND_CHECKS = ("workspace", "stroke")
+SCHEDULE_DRAWS = 20  # draws of a changing command's schedule before its ranges are refused
 LOAD_SHARE_COMS = ("model", "origin")
 FOOTHOLD_OFFSET = (
     0.25  # m: clears the singular line up to 0.3 m/s forward (docs/hexapod_walking.md)
@@ -1300,12 +1301,34 @@ class HexapodEnv(HybridControlEnv):
         com = self._load_com_xy()
         schedule = self._draw_schedule(n_ticks, dt)
         if schedule is not None:  # a plan of its own: the draws differ every episode
-            self._plan = plan_walk(*args, com_xy=com, commands=schedule)
+            self._plan = self._reachable_schedule_plan(args, com, schedule)
         elif com == (0.0, 0.0):
             self._plan = _plan(*args)
         else:
             self._plan = _plan(*args, com)
         return self._plan
+
+    def _reachable_schedule_plan(self, args: tuple, com, schedule: np.ndarray):
+        """The changing command's plan, its whole schedule drawn again (from the reset
+        generator, so a seed still gives one episode) while a transition between two walkable
+        commands takes a foot out of reach with the posture loop's largest shift: the steady
+        strokes :meth:`_walkable_change` checks do not cover a swing replanned mid-change. Raises
+        ValueError after ``SCHEDULE_DRAWS`` draws (never seen: 1 redraw in 10 test seeds)."""
+        n_ticks, dt = args[1], args[2]
+        hips = hip_positions(self.body_params)
+        shift = self._body_layer.posture.max_shift
+        for _ in range(SCHEDULE_DRAWS):
+            plan = plan_walk(*args, com_xy=com, commands=schedule)
+            try:
+                check_plan_reach(plan, hips, shift, self.controller.params)
+                return plan
+            except UnreachableTargetError as error:
+                last = error
+            schedule = self._draw_schedule(n_ticks, dt)
+        raise ValueError(
+            f"no changing command drawn from the ranges {self.command_box.tolist()} in "
+            f"{SCHEDULE_DRAWS} draws keeps the feet within reach ({last}): narrow the ranges"
+        )
 
     def _load_com_xy(self) -> tuple[float, float]:
         """The centre of mass the planned load shares balance (body frame x, y, m)."""
