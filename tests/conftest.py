@@ -34,6 +34,16 @@ def ray_stays_local():
         yield
 
 
+@pytest.fixture(scope="session", autouse=True)
+def sb3_logs_stay_in_the_session(tmp_path_factory):
+    """Stable-Baselines3 makes an ``SB3-<date>`` folder in the system's temp directory for
+    every ``learn`` without a TensorBoard log (its ``configure``): ``SB3_LOGDIR`` puts it in
+    the session's own temporary tree instead, which pytest cleans up."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SB3_LOGDIR", str(tmp_path_factory.mktemp("sb3_logs")))
+        yield
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20221003)
