@@ -26,7 +26,7 @@ from hexapod_env.body_frames import (
 )
 from hexapod_env.compiled.walk_plan import plan_into
 from hexapod_env.gait import FOOTHOLD_SIGNS, WalkParams, gait_phase_offsets, lift_bump
-from hexapod_env.gait_generator import _quintic, _quintic_eval
+from hexapod_env.gait_generator import _blended, _quintic, _quintic_eval
 from hexapod_env.kinematics import UnreachableTargetError, inverse_kinematics
 from hexapod_env.load_sharing import robot_weight
 from hexapod_env.robot import BodyParams, LegParams
@@ -167,6 +167,7 @@ def plan_walk(
                 walk.touchdown_lead,
                 1.0 if walk.stand_still else 0.0,
                 1.0 if walk.lift_profile == "steep_landing" else 0.0,
+                0.0 if walk.shape == "smooth" else walk.swing_blend,
             ]
         ),
         gait_phase_offsets(walk.gait),
@@ -198,7 +199,8 @@ def stroke_paths(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Where each foot goes over a cycle of the steady command (vx, vy, yaw rate): the support
     arc from touchdown to lift-off and the swing back (the plan's own curves: a ground point's
-    flow, then the quintic or constant-speed return), ``samples`` points each.
+    flow, then the quintic or constant-speed return, with its blends), ``samples``
+    points each.
 
     Returns (support, swing), each (samples, 6, 3) in the body frame, m; the swing's z is the
     lift ``lift_height x bump(s)`` above the support's.
@@ -218,6 +220,12 @@ def stroke_paths(
         v1, a1 = ground_point_rates(touchdown, v, w)
         coef = _quintic(lift_off, v0, a0, touchdown, v1, a1, walk.swing_time)
         swing = _quintic_eval(coef, u[:, None, None], walk.swing_time)[0]
+    elif walk.swing_blend > 0.0:  # from and onto the ground's velocity, constant in between
+        T = walk.swing_time
+        v0 = ground_point_rates(lift_off, v, w)[0]
+        v1 = ground_point_rates(touchdown, v, w)[0]
+        t = u[:, None, None] * T
+        swing = _blended(lift_off, v0, touchdown, v1, T, 0.0, walk.swing_blend * T, t)[0]
     else:
         swing = lift_off + u[:, None, None] * (touchdown - lift_off)
     bump = lift_bump(uz, walk.shape, walk.lift_profile)[0]

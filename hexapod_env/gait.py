@@ -149,6 +149,12 @@ class WalkParams:
     down, carrying its share (a swing in progress lands first), so the robot stands on six
     feet instead of stepping in place; when a command comes, each held leg lets go at its next
     such point (within a cycle) and the body speeds up once none is held.
+    ``swing_blend``: fraction of a ``"paper"`` swing at each end over which the foot's
+    horizontal velocity goes at a constant acceleration from the ground's (at lift-off) to the
+    swing's constant speed and from it onto the ground's at the touchdown point, so the foot
+    leaves and lands without a horizontal velocity jump (0: constant speed from lift-off to
+    touchdown, the paper's reference; ``"smooth"`` swings are C2 anyway and ignore it). The lift
+    stays the half sine.
     """
 
     gait: str = "tripod"
@@ -169,6 +175,7 @@ class WalkParams:
     touchdown_lead: float = 0.0
     stand_still: bool = False
     lift_profile: str = "symmetric"
+    swing_blend: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.stand_still, bool):
@@ -195,6 +202,10 @@ class WalkParams:
         ):
             raise ValueError(
                 f"WalkParams.touchdown_lead must be in [0, 0.5], got {self.touchdown_lead!r}"
+            )
+        if not (isinstance(self.swing_blend, (int, float)) and 0.0 <= self.swing_blend <= 0.5):
+            raise ValueError(
+                f"WalkParams.swing_blend must be in [0, 0.5], got {self.swing_blend!r}"
             )
         if not (isinstance(self.load_ramp, (int, float)) and 0.0 <= self.load_ramp <= 0.5):
             raise ValueError(f"WalkParams.load_ramp must be in [0, 0.5], got {self.load_ramp!r}")

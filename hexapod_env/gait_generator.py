@@ -34,6 +34,46 @@ from hexapod_env.robot import BodyParams, LegParams
 __all__ = ["FootTargets", "GaitGenerator"]
 
 
+def _blended(p0, v0, p1, v1, remaining, elapsed, blend, t):
+    """The ``"paper"`` swing with its blends (``WalkParams.swing_blend``), each axis: over the
+    first ``blend`` s a constant acceleration from the lift-off velocity to a constant speed,
+    over the last ``blend`` s one from that speed onto the touchdown velocity ``v1`` (the speed
+    chosen so the foot still ends on ``p1``); once inside the landing blend, the cubic from
+    (``p0``, ``v0``) to (``p1``, ``v1``) over ``remaining`` (the constant-acceleration remainder
+    itself for a steady command, and still landing right when the command changes). ``p0, v0,
+    p1, v1``: m, m/s; ``remaining``, ``elapsed``, ``t``: s (the swing time left and gone, the
+    time to evaluate at from now); ``blend``: s, at most half the swing; all broadcast
+    together.
+
+    Returns (pos, vel, acc) ``t`` s on."""
+    before = remaining > blend * (1.0 + 1e-9)  # the constant-speed part is still ahead
+    b_in = np.maximum(blend - elapsed, 0.0)  # what is left of the lift-off blend
+    vc = (p1 - p0 - 0.5 * v0 * b_in - 0.5 * v1 * blend) / np.where(
+        before, remaining - 0.5 * b_in - 0.5 * blend, 1.0
+    )
+    a_in = np.where(b_in > 0.0, (vc - v0) / np.where(b_in > 0.0, b_in, 1.0), 0.0)
+    a_out = (v1 - vc) / blend
+    t1 = np.minimum(t, b_in)
+    t2 = np.minimum(np.maximum(t - b_in, 0.0), remaining - blend - b_in)
+    u = np.maximum(t - (remaining - blend), 0.0)
+    pos_c = p0 + v0 * t1 + 0.5 * a_in * t1 * t1 + vc * (t2 + u) + 0.5 * a_out * u * u
+    ramp_in, ramp_out = t < b_in, u > 0.0
+    vel_c = np.where(ramp_in, v0 + a_in * t, np.where(ramp_out, vc + a_out * u, vc))
+    acc_c = np.where(ramp_in, a_in, np.where(ramp_out, a_out, 0.0))
+    # inside the landing blend: the cubic Hermite to the touchdown point
+    h = np.maximum(remaining, 1e-12)
+    c2 = (3.0 * (p1 - p0) - (2.0 * v0 + v1) * h) / (h * h)
+    c3 = (-2.0 * (p1 - p0) + (v0 + v1) * h) / (h * h * h)
+    pos_h = p0 + v0 * t + c2 * t * t + c3 * t * t * t
+    vel_h = v0 + 2.0 * c2 * t + 3.0 * c3 * t * t
+    acc_h = 2.0 * c2 + 6.0 * c3 * t
+    return (
+        np.where(before, pos_c, pos_h),
+        np.where(before, vel_c, vel_h),
+        np.where(before, acc_c, acc_h),
+    )
+
+
 @dataclass(frozen=True)
 class FootTargets:
     """Foot references of the six legs at one tick.
@@ -98,8 +138,9 @@ class GaitGenerator:
       half support later flows onto the neutral point (so strokes are centred under the hip),
       arriving with the ground's velocity there (no slip at touchdown), with a lift of
       ``lift_height`` (:func:`hexapod_env.gait.lift_bump`). ``"smooth"``: a quintic in x, y;
-      ``"paper"``: constant speed. Re-planned every tick from the current state (see
-      :meth:`_swing_to`), so a changed command still lands right.
+      ``"paper"``: constant speed (with ``swing_blend``, reached from the lift-off velocity and
+      left for the touchdown velocity at constant accelerations). Re-planned every tick from
+      the current state (see :meth:`_swing_to`), so a changed command still lands right.
 
     A leg whose phase is in its swing window when walking starts skips that swing (stays down
     until its next lift-off), so the robot never starts with a foot in mid-air.
@@ -297,6 +338,17 @@ class GaitGenerator:
         if p.shape == "smooth":
             coef = _quintic(self.foot, self.foot_vel, self.foot_acc, target, v1, a1, remaining)
             pos, vel, acc = _quintic_eval(coef, local, remaining)
+        elif p.swing_blend > 0.0:  # from and onto the ground's velocity, constant between
+            pos, vel, acc = _blended(
+                self.foot,
+                self.foot_vel,
+                target,
+                v1,
+                remaining,
+                (s0 * T)[:, None],
+                p.swing_blend * T,
+                local * remaining,
+            )
         else:  # constant speed to the touchdown point
             vel = (target - self.foot) / remaining
             pos = self.foot + vel * local * remaining

@@ -57,6 +57,8 @@ PREVIOUS_BEHAVIOUR: dict[str, dict] = {
         "kinematic_feed_forward": None,
         # the smooth swing's symmetric lift, skimming the ground before touchdown
         "lift_profile": "symmetric",
+        # the paper swing's constant speed from lift-off to touchdown (velocity jumps at both)
+        "swing_blend": 0.0,
         # on a zero command, stepping in place rather than standing on six feet
         "stand_still": False,
         # the legs' position loops alone split the weight among the feet on the ground

@@ -6,7 +6,9 @@ on Hexapod-v1 they landed 60-150 ms late (measured duty 0.49-0.52 against the pl
 and bounced after the late, fast landing. ``kinematic_feed_forward`` (the controller's
 ``speed_feed_forward``) gives both variants the feed-forward. A smooth swing's symmetric lift
 skims the ground over its last 30 ms, so a foot that tracks it grazes the ground, leaves it and
-touches again; ``lift_profile="steep_landing"`` comes down steeper.
+touches again; ``lift_profile="steep_landing"`` comes down steeper. The ``paper`` swing's
+constant speed jumps from and onto the ground's velocity at lift-off and touchdown;
+``swing_blend`` takes the jumps out with constant accelerations at both ends.
 """
 
 from __future__ import annotations
@@ -155,3 +157,70 @@ def test_improved_feet_land_once_per_cycle_with_the_steep_landing():
     assert max(steep) <= 1.2, steep
     assert all(abs(m[f"duty_{g}"] - m["planned_duty"]) <= 0.05 for g in GROUPS), m
     assert max(landings("symmetric")[0]) > 1.2
+
+
+# --- the paper swing's blends ---------------------------------------------------------------
+def _blend_walk(blend: float) -> WalkParams:
+    return WalkParams(
+        shape="paper", swing_blend=blend, forward_speed=0.2, stand_time=0.2, ramp="line"
+    )
+
+
+def test_swing_blend_plan_is_the_generators_through_a_command_change():
+    walk = _blend_walk(0.25)
+    n = 5200
+    commands = np.tile([0.2, 0.0, 0.0], (n, 1))
+    commands[3150:] = (-0.1, 0.05, 0.1)  # in mid-swing of a tripod (the receding replan)
+    plan = plan_walk(walk, n, 0.001, commands=commands)
+    gen = GaitGenerator(walk)
+    for k in range(n):
+        if k:
+            gen.set_command(commands[k, 0], commands[k, 2], commands[k, 1])
+            gen.step(0.001)
+        np.testing.assert_allclose(plan.position[k], gen.foot, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plan.velocity[k], gen.foot_vel, rtol=0, atol=1e-11)
+        np.testing.assert_allclose(plan.acceleration[k], gen.foot_acc, rtol=0, atol=1e-8)
+    # the same strokes as stroke_paths draws them, for the steady command
+    _, swing = stroke_paths(walk, (0.2, 0.0, 0.0))
+    assert swing[:, 1, 0].max() > swing[-1, 1, 0] + 0.005  # past the touchdown point and back
+
+
+@pytest.mark.parametrize("blend", [0.0, 0.25])
+def test_swing_blend_takes_the_velocity_jumps_out_of_the_paper_swing(blend):
+    plan = plan_walk(_blend_walk(blend), 6000, 0.001)
+    stance = plan.stance
+    for ends in (~stance[:-1] & stance[1:], stance[:-1] & ~stance[1:]):  # touchdown, lift-off
+        at = np.argwhere(ends)  # (tick before it, leg)
+        at = at[at[:, 0] > 2400]  # at the commanded speed (0.2 m/s after 2.2 s)
+        assert len(at) >= 6
+        vel = plan.velocity[:, :, :2]
+        jump = [np.abs(vel[k + 1, leg] - vel[k, leg]).max() for k, leg in at]
+        if blend == 0.0:  # the ground's velocity backward, the swing's constant speed forward
+            assert min(jump) > 0.4, jump
+        else:  # a tick's worth of the blend's acceleration
+            assert max(jump) < 0.02, jump
+    # the lift is the paper's half sine either way, the support the same
+    base = plan_walk(_blend_walk(0.0), 6000, 0.001)
+    np.testing.assert_array_equal(plan.position[:, :, 2], base.position[:, :, 2])
+    np.testing.assert_allclose(plan.position[stance], base.position[stance], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("cell", "group"),
+    [
+        ((0.2, 0.0, 0.0), "middle"),  # the speed reversed by 0.75 m/s at touchdown: a bounce
+        ((-0.2, -0.1, -0.2), "rear"),  # the leaving tripod's jump slid this rear foot
+    ],
+)
+def test_paper_feet_land_once_per_cycle_with_the_swing_blend(cell, group):
+    def metrics(blend):
+        ep = run_episode("paper", cell, TEST_SEED, 8.0, {"swing_blend": blend})
+        assert not ep["fell"] and not ep["terminated"]
+        return episode_metrics(ep, cell)
+
+    blended = metrics(0.25)
+    for g in GROUPS:
+        assert blended[f"landings_per_cycle_{g}"] <= 1.2, (g, blended)
+        assert abs(blended[f"duty_{g}"] - blended["planned_duty"]) <= 0.05, blended
+        assert blended[f"load_error_{g}"] <= 0.15, (g, blended)
+    assert metrics(0.0)[f"landings_per_cycle_{group}"] > 1.2

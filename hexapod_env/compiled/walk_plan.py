@@ -68,6 +68,36 @@ def _quintic_xy(p0, v0, a0, p1, v1, a1, duration, s):
 
 
 @jit
+def _blended_xy(p0, v0, p1, v1, remaining, elapsed, blend, t):
+    """One axis of a ``"paper"`` swing with its blends (GaitGenerator's ``_blended``): over the
+    first ``blend`` s a constant acceleration from the lift-off velocity to a constant speed,
+    over the last ``blend`` s one onto the touchdown velocity ``v1``; inside the landing blend,
+    the cubic from (p0, v0) to (p1, v1) over ``remaining`` s. (pos, vel, acc) ``t`` s on."""
+    if remaining > blend * (1.0 + 1e-9):
+        b_in = max(blend - elapsed, 0.0)  # what is left of the lift-off blend
+        vc = (p1 - p0 - 0.5 * v0 * b_in - 0.5 * v1 * blend) / (remaining - 0.5 * b_in - 0.5 * blend)
+        a_in = (vc - v0) / b_in if b_in > 0.0 else 0.0
+        a_out = (v1 - vc) / blend
+        t1 = min(t, b_in)
+        t2 = min(max(t - b_in, 0.0), remaining - blend - b_in)
+        u = max(t - (remaining - blend), 0.0)
+        pos = p0 + v0 * t1 + 0.5 * a_in * t1 * t1 + vc * (t2 + u) + 0.5 * a_out * u * u
+        if t < b_in:
+            return pos, v0 + a_in * t, a_in
+        if u > 0.0:
+            return pos, vc + a_out * u, a_out
+        return pos, vc, 0.0
+    h = remaining
+    c2 = (3.0 * (p1 - p0) - (2.0 * v0 + v1) * h) / (h * h)
+    c3 = (-2.0 * (p1 - p0) + (v0 + v1) * h) / (h * h * h)
+    return (
+        p0 + v0 * t + c2 * t * t + c3 * t * t * t,
+        v0 + 2.0 * c2 * t + 3.0 * c3 * t * t,
+        2.0 * c2 + 6.0 * c3 * t,
+    )
+
+
+@jit
 def _ramp(speed, target, limits, t, line, out):
     """The body twist ``t`` s from ``speed`` towards ``target`` under the acceleration
     ``limits`` (3,): per axis clipped (``line`` False, each component at its own limit) or
@@ -145,7 +175,8 @@ def plan_into(
 
     ``p``: stand_time, period, duty, acceleration, yaw_acceleration, lift_height, smooth (1/0),
     load_ramp, weight, dt, com_x, com_y, line ramp (1/0), touchdown_lead, stand_still (1/0),
-    steep landing lift (1/0: ``WalkParams.lift_profile``).
+    steep landing lift (1/0: ``WalkParams.lift_profile``), the paper shape's swing blend
+    (``WalkParams.swing_blend``, 0 for the smooth shape).
     ``command`` (T, 3):
     the commanded (vx, vy, yaw rate) in force during the step to row k
     (``GaitGenerator.set_command`` before its step k)."""
@@ -156,6 +187,7 @@ def plan_into(
     steep = p[15] > 0.5
     swing_time = (1.0 - duty) * period
     lift_time = swing_time * (1.0 - lead)  # the lift ends this long after lift-off
+    blend_time = p[16] * swing_time  # the paper shape's blends at lift-off and touchdown, s
     support_time = duty * period
     swing_end = 1.0 - duty
     n_legs = offsets.shape[0]
@@ -270,6 +302,17 @@ def plan_into(
                                     tacc[leg, j],
                                     remaining,
                                     local,
+                                )
+                            elif blend_time > 0.0:
+                                pos, vel, acc = _blended_xy(
+                                    foot[leg, j],
+                                    fvel[leg, j],
+                                    target[leg, j],
+                                    tvel[leg, j],
+                                    remaining,
+                                    s0 * swing_time,
+                                    blend_time,
+                                    local * remaining,
                                 )
                             else:
                                 vel = (target[leg, j] - foot[leg, j]) / remaining

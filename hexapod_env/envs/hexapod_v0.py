@@ -297,6 +297,16 @@ HEXAPOD_SETTINGS = Settings(
             group="walk",
         ),
         Setting(
+            "swing_blend",
+            0.25,
+            'fraction of a `"paper"` swing at each end over which the foot\'s horizontal velocity '
+            "goes from the ground's to the swing's constant speed and back onto the ground's, so "
+            "the foot leaves and lands without the paper reference's velocity jumps (0: constant "
+            'speed from lift-off to touchdown; the feet then bounce; `"smooth"` swings ignore it)',
+            Number(0.0, False, 0.5),
+            group="walk",
+        ),
+        Setting(
             "stance_force_loop",
             None,
             "each carrying foot's z moves against its load error (measured foot force - planned "
@@ -662,6 +672,15 @@ class HexapodEnv(HybridControlEnv):
         at 60 % of the swing and comes down steeper; the symmetric lift skimmed the ground over
         its last 30 ms, so a foot grazed it, left and touched again (v0: 1.3-1.9 landings per
         cycle in most cells of the walk matrix).
+      * `swing_blend` (v0: 0): a `"paper"` swing's horizontal velocity goes from the
+        ground's to its constant speed over the first 25 % of the swing and back onto the
+        ground's over the last 25 %, instead of jumping at lift-off and touchdown. At touchdown
+        the middle legs' speed reversed by about 0.75 m/s walking forward, which kicked the
+        femur (-150 N m through the kinematic feed-forward, then the sliding-mode law) and
+        bounced the foot off for 30-40 ms; at lift-off the jump of the leaving tripod slid
+        the other tripod's rear foot turning backward (-vx -vy -yaw), which left the ground
+        and landed again (paper, walk matrix, 10 seeds: up to 1.83 landings per cycle, with
+        it at most 1.17 in every cell).
       * `stance_force_loop` (v0: False): on flat ground each carrying foot's z moves against
         its load error (`hexapod_env.stance_force`), so the feet share the weight as planned:
         every walk-matrix cell's loads are within 10 % of plan, standing on six feet within
@@ -833,6 +852,7 @@ class HexapodEnv(HybridControlEnv):
             touchdown_lead=a.touchdown_lead,
             stand_still=a.stand_still,
             lift_profile=a.lift_profile,
+            swing_blend=a.swing_blend,
         )
         self._command_ranges = {
             name: getattr(a, f"{name}_range")
@@ -1301,30 +1321,43 @@ class HexapodEnv(HybridControlEnv):
         com = self._load_com_xy()
         schedule = self._draw_schedule(n_ticks, dt)
         if schedule is not None:  # a plan of its own: the draws differ every episode
-            self._plan = self._reachable_schedule_plan(args, com, schedule)
+            self._plan = self._reachable_schedule_plan(walk, n_ticks, dt, com, schedule)
         elif com == (0.0, 0.0):
             self._plan = _plan(*args)
         else:
             self._plan = _plan(*args, com)
         return self._plan
 
-    def _reachable_schedule_plan(self, args: tuple, com, schedule: np.ndarray):
+    def _reachable_schedule_plan(
+        self, walk: WalkParams, n_ticks: int, dt: float, com, schedule: np.ndarray
+    ):
         """The changing command's plan, its whole schedule drawn again (from the reset
         generator, so a seed still gives one episode) while a transition between two walkable
         commands takes a foot out of reach with the posture loop's largest shift: the steady
         strokes :meth:`_walkable_change` checks do not cover a swing replanned mid-change. Raises
         ValueError after ``SCHEDULE_DRAWS`` draws (never seen: 1 redraw in 10 test seeds)."""
-        n_ticks, dt = args[1], args[2]
         hips = hip_positions(self.body_params)
         shift = self._body_layer.posture.max_shift
+        last = None
         for _ in range(SCHEDULE_DRAWS):
-            plan = plan_walk(*args, com_xy=com, commands=schedule)
+            plan = plan_walk(
+                walk,
+                n_ticks,
+                dt,
+                self.body_params,
+                self.leg_params,
+                self.payload_kg,
+                com_xy=com,
+                commands=schedule,
+            )
             try:
                 check_plan_reach(plan, hips, shift, self.controller.params)
                 return plan
             except UnreachableTargetError as error:
                 last = error
-            schedule = self._draw_schedule(n_ticks, dt)
+            redrawn = self._draw_schedule(n_ticks, dt)
+            assert redrawn is not None  # a changing command draws a schedule
+            schedule = redrawn
         raise ValueError(
             f"no changing command drawn from the ranges {self.command_box.tolist()} in "
             f"{SCHEDULE_DRAWS} draws keeps the feet within reach ({last}): narrow the ranges"
