@@ -104,6 +104,18 @@ def _data_arrays(model: mujoco.MjModel, data: mujoco.MjData) -> tuple:
     )
 
 
+def _pack_plan(plan: BodyPlan) -> np.ndarray:
+    """The plan's rows (T, 6, PLAN_SIZE) as the compiled loop reads them (``PL_*``)."""
+    packed = np.empty((plan.n_ticks, N_LEGS, layout.PLAN_SIZE))
+    packed[..., layout.PL_POS : layout.PL_POS + 3] = plan.position
+    packed[..., layout.PL_VEL : layout.PL_VEL + 3] = plan.velocity
+    packed[..., layout.PL_ACC : layout.PL_ACC + 3] = plan.acceleration
+    packed[..., layout.PL_STANCE] = plan.stance
+    packed[..., layout.PL_CYCLE] = plan.cycle_phase
+    packed[..., layout.PL_LOAD] = plan.load
+    return packed
+
+
 def check_plan_reach(plan: BodyPlan, hips: np.ndarray, max_shift: float, params: LegParams) -> None:
     """Every planned foot, shifted along its leg's z by up to ``max_shift``, is reachable."""
     pos = (np.asarray(plan.position) - hips) * np.array([1.0, -1.0, -1.0])  # paper frames
@@ -477,15 +489,8 @@ class LegSimulation:
             raise ValueError(f"plan.position must be (T, 6, 3), got {plan.position.shape}")
         check_plan_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
         n = plan.n_ticks
-        packed = np.empty((n, N_LEGS, layout.PLAN_SIZE))
-        packed[..., layout.PL_POS : layout.PL_POS + 3] = plan.position
-        packed[..., layout.PL_VEL : layout.PL_VEL + 3] = plan.velocity
-        packed[..., layout.PL_ACC : layout.PL_ACC + 3] = plan.acceleration
-        packed[..., layout.PL_STANCE] = plan.stance
-        packed[..., layout.PL_CYCLE] = plan.cycle_phase
-        packed[..., layout.PL_LOAD] = plan.load
         self.plan = plan
-        self._plan = packed
+        self._plan = _pack_plan(plan)
         self._body_cfg[layout.BC_NOMINAL_HEIGHT] = plan.nominal_height
         self._body_cfg[layout.BC_FOOT_RADIUS] = self.controller.params.foot_radius
         self._posture = PostureController(self.body.posture, self._hips, plan.nominal_height)
@@ -532,6 +537,28 @@ class LegSimulation:
         self._body_row_numpy(self._plan[0], np.zeros(N_LEGS), self.table[0])
         if self._landing is not None:
             self._landing_row_numpy(self._plan[0], np.zeros(N_LEGS), self.table[0])
+
+    def replace_plan(self, plan: BodyPlan) -> None:
+        """Walk on ``plan`` from the next tick, mid-episode: the body layer's state (posture
+        integrators, landing, force loop, velocity feedback) carries on, and the next reference
+        row is previewed from the new plan. ``plan`` must be as long as the one it replaces and
+        equal to it up to the current tick (a command changed from now on: the planner's rows
+        before the change do not depend on it), within every leg's reach. Raises RuntimeError
+        without a body layer or before a reset, ValueError / UnreachableTargetError otherwise."""
+        if self.body is None or self.plan is None:
+            raise RuntimeError("replace_plan needs a body layer and a reset with a BodyPlan")
+        if plan.n_ticks != self.plan.n_ticks or abs(plan.dt - self.dt) > 1e-12:
+            raise ValueError(
+                f"the new plan must have the episode's {self.plan.n_ticks} ticks of {self.dt} s, "
+                f"got {plan.n_ticks} of {plan.dt}"
+            )
+        done = min(self.tick, plan.n_ticks)
+        if not np.array_equal(plan.position[:done], self.plan.position[:done]):
+            raise ValueError("the new plan differs from the current one before the current tick")
+        check_plan_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
+        self.plan = plan
+        self._plan = _pack_plan(plan)
+        self.preview_next_row()
 
     def _store_landing(self) -> None:
         """The numpy landing's state into the body state's columns (what the compiled loop

@@ -585,7 +585,10 @@ class HexapodEnv(HybridControlEnv):
     six feet for `stand_time`, then walks at the commanded velocity (reached at 0.1 m/s^2 and
     0.2 rad/s^2). With ranges (`forward_speed_range`, ...), the episode's command is drawn at
     reset; with `command_resample_s`, a new command every that many seconds of the walk
-    (drawn at reset, inside the legs' workspace, docs/hexapod_walking.md section 6.2). Draw order: the scenario (masses, friction, terrain), the command, the start, then
+    (drawn at reset, inside the legs' workspace, docs/hexapod_walking.md section 6.2); at run
+    time, ``env.unwrapped.set_command(vx, vy, yaw_rate)`` (a vector env: ``call`` /
+    ``env_method("set_command", ...)``) commands a new velocity from the next step to the end
+    of the episode, replanned from there (checked as the constructor checks one). Draw order: the scenario (masses, friction, terrain), the command, the start, then
     model error and realism (:mod:`hexapod_env.realism`); effects that are off draw nothing.
 
     ## Episode End
@@ -707,6 +710,7 @@ class HexapodEnv(HybridControlEnv):
         touched, extends where the ground is lower, and takes its planned load once landed:
         the 5 cm stairs are climbed (v0: stalled at the first riser, -74 % speed) and a 10 deg
         slope walked at -15 % (v0: -63 %); docs/hexapod_walking.md section 7.
+      * new: ``set_command``, a command set at run time (a joystick in the loop).
       * new, off by default: the changing command (`command_resample_s`, `command_range_vx`,
         `command_range_vy`, `command_range_yaw`, `command_standing_probability`).
       * new, off by default: the terrain menu's slope and stairs (`terrain` `"slope"`,
@@ -903,6 +907,8 @@ class HexapodEnv(HybridControlEnv):
             velocity_feedback=VelocityFeedbackParams() if self.velocity_feedback else None,
         )
         self._plan = None
+        self._schedule: np.ndarray | None = None  # set_command's base: the targets per tick
+        self._episode_walk = self.walk  # the episode's walk (its command drawn from ranges)
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
         self._step_start = None
         # (height m, tilt deg, (roll, pitch, yaw) rad) of the torso, read once per step
@@ -1165,6 +1171,70 @@ class HexapodEnv(HybridControlEnv):
             return self._terrain_base
         return at_level(self._terrain_base, self.scenario.terrain, self.terrain_level)
 
+    # --- the command at run time ----------------------------------------------------------------
+    def set_command(
+        self, forward_speed: float, lateral_speed: float = 0.0, yaw_rate: float = 0.0
+    ) -> None:
+        """Command the body's velocity (vx m/s, vy m/s, yaw rate rad/s, body frame) from the
+        next agent step to the end of the episode, mid-episode (a joystick in the loop, or a
+        high-level policy): the walk is planned again from the next tick with the new command,
+        so the speed ramps to it from where it is and the swings replan to it (no foot
+        reference jumps); the body layer's state carries on. A ``command_resample_s`` schedule's
+        later draws are replaced; the next :meth:`reset` plans its own command again.
+
+        The command is checked as the constructor checks one (the legs' workspace, and the
+        change from the current target through their midpoint), and the new plan against every
+        leg's reach; a command that fails raises ValueError with the reason and the feasible
+        ranges, and the walk goes on unchanged. Costs a plan of the whole episode (about 0.1 s
+        for 21 s of walking: ``eval/studies/bench.py``), so it is meant for changes every few
+        steps, not every step. Raises RuntimeError before the first reset.
+        """
+        if self._plan is None:
+            raise RuntimeError("set_command needs a reset first (the walk is planned at reset)")
+        command = np.array([forward_speed, lateral_speed, yaw_rate], dtype=float)
+        if command.shape != (3,) or not np.all(np.isfinite(command)):
+            raise ValueError(
+                f"set_command takes three finite numbers (vx, vy, yaw rate), got {command!r}"
+            )
+        plan = self._plan
+        n_ticks, dt = plan.n_ticks, plan.dt
+        tick = min(self.sim.tick, n_ticks - 1)
+        if self._schedule is not None:
+            schedule = self._schedule.copy()
+        else:
+            schedule = np.empty((n_ticks, 3))
+            schedule[:] = self._episode_walk.command
+        current = schedule[tick]
+        reason = self._workspace_error(command)
+        if reason is None and not self._walkable_change(current, command):
+            reason = f"the change from {current.round(4).tolist()} leaves the workspace midway"
+        if reason is not None:
+            raise ValueError(
+                f"the legs cannot walk the command (vx, vy, yaw rate) = "
+                f"{tuple(round(float(c), 4) for c in command)}: {reason}; feasible "
+                f"{self._feasible_ranges()}"
+            )
+        schedule[tick:] = command
+        new = plan_walk(
+            self._episode_walk,
+            n_ticks,
+            dt,
+            self.body_params,
+            self.leg_params,
+            self.payload_kg,
+            com_xy=self._load_com_xy(),
+            commands=schedule,
+        )
+        try:
+            self.sim.replace_plan(new)
+        except UnreachableTargetError as error:
+            raise ValueError(
+                f"the command (vx, vy, yaw rate) = {tuple(round(float(c), 4) for c in command)} "
+                f"from here takes a foot out of reach: {error}"
+            ) from None
+        self._plan = new
+        self._schedule = schedule
+
     # --- curriculum ------------------------------------------------------------------------------
     def set_curriculum(self, **changes) -> None:
         """Change the curriculum from the next reset on (``reset(options=...)`` calls this
@@ -1320,6 +1390,8 @@ class HexapodEnv(HybridControlEnv):
         args = (walk, n_ticks, dt, self.body_params, self.leg_params, self.payload_kg)
         com = self._load_com_xy()
         schedule = self._draw_schedule(n_ticks, dt)
+        self._episode_walk = walk
+        self._schedule = None
         if schedule is not None:  # a plan of its own: the draws differ every episode
             self._plan = self._reachable_schedule_plan(walk, n_ticks, dt, com, schedule)
         elif com == (0.0, 0.0):
@@ -1352,6 +1424,7 @@ class HexapodEnv(HybridControlEnv):
             )
             try:
                 check_plan_reach(plan, hips, shift, self.controller.params)
+                self._schedule = schedule
                 return plan
             except UnreachableTargetError as error:
                 last = error
