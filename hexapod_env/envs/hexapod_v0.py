@@ -694,9 +694,10 @@ class HexapodEnv(HybridControlEnv):
         against the plan gives the body's twist error, integrated into a correction of the
         support feet's x and y that each swing takes back. Open loop, a foot that touches down
         behind its reference catches up while it carries and the body walks faster (`paper`
-        backward 12 % fast); with it every fixed cell of the walk matrix is within 5 % of its
-        command and drifts under 3 cm per metre (docs/hexapod_walking.md section 7). On flat
-        ground only by default: on 5 cm stairs it took `improved` from -29 % to -89 % speed.
+        backward 12 % fast; the changing command 13-18 % off); with it and the feet landing on
+        time every cell of the walk matrix is within 2.4 % of its command (yaw 1.8 %) and drifts
+        at most 1.0 cm per metre (docs/hexapod_walking.md section 7). On flat ground only by
+        default: on 5 cm stairs it took `improved` from -29 % to -89 % speed.
       * `stand_still` (v0: False): on a zero command the robot stops stepping and stands on
         six feet (v0 stepped in place: the `improved` torso drifted 5.4 cm in 12 s, `paper`
         0.8 cm); a new command releases each leg within a cycle.
@@ -709,7 +710,8 @@ class HexapodEnv(HybridControlEnv):
         the ground its proximity and force sensors find (`hexapod_env.landing`), holds where it
         touched, extends where the ground is lower, and takes its planned load once landed:
         the 5 cm stairs are climbed (v0: stalled at the first riser, -74 % speed) and a 10 deg
-        slope walked at -15 % (v0: -63 %); docs/hexapod_walking.md section 7.
+        slope walked at -3 % / -4 % (`paper` / `improved`, worst of 10 seeds, with the feet
+        landing on time; the plan's ground -68 % / -71 %); docs/hexapod_walking.md section 7.
       * new: ``set_command``, a command set at run time (a joystick in the loop).
       * new, off by default: the changing command (`command_resample_s`, `command_range_vx`,
         `command_range_vy`, `command_range_yaw`, `command_standing_probability`).
