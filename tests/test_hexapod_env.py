@@ -175,7 +175,7 @@ def test_variant_defaults_and_their_kwargs(variant, env_id, table):
     }
     assert VARIANT_DEFAULTS == {
         "paper": {"gain_scale": 2.0, "load_feed_forward": "plan"},
-        "improved": {"gain_scale": 1.0, "load_feed_forward": "plan"},
+        "improved": {"gain_scale": 2.0, "load_feed_forward": "plan"},
     }
     other = gym.make(env_id, variant=variant, gain_scale=1.5, load_feed_forward="none")
     np.testing.assert_allclose(other.unwrapped.controller.gains.as_array(), nominal * 1.5)

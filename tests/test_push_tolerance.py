@@ -73,7 +73,8 @@ def test_the_study_writes_its_json_and_table(tmp_path):
     (row,) = cell["per_seed"]
     assert row["unpushed_survives"] and not row["censored"]
     # 0 and 2000 N checked, then 1000 and 500 or 1500: 4 trials, the impulse under 200 N s
-    assert len(row["trials"]) == 4 and row["trials"][1]["force_n"] == 2000.0
+    # (the force's size after its rotation into the heading frame: 2000 to rounding)
+    assert len(row["trials"]) == 4 and row["trials"][1]["force_n"] == pytest.approx(2000.0)
     assert 0.0 <= row["survived_impulse_ns"] < row["failed_impulse_ns"] <= 200.0 + 1e-9
     assert sum(cell["ends"].values()) == 1
     table = (out / "push_tolerance.md").read_text()

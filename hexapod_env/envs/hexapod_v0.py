@@ -909,7 +909,7 @@ class HexapodEnv(HybridControlEnv):
             velocity_feedback=VelocityFeedbackParams() if self.velocity_feedback else None,
         )
         self._plan = None
-        self._schedule: np.ndarray | None = None  # set_command's base: the targets per tick
+        self._schedule = None  # set_command's base: the commanded targets per tick, or None
         self._episode_walk = self.walk  # the episode's walk (its command drawn from ranges)
         self._com_xy = None  # (x, y) m of the model's centre of mass, body frame, at first use
         self._step_start = None
