@@ -152,6 +152,8 @@ def test_bench_quick_hexapod_section(tmp_path):
         assert hexapod[f"Hexapod-v0_{mode}_bare_mj_step_us"] > 0
     assert hexapod["Hexapod-v0_simulation_over_bare_mj_step"] > 0
     assert hexapod["plan_walk_episode_s"] == pytest.approx(3.0)  # 1 s stand, 2 s walk
+    assert hexapod["Hexapod-v1_set_command_s"] > 0
+    assert hexapod["Hexapod-v1_set_command_episode_s"] == pytest.approx(3.0)
     assert json.loads((tmp_path / "b.json").read_text())["hexapod"] == hexapod
 
 

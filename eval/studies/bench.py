@@ -23,7 +23,8 @@ Sections:
   independent comparator with ctrl held (``tick_over_bare_mj_step_held_ctrl``, as above); the env's
   simulation alone (``LegSimulation.advance`` with the body layer: gait plan rows, posture, IK
   and six controllers in the compiled loop, no env step around it) against the same replay;
-  ``plan_walk`` for one default episode; ``SubprocVecEnv`` with 2 workers against 1;
+  ``plan_walk`` for one default episode; Hexapod-v1's ``set_command`` mid-episode (it replans
+  the episode) against ``plan_walk``; ``SubprocVecEnv`` with 2 workers against 1;
 * ``fixed_episodes``: whole fixed-controller episodes in one compiled call
   (:mod:`hexapod_env.fixed_episode`), every registered env with the built-in controller:
   ``<env id>_fixed_episode_steps_per_s`` and ``<env id>_fixed_episode_tick_over_bare_mj_step``
@@ -395,10 +396,43 @@ def bench_hexapod(quick: bool = False) -> dict[str, float]:
             )
             out["plan_walk_episode_s"] = (n_ticks - 1) * dt
         env.close()
+    out |= _set_command_cost(kwargs, repeats)
     vec_steps = 30 if quick else 500
     vec_kwargs = {"control_mode": "gains", **kwargs}
     out |= _subproc_rates(HEXAPOD_ID, vec_steps, vec_kwargs)
     return out
+
+
+def _set_command_cost(kwargs: dict, repeats: int) -> dict[str, float]:
+    """Hexapod-v1's ``set_command`` mid-episode (the whole episode replanned), best of
+    ``repeats`` calls alternating between two commands, against ``plan_walk`` of the same
+    episode (``set_command_over_plan_walk``) and the episode's simulated time."""
+    import gymnasium as gym
+
+    from hexapod_env.body_plan import plan_walk
+
+    env = gym.make("Hexapod-v1", **kwargs).unwrapped
+    env.reset(seed=0)
+    action = np.zeros(env.action_space.shape)
+    for _ in range(5):
+        env.step(action)
+    commands = [(0.0, 0.1, 0.0), (0.1, 0.0, 0.0)]
+    times = []
+    for k in range(max(repeats, 2)):
+        t0 = time.perf_counter()
+        env.set_command(*commands[k % 2])
+        times.append(time.perf_counter() - t0)
+    plan = env._plan
+    walk, dt, n_ticks = env._episode_walk, plan.dt, plan.n_ticks
+    plan_s = min(
+        timeit.repeat(lambda: plan_walk(walk, n_ticks, dt), number=1, repeat=max(repeats, 2))
+    )
+    env.close()
+    return {
+        "Hexapod-v1_set_command_s": min(times),
+        "Hexapod-v1_set_command_over_plan_walk": min(times) / plan_s,
+        "Hexapod-v1_set_command_episode_s": (n_ticks - 1) * dt,
+    }
 
 
 def _fixed_episode_comparison(env, repeats: int = 5) -> dict[str, float]:

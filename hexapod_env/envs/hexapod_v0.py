@@ -1187,9 +1187,10 @@ class HexapodEnv(HybridControlEnv):
         The command is checked as the constructor checks one (the legs' workspace, and the
         change from the current target through their midpoint), and the new plan against every
         leg's reach; a command that fails raises ValueError with the reason and the feasible
-        ranges, and the walk goes on unchanged. Costs a plan of the whole episode (about 0.1 s
-        for 21 s of walking: ``eval/studies/bench.py``), so it is meant for changes every few
-        steps, not every step. Raises RuntimeError before the first reset.
+        ranges, and the walk goes on unchanged. Costs a plan of the whole episode with its
+        checks (0.13 s for 21 s of walking, 2.1x ``plan_walk`` alone: ``python -m
+        hexapod_env.eval.studies.bench --only hexapod``), so it is meant for changes every few
+        seconds, not every step. Raises RuntimeError before the first reset.
         """
         if self._plan is None:
             raise RuntimeError("set_command needs a reset first (the walk is planned at reset)")
