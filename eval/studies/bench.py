@@ -44,6 +44,7 @@ import os
 import platform
 import time
 import timeit
+from typing import Any
 
 import mujoco
 import numba
@@ -411,7 +412,7 @@ def _set_command_cost(kwargs: dict, repeats: int) -> dict[str, float]:
 
     from hexapod_env.body_plan import plan_walk
 
-    env = gym.make("Hexapod-v1", **kwargs).unwrapped
+    env: Any = gym.make("Hexapod-v1", **kwargs).unwrapped  # the project's env (set_command)
     env.reset(seed=0)
     action = np.zeros(env.action_space.shape)
     for _ in range(5):
