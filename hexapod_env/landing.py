@@ -41,6 +41,7 @@ import numpy as np
 
 from hexapod_env import layout
 from hexapod_env.gait import SWING_FREEZE
+from hexapod_env.settings import check_number
 
 __all__ = [
     "LANDINGS",
@@ -113,8 +114,7 @@ class LandingParams:
             ("load_ramp", self.load_ramp, 0.0, 1.0),
         )
         for name, value, lo, hi in checks:
-            if not (isinstance(value, (int, float)) and lo <= value <= hi):
-                raise ValueError(f"LandingParams.{name} must be in [{lo}, {hi}], got {value!r}")
+            check_number(f"LandingParams.{name}", value, lo, False, hi)
 
 
 def smoothstep(s):

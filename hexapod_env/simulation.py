@@ -487,7 +487,7 @@ class LegSimulation:
             raise ValueError(f"the plan ticks every {plan.dt} s but the simulation {self.dt} s")
         if plan.position.shape[1:] != (N_LEGS, 3):
             raise ValueError(f"plan.position must be (T, 6, 3), got {plan.position.shape}")
-        check_plan_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
+        self.check_reach(plan)
         n = plan.n_ticks
         self.plan = plan
         self._plan = _pack_plan(plan)
@@ -500,33 +500,19 @@ class LegSimulation:
         state[:] = 0.0
         if self.body.stance_force is not None:
             self._force_loop = StanceForceLoop(self.body.stance_force, self.dt, N_LEGS)
-        if self.body.landing is not None or self.body.velocity_feedback is not None:
-            swing_fraction = 1.0 - plan.walk.duty
-            self._body_cfg[layout.BC_SWING_FRACTION] = swing_fraction
-            self._body_cfg[layout.BC_SWING_TIME] = plan.walk.cycle * swing_fraction
+        walk = plan.walk
+        swing_fraction = 1.0 - walk.duty
+        swing_time = walk.cycle * swing_fraction
+        cfg = self._body_cfg
+        cfg[layout.BC_SWING_FRACTION], cfg[layout.BC_SWING_TIME] = swing_fraction, swing_time
         if self.body.velocity_feedback is not None:
-            swing_fraction = 1.0 - plan.walk.duty
             self._feedback = VelocityFeedback(
-                self.body.velocity_feedback,
-                self.dt,
-                swing_fraction,
-                plan.walk.cycle * swing_fraction,
-                N_LEGS,
+                self.body.velocity_feedback, self.dt, swing_fraction, swing_time, N_LEGS
             )
         if self.body.landing is not None:
-            walk = plan.walk
-            swing_fraction = 1.0 - walk.duty
-            cfg = self._body_cfg
             cfg[layout.BC_FOOT_DEPTH] = walk.foot_depth
-            cfg[layout.BC_SWING_FRACTION] = swing_fraction
-            cfg[layout.BC_SWING_TIME] = walk.cycle * swing_fraction
             self._landing = SensedLanding(
-                self.body.landing,
-                walk.foot_depth,
-                swing_fraction,
-                walk.cycle * swing_fraction,
-                self.dt,
-                N_LEGS,
+                self.body.landing, walk.foot_depth, swing_fraction, swing_time, self.dt, N_LEGS
             )
             self._landing.reset(plan.stance[0])
             self._store_landing()
@@ -555,10 +541,17 @@ class LegSimulation:
         done = min(self.tick, plan.n_ticks)
         if not np.array_equal(plan.position[:done], self.plan.position[:done]):
             raise ValueError("the new plan differs from the current one before the current tick")
-        check_plan_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
+        self.check_reach(plan)
         self.plan = plan
         self._plan = _pack_plan(plan)
         self.preview_next_row()
+
+    def check_reach(self, plan: BodyPlan) -> None:
+        """:func:`check_plan_reach` of ``plan`` on this simulation's hips, posture shift and
+        leg model (UnreachableTargetError). Raises RuntimeError without a body layer."""
+        if self.body is None:
+            raise RuntimeError("check_reach needs a body layer")
+        check_plan_reach(plan, self._hips, self.body.posture.max_shift, self.controller.params)
 
     def _store_landing(self) -> None:
         """The numpy landing's state into the body state's columns (what the compiled loop

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexapod_env.settings import check_number
+
 __all__ = ["StanceForceLoop", "StanceForceParams"]
 
 
@@ -46,15 +48,9 @@ class StanceForceParams:
     decay_time: float = 0.1
 
     def __post_init__(self) -> None:
-        for name, value, hi in (
-            ("gain", self.gain, 0.1),
-            ("limit", self.limit, 0.1),
-            ("decay_time", self.decay_time, 10.0),
-        ):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value <= hi):
-                raise ValueError(f"StanceForceParams.{name} must be in [0, {hi}], got {value!r}")
-        if self.decay_time == 0.0:
-            raise ValueError("StanceForceParams.decay_time must be > 0")
+        check_number("StanceForceParams.gain", self.gain, 0.0, False, 0.1)
+        check_number("StanceForceParams.limit", self.limit, 0.0, False, 0.1)
+        check_number("StanceForceParams.decay_time", self.decay_time, 0.0, True, 10.0)
 
 
 class StanceForceLoop:

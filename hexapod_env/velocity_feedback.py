@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexapod_env import layout
+from hexapod_env.landing import smoothstep
+from hexapod_env.settings import check_number
 
 __all__ = [
     "VELOCITY_FEEDBACK_STATE",
@@ -70,20 +72,15 @@ class VelocityFeedbackParams:
     decay_time: float = 0.5
 
     def __post_init__(self) -> None:
-        for name, value, hi in (
-            ("gain", self.gain, 100.0),
-            ("limit_linear", self.limit_linear, 1.0),
-            ("limit_yaw", self.limit_yaw, 2.0),
-            ("offset_limit", self.offset_limit, 0.2),
-            ("contact_force", self.contact_force, 1000.0),
-            ("decay_time", self.decay_time, 100.0),
+        for name, hi in (
+            ("gain", 100.0),
+            ("limit_linear", 1.0),
+            ("limit_yaw", 2.0),
+            ("offset_limit", 0.2),
+            ("contact_force", 1000.0),
         ):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value <= hi):
-                raise ValueError(
-                    f"VelocityFeedbackParams.{name} must be in [0, {hi}], got {value!r}"
-                )
-        if self.decay_time == 0.0:
-            raise ValueError("VelocityFeedbackParams.decay_time must be > 0")
+            check_number(f"VelocityFeedbackParams.{name}", getattr(self, name), 0.0, False, hi)
+        check_number("VelocityFeedbackParams.decay_time", self.decay_time, 0.0, True, 100.0)
 
 
 def twist_error(mismatch: np.ndarray, foot_xy: np.ndarray) -> np.ndarray | None:
@@ -105,11 +102,6 @@ def twist_error(mismatch: np.ndarray, foot_xy: np.ndarray) -> np.ndarray | None:
     )
     # m_x = -dvx + dw y, m_y = -dvy - dw x, at the means
     return np.array([-mean_m[0] + dw * mean_p[1], -mean_m[1] - dw * mean_p[0], dw])
-
-
-def _smoothstep(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(3 s^2 - 2 s^3, its derivative)."""
-    return 3.0 * s * s - 2.0 * s * s * s, 6.0 * s * (1.0 - s)
 
 
 class VelocityFeedback:
@@ -166,7 +158,7 @@ class VelocityFeedback:
         at = plan_xy + self.offset
         rate_stance = np.stack([-u[0] + u[2] * at[:, 1], -u[1] - u[2] * at[:, 0]], axis=1)
         s = np.minimum(np.asarray(cycle, float) / self.swing_fraction, 1.0)
-        b, db = _smoothstep(s)
+        b, db, _ = smoothstep(s)
         stance_offset = np.clip(
             self.offset + rate_stance * self.dt, -p.offset_limit, p.offset_limit
         )

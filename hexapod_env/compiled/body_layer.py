@@ -106,39 +106,52 @@ REACH_SHARE = 0.995  # a landing reference stays within this share of l2 + l3 fr
 
 
 @jit
+def _smoothstep(s):
+    """hexapod_env.landing.smoothstep: (b, db/ds, d2b/ds2) of ``b = 3 s^2 - 2 s^3``."""
+    return 3.0 * s * s - 2.0 * s * s * s, 6.0 * s * (1.0 - s), 6.0 - 12.0 * s
+
+
+@jit
+def _leg_row(cfg, pr, px, py, pz, vz, az, shift, r):
+    """One leg's reference row ``r`` from its plan row ``pr``: the paper-frame foot (px, py,
+    pz) with the plan's x, y rates (flipped into the paper frame) and the z rates given, its IK
+    with the controller's leg model, the planned phase and cycle, and the posture ``shift``."""
+    joint_space_reference(
+        cfg[C_L1],
+        cfg[C_L2],
+        cfg[C_L3],
+        px,
+        py,
+        pz,
+        pr[PL_VEL],
+        pr[PL_VEL + 1] * -1.0,
+        vz,
+        pr[PL_ACC],
+        pr[PL_ACC + 1] * -1.0,
+        az,
+        r,
+    )
+    r[R_POS], r[R_POS + 1], r[R_POS + 2] = px, py, pz
+    r[R_PHASE] = _SUPPORT if pr[PL_STANCE] > 0.5 else _SWING
+    r[R_CYCLE] = pr[PL_CYCLE]
+    r[R_SHIFT] = shift
+
+
+@jit
 def body_row(cfg, body_cfg, plan_row, shift, ref):
     """The reference row (n_legs, REF_SIZE) of a tick from its plan row (n_legs, PLAN_SIZE) and
     the posture shift (n_legs,): the planned foot in each leg's paper frame
     (``p_leg = diag(1, -1, -1) (p_body - hip)``) plus the shift on z, its IK with the
     controller's leg model (``cfg``), the planned phase, cycle and load."""
-    l1, l2, l3 = cfg[C_L1], cfg[C_L2], cfg[C_L3]
     for leg in range(ref.shape[0]):
         pr = plan_row[leg]
-        r = ref[leg]
         hip = BC_HIPS + 3 * leg
         px = pr[PL_POS] - body_cfg[hip]
         py = (pr[PL_POS + 1] - body_cfg[hip + 1]) * -1.0
         pz = (pr[PL_POS + 2] - body_cfg[hip + 2]) * -1.0 + shift[leg]
-        joint_space_reference(
-            l1,
-            l2,
-            l3,
-            px,
-            py,
-            pz,
-            pr[PL_VEL],
-            pr[PL_VEL + 1] * -1.0,
-            pr[PL_VEL + 2] * -1.0,
-            pr[PL_ACC],
-            pr[PL_ACC + 1] * -1.0,
-            pr[PL_ACC + 2] * -1.0,
-            r,
-        )
-        r[R_POS], r[R_POS + 1], r[R_POS + 2] = px, py, pz
-        r[R_PHASE] = _SUPPORT if pr[PL_STANCE] > 0.5 else _SWING
-        r[R_CYCLE] = pr[PL_CYCLE]
-        r[R_LOAD] = pr[PL_LOAD]
-        r[R_SHIFT] = shift[leg]
+        vz, az = pr[PL_VEL + 2] * -1.0, pr[PL_ACC + 2] * -1.0
+        _leg_row(cfg, pr, px, py, pz, vz, az, shift[leg], ref[leg])
+        ref[leg, R_LOAD] = pr[PL_LOAD]
 
 
 @jit
@@ -350,9 +363,7 @@ def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
             vz, az = (speed if moving else 0.0), 0.0
         else:
             s = min(pr[PL_CYCLE] / body_cfg[BC_SWING_FRACTION], 1.0)
-            b = 3.0 * s * s - 2.0 * s * s * s
-            db = 6.0 * s * (1.0 - s)
-            ddb = 6.0 - 12.0 * s
+            b, db, ddb = _smoothstep(s)
             lift = body_state[BS_LIFT + leg]
             span = body_state[BS_TARGET + leg] - lift
             z = (pr[PL_POS + 2] - body_cfg[hip + 2]) * -1.0 + lift + span * b
@@ -365,25 +376,7 @@ def landing_row(cfg, body_cfg, body_state, plan_row, shift, ref):
         deepest = l1 + math.sqrt(max(reach * reach - px * px - py * py, 0.0))
         if pz > deepest:
             pz, vz, az = deepest, 0.0, 0.0
-        joint_space_reference(
-            l1,
-            l2,
-            l3,
-            px,
-            py,
-            pz,
-            pr[PL_VEL],
-            pr[PL_VEL + 1] * -1.0,
-            vz,
-            pr[PL_ACC],
-            pr[PL_ACC + 1] * -1.0,
-            az,
-            r,
-        )
-        r[R_POS], r[R_POS + 1], r[R_POS + 2] = px, py, pz
-        r[R_PHASE] = _SUPPORT if stance else _SWING
-        r[R_CYCLE] = pr[PL_CYCLE]
-        r[R_SHIFT] = shift[leg]
+        _leg_row(cfg, pr, px, py, pz, vz, az, shift[leg], r)
     if body_cfg[BC_HAND_OVER] > 0.5:  # the shares of the feet not down go to the landed ones
         for leg in range(ref.shape[0]):
             if carried > 0.0:
@@ -480,8 +473,7 @@ def velocity_feedback_tick(cfg, body_cfg, body_state, plan_row, q, qd, force, ou
             body_state[lift], body_state[lift + 1] = o0, o1
         else:
             s = min(pr[PL_CYCLE] / body_cfg[BC_SWING_FRACTION], 1.0)
-            b = 3.0 * s * s - 2.0 * s * s * s
-            db = 6.0 * s * (1.0 - s)
+            b, db, _ = _smoothstep(s)
             o0 = body_state[lift] * (1.0 - b)
             o1 = body_state[lift + 1] * (1.0 - b)
             r0 = -body_state[lift] * db / swing_time

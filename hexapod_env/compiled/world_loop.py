@@ -326,7 +326,6 @@ def simulate(
                 stance_force_tick(cfg, body_cfg, body_state, plan_row, force, shift)
             if landing_on:
                 landing_update(cfg, body_cfg, body_state, plan_row, q, force, gap, shift, p)
-            if landing_on:
                 landing_row(cfg, body_cfg, body_state, plan_row, shift, ref_table[row])
             else:
                 body_row(cfg, body_cfg, plan_row, shift, ref_table[row])

@@ -950,18 +950,27 @@ class HexapodEnv(HybridControlEnv):
         n_ticks = round(self._episode_duration() / dt) + 1
         plan = _plan(self.walk, n_ticks, dt, self.body_params, self.leg_params, self.payload_kg)
         try:
-            check_plan_reach(
-                plan,
-                hip_positions(self.body_params),
-                self._body_layer.posture.max_shift,
-                self.controller.params,
-            )
+            self._check_reach(plan)
         except UnreachableTargetError as error:
-            raise ValueError(
-                f"the legs cannot walk the command (vx, vy, yaw rate) = "
-                f"{tuple(round(float(c), 4) for c in self.walk.command)}: {error}; feasible "
-                f"{self._feasible_ranges()} (docs/hexapod_walking.md, the workspace)"
-            ) from None
+            raise ValueError(self._refusal(self.walk.command, error)) from None
+
+    def _check_reach(self, plan) -> None:
+        """``plan`` within every leg's reach with the posture loop's largest shift
+        (:func:`hexapod_env.simulation.check_plan_reach`; before the simulation exists too)."""
+        check_plan_reach(
+            plan,
+            hip_positions(self.body_params),
+            self._body_layer.posture.max_shift,
+            self.controller.params,
+        )
+
+    def _refusal(self, command, reason) -> str:
+        """The message that refuses ``command`` (vx, vy, yaw rate) for ``reason``."""
+        return (
+            f"the legs cannot walk the command (vx, vy, yaw rate) = "
+            f"{tuple(round(float(c), 4) for c in command)}: {reason}; feasible "
+            f"{self._feasible_ranges()} (docs/hexapod_walking.md, the workspace)"
+        )
 
     def __deepcopy__(self, memo):
         # the episode's plan is read-only: the copy shares it
@@ -1033,11 +1042,7 @@ class HexapodEnv(HybridControlEnv):
             for command in commands:
                 reason = self._workspace_error(command)
                 if reason is not None:
-                    raise ValueError(
-                        f"the legs cannot walk the command (vx, vy, yaw rate) = "
-                        f"{tuple(round(float(c), 4) for c in command)}: {reason}; feasible "
-                        f"{self._feasible_ranges()} (docs/hexapod_walking.md, the workspace)"
-                    )
+                    raise ValueError(self._refusal(command, reason))
             return
         if (
             self.walk.foothold_offset == 0.0
@@ -1209,32 +1214,17 @@ class HexapodEnv(HybridControlEnv):
             schedule[:] = self._episode_walk.command
         current = schedule[tick]
         reason = self._workspace_error(command)
-        if reason is None and not self._walkable_change(current, command):
+        if reason is None and command_workspace(self.walk, 0.5 * (current + command)) is not None:
             reason = f"the change from {current.round(4).tolist()} leaves the workspace midway"
         if reason is not None:
-            raise ValueError(
-                f"the legs cannot walk the command (vx, vy, yaw rate) = "
-                f"{tuple(round(float(c), 4) for c in command)}: {reason}; feasible "
-                f"{self._feasible_ranges()}"
-            )
+            raise ValueError(self._refusal(command, reason))
         schedule[tick:] = command
-        new = plan_walk(
-            self._episode_walk,
-            n_ticks,
-            dt,
-            self.body_params,
-            self.leg_params,
-            self.payload_kg,
-            com_xy=self._load_com_xy(),
-            commands=schedule,
-        )
+        new = self._schedule_plan(self._episode_walk, n_ticks, dt, schedule)
         try:
             self.sim.replace_plan(new)
         except UnreachableTargetError as error:
-            raise ValueError(
-                f"the command (vx, vy, yaw rate) = {tuple(round(float(c), 4) for c in command)} "
-                f"from here takes a foot out of reach: {error}"
-            ) from None
+            reason = f"from here a foot leaves its reach: {error}"
+            raise ValueError(self._refusal(command, reason)) from None
         self._plan = new
         self._schedule = schedule
 
@@ -1396,37 +1386,40 @@ class HexapodEnv(HybridControlEnv):
         self._episode_walk = walk
         self._schedule = None
         if schedule is not None:  # a plan of its own: the draws differ every episode
-            self._plan = self._reachable_schedule_plan(walk, n_ticks, dt, com, schedule)
+            self._plan = self._reachable_schedule_plan(walk, n_ticks, dt, schedule)
         elif com == (0.0, 0.0):
             self._plan = _plan(*args)
         else:
             self._plan = _plan(*args, com)
         return self._plan
 
+    def _schedule_plan(self, walk: WalkParams, n_ticks: int, dt: float, schedule: np.ndarray):
+        """The plan of ``walk`` under the command ``schedule`` (n_ticks, 3), its loads on the
+        centre of mass :meth:`_load_com_xy` gives."""
+        return plan_walk(
+            walk,
+            n_ticks,
+            dt,
+            self.body_params,
+            self.leg_params,
+            self.payload_kg,
+            com_xy=self._load_com_xy(),
+            commands=schedule,
+        )
+
     def _reachable_schedule_plan(
-        self, walk: WalkParams, n_ticks: int, dt: float, com, schedule: np.ndarray
+        self, walk: WalkParams, n_ticks: int, dt: float, schedule: np.ndarray
     ):
         """The changing command's plan, its whole schedule drawn again (from the reset
         generator, so a seed still gives one episode) while a transition between two walkable
         commands takes a foot out of reach with the posture loop's largest shift: the steady
         strokes :meth:`_walkable_change` checks do not cover a swing replanned mid-change. Raises
         ValueError after ``SCHEDULE_DRAWS`` draws (never seen: 1 redraw in 10 test seeds)."""
-        hips = hip_positions(self.body_params)
-        shift = self._body_layer.posture.max_shift
         last = None
         for _ in range(SCHEDULE_DRAWS):
-            plan = plan_walk(
-                walk,
-                n_ticks,
-                dt,
-                self.body_params,
-                self.leg_params,
-                self.payload_kg,
-                com_xy=com,
-                commands=schedule,
-            )
+            plan = self._schedule_plan(walk, n_ticks, dt, schedule)
             try:
-                check_plan_reach(plan, hips, shift, self.controller.params)
+                self._check_reach(plan)
                 self._schedule = schedule
                 return plan
             except UnreachableTargetError as error:
