@@ -1193,7 +1193,7 @@ class HexapodEnv(HybridControlEnv):
         change from the current target through their midpoint), and the new plan against every
         leg's reach; a command that fails raises ValueError with the reason and the feasible
         ranges, and the walk goes on unchanged. Costs a plan of the whole episode with its
-        checks (0.13 s for 21 s of walking, 2.1x ``plan_walk`` alone: ``python -m
+        checks (0.07 s for 21 s of walking, 1.3x ``plan_walk`` alone: ``python -m
         hexapod_env.eval.studies.bench --only hexapod``), so it is meant for changes every few
         seconds, not every step. Raises RuntimeError before the first reset.
         """
